@@ -1,0 +1,100 @@
+//! Default parameters: the oscillator constants every controller starts from, and the
+//! paper's seven-controller humanoid network (its section 3.3).
+//!
+//! How the defaults were chosen (measured with the numpy reference, see
+//! `tests/reference_cpg.py` and `docs/engine.md`):
+//! - `tau_x = 0.2 s, tau_a = 2.0 s` put the oscillator's free frequency near 0.19 Hz,
+//!   well below the slowest motion we fit (a slow walk at half speed, about 0.45 Hz),
+//!   so the PD resonance sets the frequency. DESIGN's "typical" tau_a/tau_x of 2 to 2.5
+//!   puts the free frequency near 0.5 Hz, where slow motions would no longer entrain.
+//! - `h_f = 5` and `b/k = 0.03 s` lock one controller within 3% of sqrt(k)/2pi from
+//!   0.5 to 3 Hz. DESIGN's typical h_f of 1 to 2.5 pins the frequency less tightly and,
+//!   in the coupled humanoid, loses the clean limit cycle above 2x speed. More damping
+//!   weakens the lock (the loop runs off resonance and dies above about 2 Hz at
+//!   b/k = 0.06 s); less makes every transient slower (amplitude time constant 2/b).
+//! - The hip coupling of 6 is the weakest that makes a start near rest settle into the
+//!   anti-phase gait within 10 degrees; 8 and more break the humanoid's limit cycle
+//!   into a quasi-periodic motion above 1.5x speed.
+//! - Couplings are inhibitory and mirror-consistent: every controller's input is that of
+//!   a hip, so the anti-phase gait (left side mirrored on the right) is an exact solution
+//!   with one common frequency. A hip drives its knee with the full hip-hip weight, a
+//!   shoulder takes 3/4 of it from its hip and 1/4 from the other shoulder, the pelvis
+//!   3/4 from the left hip and 1/4 from the right.
+
+use super::params::{Controller, Coupling, NetworkParams, Oscillator};
+
+/// Names of the humanoid controllers, in state order.
+pub const HUMANOID_CONTROLLERS: [&str; 7] = ["hip_l", "hip_r", "knee_l", "knee_r", "pelvis", "shoulder_l", "shoulder_r"];
+
+/// Default oscillator constants.
+pub const DEFAULT_OSCILLATOR: Oscillator =
+    Oscillator { tau_x: 0.2, tau_a: 2.0, beta: 2.5, mutual_inhibition: 2.0, feedback_gain: 5.0 };
+
+/// Default ratio of PD damping to stiffness, s.
+pub const DEFAULT_DAMPING_RATIO: f64 = 0.03;
+
+/// Default stiffness: the PD resonance at 1 Hz, a walking stride.
+pub const DEFAULT_STIFFNESS: f64 = 4.0 * std::f64::consts::PI * std::f64::consts::PI;
+
+/// Default fixed step, s: the largest of 1/n s (n = 60, 120, 240, 480, ...) whose angle
+/// error against a 1e-5 s reference stays under 1e-4 rad over 30 s of the figure-2(a)
+/// scenario and of a 2.5 Hz run (`tests/step_size.rs` checks both, and that the next
+/// larger candidate fails).
+pub const DEFAULT_DT: f64 = 1.0 / 480.0;
+
+/// Magnitude of the start imbalance of the neurons (see `Controller::start_bias`).
+const START_BIAS: f64 = 0.1;
+
+/// Hip-to-hip inhibition; the other weights are fractions of it.
+pub const HIP_COUPLING: f64 = 6.0;
+
+impl Controller {
+    /// A controller with the default oscillator at `stiffness`, damping at the default
+    /// ratio and tonic 1/1.
+    pub fn with_defaults(name: &str, stiffness: f64) -> Controller {
+        Controller {
+            name: name.to_string(),
+            oscillator: DEFAULT_OSCILLATOR,
+            stiffness,
+            damping: DEFAULT_DAMPING_RATIO * stiffness,
+            tonic: [1.0, 1.0],
+            start_bias: START_BIAS,
+        }
+    }
+}
+
+impl NetworkParams {
+    /// A single default controller named `name`.
+    pub fn single(name: &str, stiffness: f64) -> NetworkParams {
+        NetworkParams { controllers: vec![Controller::with_defaults(name, stiffness)], couplings: vec![], dt: DEFAULT_DT }
+    }
+
+    /// The paper's humanoid: hips, knees, pelvis and shoulders, every controller at
+    /// `stiffness`, coupled as DESIGN section 2 lists.
+    pub fn humanoid(stiffness: f64) -> NetworkParams {
+        // Start imbalance: the left leg and the right arm one way, their mirrors the other,
+        // so the network starts in the anti-phase gait it locks to.
+        let sides = [1.0, -1.0, -1.0, 1.0, -1.0, -1.0, 1.0];
+        let controllers = HUMANOID_CONTROLLERS
+            .iter()
+            .zip(sides)
+            .map(|(name, side)| Controller { start_bias: side * START_BIAS, ..Controller::with_defaults(name, stiffness) })
+            .collect();
+        let idx = |name: &str| HUMANOID_CONTROLLERS.iter().position(|n| *n == name).expect("humanoid name");
+        let w = HIP_COUPLING;
+        let edges = [
+            ("hip_l", "hip_r", w),
+            ("hip_r", "hip_l", w),
+            ("hip_l", "knee_l", w),
+            ("hip_r", "knee_r", w),
+            ("hip_l", "shoulder_l", 0.75 * w),
+            ("shoulder_r", "shoulder_l", 0.25 * w),
+            ("hip_r", "shoulder_r", 0.75 * w),
+            ("shoulder_l", "shoulder_r", 0.25 * w),
+            ("hip_l", "pelvis", 0.75 * w),
+            ("hip_r", "pelvis", 0.25 * w),
+        ];
+        let couplings = edges.iter().map(|&(f, t, weight)| Coupling { from: idx(f), to: idx(t), weight }).collect();
+        NetworkParams { controllers, couplings, dt: DEFAULT_DT }
+    }
+}

@@ -1,0 +1,17 @@
+//! The pattern generator: Matsuoka oscillators driving PD controllers with angle
+//! feedback, coupled over any graph, integrated by fixed-step RK4.
+
+pub mod analysis;
+pub mod clock;
+pub mod dynamics;
+pub mod humanoid;
+pub mod network;
+pub mod params;
+pub mod simulate;
+
+pub use analysis::{measure, phase_lag, Oscillation};
+pub use clock::Accumulator;
+pub use humanoid::{DEFAULT_DT, DEFAULT_OSCILLATOR, DEFAULT_STIFFNESS, HUMANOID_CONTROLLERS};
+pub use network::{ControllerState, Network, NetworkBatch, BATCH_LANES};
+pub use params::{Control, Controller, Coupling, NetworkParams, Oscillator};
+pub use simulate::{simulate, ParameterChange, Trace};

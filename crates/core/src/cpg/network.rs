@@ -1,0 +1,333 @@
+//! Running networks: one character ([`Network`]) or many independent characters of the
+//! same model ([`NetworkBatch`]), both over the same lane engine so their results are
+//! bit-identical.
+
+use super::clock::Accumulator;
+use super::dynamics::{rk4_step, slot, Rk4Scratch, Topology, A1, A2, DTHETA, N_CONTROLS, N_VARS, THETA, X1, X2};
+use super::params::{validate_control, Control, NetworkParams};
+use crate::error::{Error, Result};
+
+/// Characters integrated together in one lane block of a batch. Eight f64 lanes fill
+/// two AVX registers or four SSE2 / wasm SIMD ones.
+pub const BATCH_LANES: usize = 8;
+
+/// Largest number of characters in one batch.
+pub const MAX_CHARACTERS: usize = 1 << 20;
+
+/// Largest magnitude accepted in a state set by the caller.
+const MAX_STATE: f64 = 1e6;
+
+/// The state of one controller.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControllerState {
+    /// Firing rate of neuron 1.
+    pub x1: f64,
+    /// Firing rate of neuron 2.
+    pub x2: f64,
+    /// Adaptation of neuron 1.
+    pub a1: f64,
+    /// Adaptation of neuron 2.
+    pub a2: f64,
+    /// Joint angle, rad.
+    pub theta: f64,
+    /// Joint velocity, rad/s.
+    pub dtheta: f64,
+}
+
+impl ControllerState {
+    /// Oscillator output y = [x1]+ - [x2]+, the PD rest position.
+    pub fn y(&self) -> f64 {
+        super::dynamics::pos(self.x1) - super::dynamics::pos(self.x2)
+    }
+
+    fn as_array(&self) -> [f64; N_VARS] {
+        let mut v = [0.0; N_VARS];
+        v[X1] = self.x1;
+        v[X2] = self.x2;
+        v[A1] = self.a1;
+        v[A2] = self.a2;
+        v[THETA] = self.theta;
+        v[DTHETA] = self.dtheta;
+        v
+    }
+
+    fn from_array(v: [f64; N_VARS]) -> Self {
+        ControllerState { x1: v[X1], x2: v[X2], a1: v[A1], a2: v[A2], theta: v[THETA], dtheta: v[DTHETA] }
+    }
+}
+
+impl NetworkParams {
+    /// The state a network starts from: every controller at its uncoupled rest point
+    /// (x = a = c / (1 + w + beta)), with the two neurons unbalanced by the controller's
+    /// `start_bias` so that the oscillation starts at once and in the intended mode.
+    pub fn start_state(&self) -> Vec<ControllerState> {
+        self.controllers
+            .iter()
+            .map(|c| {
+                let o = &c.oscillator;
+                let rest = |tonic: f64| tonic / (1.0 + o.mutual_inhibition + o.beta);
+                let (r1, r2) = (rest(c.tonic[0]), rest(c.tonic[1]));
+                ControllerState {
+                    x1: r1 * (1.0 + c.start_bias),
+                    x2: r2 * (1.0 - c.start_bias),
+                    a1: r1,
+                    a2: r2,
+                    theta: 0.0,
+                    dtheta: 0.0,
+                }
+            })
+            .collect()
+    }
+}
+
+/// The engine behind both fronts: `n_chars` characters in blocks of `L` lanes.
+#[derive(Debug, Clone)]
+struct Lanes<const L: usize> {
+    params: NetworkParams,
+    topo: Topology,
+    n_chars: usize,
+    /// `n_blocks * N_VARS * n` lane vectors; block b starts at `b * N_VARS * n`.
+    state: Vec<[f64; L]>,
+    /// `n_blocks * N_CONTROLS * n` lane vectors.
+    controls: Vec<[f64; L]>,
+    scratch: Rk4Scratch<L>,
+    clock: Accumulator,
+}
+
+impl<const L: usize> Lanes<L> {
+    fn new(params: &NetworkParams, n_chars: usize) -> Result<Self> {
+        params.validate()?;
+        if n_chars == 0 || n_chars > MAX_CHARACTERS {
+            return Err(Error::Invalid(format!(
+                "a batch needs 1 to {MAX_CHARACTERS} characters, got {n_chars}"
+            )));
+        }
+        let n = params.controllers.len();
+        let n_blocks = n_chars.div_ceil(L);
+        // Padding lanes of the last block stay at zero state with zero controls:
+        // their derivatives are exactly zero, so they cost time but never produce NaN.
+        let mut lanes = Lanes {
+            params: params.clone(),
+            topo: Topology::new(params),
+            n_chars,
+            state: vec![[0.0; L]; n_blocks * N_VARS * n],
+            controls: vec![[0.0; L]; n_blocks * N_CONTROLS * n],
+            scratch: Rk4Scratch::new(n),
+            clock: Accumulator::new(params.dt),
+        };
+        let start = params.start_state();
+        for ch in 0..n_chars {
+            for (i, c) in params.controllers.iter().enumerate() {
+                for control in Control::ALL {
+                    *lanes.control_slot(ch, i, control) = c.control(control);
+                }
+                lanes.write_state(ch, i, start[i]);
+            }
+        }
+        Ok(lanes)
+    }
+
+    fn n(&self) -> usize {
+        self.params.controllers.len()
+    }
+
+    fn check(&self, ch: usize, ctrl: usize) -> Result<()> {
+        if ch >= self.n_chars {
+            return Err(Error::Invalid(format!("character {ch} out of range (batch has {})", self.n_chars)));
+        }
+        if ctrl >= self.n() {
+            return Err(Error::Invalid(format!("controller {ctrl} out of range (network has {})", self.n())));
+        }
+        Ok(())
+    }
+
+    fn control_slot(&mut self, ch: usize, ctrl: usize, control: Control) -> &mut f64 {
+        let n = self.n();
+        &mut self.controls[(ch / L) * N_CONTROLS * n + slot(control.index(), ctrl, n)][ch % L]
+    }
+
+    fn state_index(&self, ch: usize, var: usize, ctrl: usize) -> (usize, usize) {
+        let n = self.n();
+        ((ch / L) * N_VARS * n + slot(var, ctrl, n), ch % L)
+    }
+
+    fn read_state(&self, ch: usize, ctrl: usize) -> Result<ControllerState> {
+        self.check(ch, ctrl)?;
+        let mut v = [0.0; N_VARS];
+        for (var, out) in v.iter_mut().enumerate() {
+            let (s, l) = self.state_index(ch, var, ctrl);
+            *out = self.state[s][l];
+        }
+        Ok(ControllerState::from_array(v))
+    }
+
+    fn write_state(&mut self, ch: usize, ctrl: usize, st: ControllerState) {
+        for (var, value) in st.as_array().into_iter().enumerate() {
+            let (s, l) = self.state_index(ch, var, ctrl);
+            self.state[s][l] = value;
+        }
+    }
+
+    fn set_state(&mut self, ch: usize, ctrl: usize, st: ControllerState) -> Result<()> {
+        self.check(ch, ctrl)?;
+        let name = &self.params.controllers[ctrl].name;
+        for (label, v) in ["x1", "x2", "a1", "a2", "theta", "dtheta"].iter().zip(st.as_array()) {
+            if !(v.is_finite() && v.abs() <= MAX_STATE) {
+                return Err(Error::InvalidParameter {
+                    name: format!("state {label} of controller {name}"),
+                    value: v,
+                    expected: format!("must be finite with magnitude <= {MAX_STATE}"),
+                });
+            }
+        }
+        self.write_state(ch, ctrl, st);
+        Ok(())
+    }
+
+    fn control(&self, ch: usize, ctrl: usize, control: Control) -> Result<f64> {
+        self.check(ch, ctrl)?;
+        let n = self.n();
+        Ok(self.controls[(ch / L) * N_CONTROLS * n + slot(control.index(), ctrl, n)][ch % L])
+    }
+
+    fn set_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) -> Result<()> {
+        self.check(ch, ctrl)?;
+        validate_control(&self.params.controllers[ctrl].name, control, value, self.params.dt)?;
+        *self.control_slot(ch, ctrl, control) = value;
+        Ok(())
+    }
+
+    /// Integrates `steps` fixed steps for every character. Allocation-free.
+    fn integrate(&mut self, steps: u64) {
+        let n = self.n();
+        let (vs, cs) = (N_VARS * n, N_CONTROLS * n);
+        let h = self.params.dt;
+        for (state, controls) in self.state.chunks_exact_mut(vs).zip(self.controls.chunks_exact(cs)) {
+            // Block-outer: a block's working set stays in L1 across all its steps.
+            for _ in 0..steps {
+                rk4_step(&self.topo, controls, state, &mut self.scratch, h);
+            }
+        }
+    }
+
+    fn step(&mut self, steps: u64) {
+        self.integrate(steps);
+        self.clock.add_steps(steps);
+    }
+
+    fn advance(&mut self, frame_time: f64) -> Result<u64> {
+        let due = self.clock.advance(frame_time)?;
+        self.integrate(due);
+        Ok(due)
+    }
+}
+
+macro_rules! common_accessors {
+    () => {
+        /// The parameters the network was built from (initial control values).
+        pub fn params(&self) -> &NetworkParams {
+            &self.inner.params
+        }
+
+        /// Number of controllers.
+        pub fn n_controllers(&self) -> usize {
+            self.inner.n()
+        }
+
+        /// Simulated time, s.
+        pub fn time(&self) -> f64 {
+            self.inner.clock.time()
+        }
+
+        /// Fixed steps taken.
+        pub fn steps(&self) -> u64 {
+            self.inner.clock.steps()
+        }
+
+        /// Takes `steps` fixed steps of `params().dt`.
+        pub fn step(&mut self, steps: u64) {
+            self.inner.step(steps)
+        }
+
+        /// Advances by a frame time of the caller's choosing: takes the whole fixed steps
+        /// now due (the remainder carries to the next call) and returns how many.
+        pub fn advance(&mut self, frame_time: f64) -> Result<u64> {
+            self.inner.advance(frame_time)
+        }
+    };
+}
+
+/// One character's network.
+#[derive(Debug, Clone)]
+pub struct Network {
+    inner: Lanes<1>,
+}
+
+impl Network {
+    /// Builds a network at its start state ([`NetworkParams::start_state`]).
+    pub fn new(params: &NetworkParams) -> Result<Self> {
+        Ok(Network { inner: Lanes::new(params, 1)? })
+    }
+
+    common_accessors!();
+
+    /// State of controller `ctrl`.
+    pub fn state(&self, ctrl: usize) -> Result<ControllerState> {
+        self.inner.read_state(0, ctrl)
+    }
+
+    /// Replaces the state of controller `ctrl` (finite values only).
+    pub fn set_state(&mut self, ctrl: usize, state: ControllerState) -> Result<()> {
+        self.inner.set_state(0, ctrl, state)
+    }
+
+    /// Current value of a runtime control.
+    pub fn control(&self, ctrl: usize, control: Control) -> Result<f64> {
+        self.inner.control(0, ctrl, control)
+    }
+
+    /// Changes a runtime control; takes effect from the next step.
+    pub fn set_control(&mut self, ctrl: usize, control: Control, value: f64) -> Result<()> {
+        self.inner.set_control(0, ctrl, control, value)
+    }
+}
+
+/// Many independent characters of one network model, stepped together.
+#[derive(Debug, Clone)]
+pub struct NetworkBatch {
+    inner: Lanes<BATCH_LANES>,
+}
+
+impl NetworkBatch {
+    /// `n_characters` copies of the network, each at the start state.
+    pub fn new(params: &NetworkParams, n_characters: usize) -> Result<Self> {
+        Ok(NetworkBatch { inner: Lanes::new(params, n_characters)? })
+    }
+
+    common_accessors!();
+
+    /// Number of characters.
+    pub fn n_characters(&self) -> usize {
+        self.inner.n_chars
+    }
+
+    /// State of controller `ctrl` of character `ch`.
+    pub fn state(&self, ch: usize, ctrl: usize) -> Result<ControllerState> {
+        self.inner.read_state(ch, ctrl)
+    }
+
+    /// Replaces the state of one controller of one character.
+    pub fn set_state(&mut self, ch: usize, ctrl: usize, state: ControllerState) -> Result<()> {
+        self.inner.set_state(ch, ctrl, state)
+    }
+
+    /// Current value of a runtime control of one character.
+    pub fn control(&self, ch: usize, ctrl: usize, control: Control) -> Result<f64> {
+        self.inner.control(ch, ctrl, control)
+    }
+
+    /// Changes a runtime control of one character.
+    pub fn set_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) -> Result<()> {
+        self.inner.set_control(ch, ctrl, control, value)
+    }
+}

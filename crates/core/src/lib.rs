@@ -1,0 +1,14 @@
+//! cpgmotion-core: the single source of truth for cpgmotion's motion.
+//!
+//! Pure Rust with no operating-system dependency (it builds for
+//! `wasm32-unknown-unknown`); the Python and browser fronts are thin bindings over it.
+//! See the repository README's ARCHITECTURE section for the map.
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod cpg;
+pub mod error;
+pub mod math;
+
+pub use error::{Error, Result};

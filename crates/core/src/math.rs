@@ -1,0 +1,20 @@
+//! Transcendental functions, all through one place: `libm` gives the same bits on every
+//! target (native and wasm), where the platform's libm would not.
+
+/// Sine.
+#[inline]
+pub fn sin(x: f64) -> f64 {
+    libm::sin(x)
+}
+
+/// Cosine.
+#[inline]
+pub fn cos(x: f64) -> f64 {
+    libm::cos(x)
+}
+
+/// Four-quadrant arctangent of y/x.
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    libm::atan2(y, x)
+}
