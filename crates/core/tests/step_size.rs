@@ -42,7 +42,7 @@ fn default_step_is_the_largest_accurate_candidate() {
         ("figure 2(a)", NetworkParams::humanoid(DEFAULT_STIFFNESS), true),
         ("2.5 Hz", NetworkParams::humanoid(DEFAULT_STIFFNESS * 6.25), false),
     ];
-    let candidates = [1.0 / 120.0, 1.0 / 240.0, 1.0 / 480.0, 1.0 / 960.0];
+    let candidates = [1.0 / 120.0, 1.0 / 240.0, 1.0 / 360.0, 1.0 / 480.0, 1.0 / 600.0, 1.0 / 720.0, 1.0 / 960.0];
     let mut worst = vec![0.0f64; candidates.len()];
     for (name, params, doublings) in &scenarios {
         let reference = angles(params, 1e-5, *doublings);
@@ -55,6 +55,8 @@ fn default_step_is_the_largest_accurate_candidate() {
     let chosen = candidates.iter().position(|&dt| dt == DEFAULT_DT).expect("default is a candidate");
     assert!(worst[chosen] < 1e-4, "default step error {:.3e} rad", worst[chosen]);
     assert!(chosen > 0, "default is the largest candidate; widen the candidates");
-    assert!(worst[chosen - 1] >= 1e-4, "a larger step (1/{:.0} s) is accurate enough: {:.3e}", 1.0 / candidates[chosen - 1], worst[chosen - 1]);
+    for j in 0..chosen {
+        assert!(worst[j] >= 1e-4, "a larger step (1/{:.0} s) is accurate enough: {:.3e}", 1.0 / candidates[j], worst[j]);
+    }
 }
 

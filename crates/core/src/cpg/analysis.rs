@@ -45,12 +45,33 @@ pub fn measure(signal: &[f64], dt: f64) -> Option<Oscillation> {
     }
     let (first, last) = (crossings[0], crossings[crossings.len() - 1]);
     let window = &signal[(first / dt).floor() as usize..=((last / dt).ceil() as usize).min(signal.len() - 1)];
-    let (lo, hi) = window.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    let (hi, lo) = (extremum(window, 1.0), -extremum(window, -1.0));
     if !(hi - lo > 1e-9) {
         return None;
     }
     let cycles = crossings.len() - 1;
     Some(Oscillation { frequency: cycles as f64 / (last - first), amplitude: 0.5 * (hi - lo), mean: m, cycles })
+}
+
+/// Largest value of `sign * signal`, refined by the parabola through the best sample and
+/// its neighbours, so the peak of a smooth signal is found to O(dt^4) instead of O(dt^2).
+fn extremum(signal: &[f64], sign: f64) -> f64 {
+    let (i, &best) = signal
+        .iter()
+        .enumerate()
+        .max_by(|a, b| (sign * a.1).total_cmp(&(sign * b.1)))
+        .expect("non-empty window");
+    let best = sign * best;
+    if i == 0 || i + 1 == signal.len() {
+        return best;
+    }
+    let (l, r) = (sign * signal[i - 1], sign * signal[i + 1]);
+    let curvature = l - 2.0 * best + r;
+    if curvature < 0.0 {
+        best - 0.125 * (r - l) * (r - l) / curvature
+    } else {
+        best
+    }
 }
 
 /// Phase of `other` behind `reference`, in radians within (-pi, pi]: the circular mean,

@@ -1,7 +1,9 @@
-//! The equations of the network (DESIGN section 2), evaluated for `L` independent
-//! characters at once ("lanes"). The same code serves one character (`L = 1`, plain
-//! scalars) and batches (`L = 8`, which the compiler vectorises), so single and batched
-//! runs are bit-identical.
+//! The equations of the network (DESIGN section 2), written once over a [`Lane`]: a
+//! plain `f64` for one character, or a SIMD vector of four independent characters for
+//! batches. The two neurons of an oscillator, and the angle with its velocity, travel
+//! as [`Lane::Pair`]s, which keeps the equations short. Every lane does
+//! the same IEEE operations in the same order, so single and batched runs are
+//! bit-identical.
 //!
 //! Per controller i, neuron j in {1, 2}, with [u]+ = max(u, 0):
 //!
@@ -13,33 +15,159 @@
 //! theta'' = k (y - theta) - b theta'
 //! ```
 
-use super::params::{Control, NetworkParams};
+use super::params::NetworkParams;
+use std::ops::{Add, AddAssign, Mul, Sub};
+use wide::f64x4;
 
-/// Number of state variables per controller.
+/// Number of state variables per controller (x1, x2, a1, a2, theta, dtheta).
 pub const N_VARS: usize = 6;
-/// Index of the firing rate x_1 in a controller's state.
-pub const X1: usize = 0;
-/// Index of the firing rate x_2.
-pub const X2: usize = 1;
-/// Index of the adaptation a_1.
-pub const A1: usize = 2;
-/// Index of the adaptation a_2.
-pub const A2: usize = 3;
-/// Index of the joint angle theta, rad.
-pub const THETA: usize = 4;
-/// Index of the joint velocity dtheta/dt, rad/s.
-pub const DTHETA: usize = 5;
-/// Number of runtime controls per controller.
-pub const N_CONTROLS: usize = 4;
 
-/// `[u]+`. Written as a comparison (not `f64::max`) so that native and wasm agree
-/// on every input, signed zeros included.
+/// `[u]+`. Written as a comparison (not `f64::max`) so that every target agrees on
+/// every input, signed zeros and NaN included.
 #[inline(always)]
 pub fn pos(u: f64) -> f64 {
     if u > 0.0 {
         u
     } else {
         0.0
+    }
+}
+
+/// Arithmetic on the values the equations use.
+pub trait Arith: Copy + std::fmt::Debug + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + AddAssign {
+    /// `[u]+` element-wise, with [`pos`]'s semantics.
+    fn pos(self) -> Self;
+}
+
+/// A value per character: `f64` (one) or `f64x4` (four, in SIMD registers).
+pub trait Lane: Arith {
+    /// Two lanes side by side (neuron 1 and 2, or angle and velocity).
+    type Pair: Arith;
+    /// Characters per value.
+    const WIDTH: usize;
+    /// The same number in every lane.
+    fn splat(v: f64) -> Self;
+    /// Lane `l`.
+    fn get(&self, l: usize) -> f64;
+    /// Sets lane `l`.
+    fn set(&mut self, l: usize, v: f64);
+    /// `(a, b)`.
+    fn pair(a: Self, b: Self) -> Self::Pair;
+    /// The two halves of a pair.
+    fn unpair(p: Self::Pair) -> (Self, Self);
+    /// `(v, v)`.
+    fn splat_pair(v: f64) -> Self::Pair {
+        Self::pair(Self::splat(v), Self::splat(v))
+    }
+    /// `(b, a)` from `(a, b)`.
+    fn swap(p: Self::Pair) -> Self::Pair {
+        let (a, b) = Self::unpair(p);
+        Self::pair(b, a)
+    }
+}
+
+impl Arith for f64 {
+    #[inline(always)]
+    fn pos(self) -> Self {
+        pos(self)
+    }
+}
+
+impl Arith for f64x4 {
+    #[inline(always)]
+    fn pos(self) -> Self {
+        // Select, not max: NaN and -0.0 give +0.0 exactly as the scalar `pos`.
+        self.simd_gt(f64x4::ZERO).select(self, f64x4::ZERO)
+    }
+}
+
+impl Lane for f64 {
+    type Pair = Two<f64>;
+    const WIDTH: usize = 1;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        v
+    }
+    fn get(&self, _: usize) -> f64 {
+        *self
+    }
+    fn set(&mut self, _: usize, v: f64) {
+        *self = v;
+    }
+    #[inline(always)]
+    fn pair(a: f64, b: f64) -> Two<f64> {
+        Two([a, b])
+    }
+    #[inline(always)]
+    fn unpair(p: Two<f64>) -> (f64, f64) {
+        (p.0[0], p.0[1])
+    }
+}
+
+/// Two lane values side by side.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Two<T>([T; 2]);
+
+impl<T: Arith> Add for Two<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, r: Self) -> Self {
+        Two([self.0[0] + r.0[0], self.0[1] + r.0[1]])
+    }
+}
+
+impl<T: Arith> Sub for Two<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, r: Self) -> Self {
+        Two([self.0[0] - r.0[0], self.0[1] - r.0[1]])
+    }
+}
+
+impl<T: Arith> Mul for Two<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, r: Self) -> Self {
+        Two([self.0[0] * r.0[0], self.0[1] * r.0[1]])
+    }
+}
+
+impl<T: Arith> AddAssign for Two<T> {
+    #[inline(always)]
+    fn add_assign(&mut self, r: Self) {
+        *self = *self + r;
+    }
+}
+
+impl<T: Arith> Arith for Two<T> {
+    #[inline(always)]
+    fn pos(self) -> Self {
+        Two([self.0[0].pos(), self.0[1].pos()])
+    }
+}
+
+impl Lane for f64x4 {
+    type Pair = Two<f64x4>;
+    const WIDTH: usize = 4;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        f64x4::splat(v)
+    }
+    fn get(&self, l: usize) -> f64 {
+        self.as_array()[l]
+    }
+    fn set(&mut self, l: usize, v: f64) {
+        let mut a = self.to_array();
+        a[l] = v;
+        *self = f64x4::new(a);
+    }
+    #[inline(always)]
+    fn pair(a: f64x4, b: f64x4) -> Two<f64x4> {
+        Two([a, b])
+    }
+    #[inline(always)]
+    fn unpair(p: Two<f64x4>) -> (f64x4, f64x4) {
+        (p.0[0], p.0[1])
     }
 }
 
@@ -58,8 +186,8 @@ struct Constants {
 #[derive(Debug, Clone)]
 pub struct Topology {
     constants: Vec<Constants>,
-    /// Incoming edges of controller i are `edges[row_start[i]..row_start[i + 1]]`.
-    row_start: Vec<usize>,
+    /// Incoming edges of controller i are `edges[rows[i].0..rows[i].1]`.
+    rows: Vec<(usize, usize)>,
     edges: Vec<(usize, f64)>,
 }
 
@@ -78,15 +206,15 @@ impl Topology {
                 feedback: c.oscillator.feedback_gain,
             })
             .collect();
-        let mut row_start = Vec::with_capacity(n + 1);
+        let mut rows = Vec::with_capacity(n);
         let mut edges = Vec::with_capacity(params.couplings.len());
-        row_start.push(0);
         for i in 0..n {
+            let start = edges.len();
             // Edges keep the order in which they were given, so sums are reproducible.
             edges.extend(params.couplings.iter().filter(|c| c.to == i).map(|c| (c.from, c.weight)));
-            row_start.push(edges.len());
+            rows.push((start, edges.len()));
         }
-        Topology { constants, row_start, edges }
+        Topology { constants, rows, edges }
     }
 
     /// Number of controllers.
@@ -100,116 +228,163 @@ impl Topology {
     }
 }
 
-/// Index of variable `var` of controller `ctrl` in a lane block of `n` controllers.
-#[inline(always)]
-pub fn slot(var: usize, ctrl: usize, n: usize) -> usize {
-    var * n + ctrl
+/// The state of one controller: firing rates (x1, x2), adaptations (a1, a2) and the
+/// joint (theta, dtheta).
+#[derive(Debug, Clone, Copy)]
+pub struct Vars<T: Lane> {
+    /// (x1, x2).
+    pub x: T::Pair,
+    /// (a1, a2).
+    pub a: T::Pair,
+    /// (theta, dtheta).
+    pub joint: T::Pair,
 }
 
-/// Time derivative of a block of `L` characters.
+impl<T: Lane> Vars<T> {
+    /// All zero.
+    pub fn zero() -> Self {
+        Vars { x: T::splat_pair(0.0), a: T::splat_pair(0.0), joint: T::splat_pair(0.0) }
+    }
+
+    /// The six variables in the order x1, x2, a1, a2, theta, dtheta.
+    pub fn unpack(&self) -> [T; N_VARS] {
+        let ((x1, x2), (a1, a2), (th, dth)) = (T::unpair(self.x), T::unpair(self.a), T::unpair(self.joint));
+        [x1, x2, a1, a2, th, dth]
+    }
+
+    /// The inverse of [`Vars::unpack`].
+    pub fn pack([x1, x2, a1, a2, th, dth]: [T; N_VARS]) -> Self {
+        Vars { x: T::pair(x1, x2), a: T::pair(a1, a2), joint: T::pair(th, dth) }
+    }
+
+    #[inline(always)]
+    fn axpy(&self, h: T::Pair, d: &Self) -> Self {
+        Vars { x: self.x + h * d.x, a: self.a + h * d.a, joint: self.joint + h * d.joint }
+    }
+
+    #[inline(always)]
+    fn accumulate(&mut self, h: T::Pair, d: &Self) {
+        self.x += h * d.x;
+        self.a += h * d.a;
+        self.joint += h * d.joint;
+    }
+}
+
+/// The runtime controls of one controller: PD (stiffness, damping) and tonic (c1, c2).
+#[derive(Debug, Clone, Copy)]
+pub struct Controls<T: Lane> {
+    /// (stiffness k, damping b).
+    pub pd: T::Pair,
+    /// (c1, c2).
+    pub tonic: T::Pair,
+}
+
+impl<T: Lane> Controls<T> {
+    /// All zero.
+    pub fn zero() -> Self {
+        Controls { pd: T::splat_pair(0.0), tonic: T::splat_pair(0.0) }
+    }
+}
+
+/// Time derivative of one block: calls `emit(i, d_i)` for every controller i in order,
+/// so the caller folds each slope into its sums while it is still in registers.
 ///
-/// `state` and `out`: `N_VARS * n` lane vectors, variable-major (`slot`).
-/// `controls`: `N_CONTROLS * n` lane vectors (stiffness, damping, tonic1, tonic2).
-/// `rates`: scratch of `2 * n` lane vectors for the rectified firing rates.
+/// `state`: one [`Vars`] per controller; `rates`: `([x1]+, [x2]+)` of each;
+/// `controls`: one [`Controls`] per controller.
 #[inline(always)]
-pub fn derivative<const L: usize>(
+pub fn derivative<T: Lane>(
     topo: &Topology,
-    controls: &[[f64; L]],
-    state: &[[f64; L]],
-    rates: &mut [[f64; L]],
-    out: &mut [[f64; L]],
+    controls: &[Controls<T>],
+    state: &[Vars<T>],
+    rates: &[T::Pair],
+    mut emit: impl FnMut(usize, Vars<T>),
 ) {
-    let n = topo.len();
-    let (pos1, pos2) = rates.split_at_mut(n);
-    for i in 0..n {
-        let (x1, x2) = (&state[slot(X1, i, n)], &state[slot(X2, i, n)]);
-        for l in 0..L {
-            pos1[i][l] = pos(x1[l]);
-            pos2[i][l] = pos(x2[l]);
+    let per_controller = state.iter().zip(controls).zip(&topo.constants).zip(&topo.rows).zip(rates);
+    for (i, ((((s, ctl), c), &(e0, e1)), &p)) in per_controller.enumerate() {
+        let mut inh = T::splat_pair(0.0);
+        for &(from, weight) in &topo.edges[e0..e1] {
+            inh += T::splat_pair(weight) * rates[from];
         }
-    }
-    for i in 0..n {
-        let c = topo.constants[i];
-        let mut inh1 = [0.0; L];
-        let mut inh2 = [0.0; L];
-        for &(from, weight) in &topo.edges[topo.row_start[i]..topo.row_start[i + 1]] {
-            for l in 0..L {
-                inh1[l] += weight * pos1[from][l];
-                inh2[l] += weight * pos2[from][l];
-            }
-        }
-        let k = &controls[slot(Control::Stiffness.index(), i, n)];
-        let b = &controls[slot(Control::Damping.index(), i, n)];
-        let c1 = &controls[slot(Control::Tonic1.index(), i, n)];
-        let c2 = &controls[slot(Control::Tonic2.index(), i, n)];
-        for l in 0..L {
-            let x1 = state[slot(X1, i, n)][l];
-            let x2 = state[slot(X2, i, n)][l];
-            let a1 = state[slot(A1, i, n)][l];
-            let a2 = state[slot(A2, i, n)][l];
-            let theta = state[slot(THETA, i, n)][l];
-            let dtheta = state[slot(DTHETA, i, n)][l];
-            let (p1, p2) = (pos1[i][l], pos2[i][l]);
-            let fb1 = c.feedback * pos(theta);
-            let fb2 = c.feedback * pos(-theta);
-            out[slot(X1, i, n)][l] = (c1[l] - x1 - c.mutual * p2 - c.beta * a1 - inh1[l] - fb1) * c.inv_tau_x;
-            out[slot(X2, i, n)][l] = (c2[l] - x2 - c.mutual * p1 - c.beta * a2 - inh2[l] - fb2) * c.inv_tau_x;
-            out[slot(A1, i, n)][l] = (p1 - a1) * c.inv_tau_a;
-            out[slot(A2, i, n)][l] = (p2 - a2) * c.inv_tau_a;
-            out[slot(THETA, i, n)][l] = dtheta;
-            out[slot(DTHETA, i, n)][l] = k[l] * ((p1 - p2) - theta) - b[l] * dtheta;
-        }
+        let (theta, dtheta) = T::unpair(s.joint);
+        let (p1, p2) = T::unpair(p);
+        let (k, b) = T::unpair(ctl.pd);
+        let zero = T::splat(0.0);
+        // Neuron 1 is inhibited by a positive angle, neuron 2 by a negative one.
+        let feedback = T::splat_pair(c.feedback) * T::pair(theta, zero - theta).pos();
+        let drive = ctl.tonic - s.x - T::splat_pair(c.mutual) * T::swap(p) - T::splat_pair(c.beta) * s.a - inh - feedback;
+        emit(
+            i,
+            Vars {
+                x: drive * T::splat_pair(c.inv_tau_x),
+                a: (p - s.a) * T::splat_pair(c.inv_tau_a),
+                joint: T::pair(dtheta, k * ((p1 - p2) - theta) - b * dtheta),
+            },
+        );
     }
 }
 
-/// Scratch buffers of one RK4 step for a block of `L` characters, allocated once.
+/// Scratch buffers of one RK4 step for a block, allocated once: two stages with their
+/// firing rates (each stage is read while the next is written) and the running sum.
 #[derive(Debug, Clone)]
-pub struct Rk4Scratch<const L: usize> {
-    k: [Vec<[f64; L]>; 4],
-    stage: Vec<[f64; L]>,
-    rates: Vec<[f64; L]>,
+pub struct Rk4Scratch<T: Lane> {
+    stages: [Vec<Vars<T>>; 2],
+    rates: [Vec<T::Pair>; 3],
+    sum: Vec<Vars<T>>,
 }
 
-impl<const L: usize> Rk4Scratch<L> {
+impl<T: Lane> Rk4Scratch<T> {
     /// Scratch for `n` controllers.
     pub fn new(n: usize) -> Self {
-        let v = || vec![[0.0; L]; N_VARS * n];
-        Rk4Scratch { k: [v(), v(), v(), v()], stage: v(), rates: vec![[0.0; L]; 2 * n] }
+        let v = || vec![Vars::zero(); n];
+        let r = || vec![T::splat_pair(0.0); n];
+        Rk4Scratch { stages: [v(), v()], rates: [r(), r(), r()], sum: v() }
     }
 }
 
-/// One classical RK4 step of size `h` for a block, in place.
-pub fn rk4_step<const L: usize>(
+/// `steps` classical RK4 steps of size `h` for a block, in place:
+/// `y += h/6 k1 + h/3 k2 + h/3 k3 + h/6 k4` each step. Each slope goes into the running
+/// sum and the next stage (with its firing rates) as soon as it is computed, and the
+/// last stage leaves the next step's start ready: one pass per stage, none between.
+pub fn rk4_steps<T: Lane>(
     topo: &Topology,
-    controls: &[[f64; L]],
-    state: &mut [[f64; L]],
-    scratch: &mut Rk4Scratch<L>,
+    controls: &[Controls<T>],
+    state: &mut [Vars<T>],
+    scratch: &mut Rk4Scratch<T>,
     h: f64,
+    steps: u64,
 ) {
-    let Rk4Scratch { k, stage, rates } = scratch;
-    let [k1, k2, k3, k4] = k;
-    let half = 0.5 * h;
-    derivative(topo, controls, state, rates, k1);
-    combine(stage, state, k1, half);
-    derivative(topo, controls, stage, rates, k2);
-    combine(stage, state, k2, half);
-    derivative(topo, controls, stage, rates, k3);
-    combine(stage, state, k3, h);
-    derivative(topo, controls, stage, rates, k4);
-    let sixth = h / 6.0;
-    for s in 0..state.len() {
-        for l in 0..L {
-            state[s][l] += sixth * (k1[s][l] + 2.0 * k2[s][l] + 2.0 * k3[s][l] + k4[s][l]);
-        }
+    let Rk4Scratch { stages: [a, b], rates: [r0, ra, rb], sum } = scratch;
+    // Equal lengths, stated once, let the compiler drop the per-controller bounds checks.
+    let n = state.len();
+    assert!(controls.len() == n && topo.len() == n && a.len() == n && b.len() == n && sum.len() == n);
+    assert!(r0.len() == n && ra.len() == n && rb.len() == n);
+    let (half, third, sixth, full) = (T::splat_pair(0.5 * h), T::splat_pair(h / 3.0), T::splat_pair(h / 6.0), T::splat_pair(h));
+    for ((r, s), su) in r0.iter_mut().zip(state.iter()).zip(sum.iter_mut()) {
+        *r = s.x.pos();
+        *su = *s;
     }
-}
-
-/// `out = base + h * slope`, lane-wise.
-#[inline(always)]
-fn combine<const L: usize>(out: &mut [[f64; L]], base: &[[f64; L]], slope: &[[f64; L]], h: f64) {
-    for ((o, b), d) in out.iter_mut().zip(base).zip(slope) {
-        for l in 0..L {
-            o[l] = b[l] + h * d[l];
-        }
+    for _ in 0..steps {
+        let y0 = &*state;
+        derivative(topo, controls, y0, r0, |i, d| {
+            a[i] = y0[i].axpy(half, &d);
+            ra[i] = a[i].x.pos();
+            sum[i].accumulate(sixth, &d);
+        });
+        derivative(topo, controls, a, ra, |i, d| {
+            b[i] = y0[i].axpy(half, &d);
+            rb[i] = b[i].x.pos();
+            sum[i].accumulate(third, &d);
+        });
+        derivative(topo, controls, b, rb, |i, d| {
+            a[i] = y0[i].axpy(full, &d);
+            ra[i] = a[i].x.pos();
+            sum[i].accumulate(third, &d);
+        });
+        derivative(topo, controls, a, ra, |i, d| {
+            let y = sum[i].axpy(sixth, &d);
+            state[i] = y;
+            sum[i] = y;
+            r0[i] = y.x.pos();
+        });
     }
 }

@@ -3,10 +3,10 @@
 //!
 //! How the defaults were chosen (measured with the numpy reference, see
 //! `tests/reference_cpg.py` and `docs/engine.md`):
-//! - `tau_x = 0.2 s, tau_a = 2.0 s` put the oscillator's free frequency near 0.19 Hz,
-//!   well below the slowest motion we fit (a slow walk at half speed, about 0.45 Hz),
-//!   so the PD resonance sets the frequency. DESIGN's "typical" tau_a/tau_x of 2 to 2.5
-//!   puts the free frequency near 0.5 Hz, where slow motions would no longer entrain.
+//! - `tau_x = 0.2 s, tau_a = 2.0 s` put the oscillator's free frequency near 0.25 Hz,
+//!   below the slowest motion we fit (a slow walk at half speed, about 0.45 Hz), so the
+//!   PD resonance sets the frequency. DESIGN's "typical" tau_a/tau_x of 2 to 2.5 puts
+//!   the free frequency near 0.5 Hz, where slow motions would no longer entrain.
 //! - `h_f = 5` and `b/k = 0.03 s` lock one controller within 3% of sqrt(k)/2pi from
 //!   0.5 to 3 Hz. DESIGN's typical h_f of 1 to 2.5 pins the frequency less tightly and,
 //!   in the coupled humanoid, loses the clean limit cycle above 2x speed. More damping
@@ -18,8 +18,10 @@
 //! - Couplings are inhibitory and mirror-consistent: every controller's input is that of
 //!   a hip, so the anti-phase gait (left side mirrored on the right) is an exact solution
 //!   with one common frequency. A hip drives its knee with the full hip-hip weight, a
-//!   shoulder takes 3/4 of it from its hip and 1/4 from the other shoulder, the pelvis
-//!   3/4 from the left hip and 1/4 from the right.
+//!   shoulder takes 3/4 of it from its hip and 1/4 from the other shoulder. The pelvis
+//!   (no mirror image) is inhibited by the left hip and excited by the right one at half
+//!   weight: both push it into anti-phase with the left hip, and it locks within a few
+//!   cycles (inhibition from both hips locks it several times more slowly).
 
 use super::params::{Controller, Coupling, NetworkParams, Oscillator};
 
@@ -36,11 +38,11 @@ pub const DEFAULT_DAMPING_RATIO: f64 = 0.03;
 /// Default stiffness: the PD resonance at 1 Hz, a walking stride.
 pub const DEFAULT_STIFFNESS: f64 = 4.0 * std::f64::consts::PI * std::f64::consts::PI;
 
-/// Default fixed step, s: the largest of 1/n s (n = 60, 120, 240, 480, ...) whose angle
+/// Default fixed step, s: the largest of 1/n s (n = 120, 240, 360, ..., 960) whose angle
 /// error against a 1e-5 s reference stays under 1e-4 rad over 30 s of the figure-2(a)
-/// scenario and of a 2.5 Hz run (`tests/step_size.rs` checks both, and that the next
-/// larger candidate fails).
-pub const DEFAULT_DT: f64 = 1.0 / 480.0;
+/// scenario and of a 2.5 Hz run (`tests/step_size.rs` checks both, and that every
+/// larger candidate fails). It divides every common frame time (1/30, 1/60, 1/120 s).
+pub const DEFAULT_DT: f64 = 1.0 / 600.0;
 
 /// Magnitude of the start imbalance of the neurons (see `Controller::start_bias`).
 const START_BIAS: f64 = 0.1;
@@ -91,8 +93,8 @@ impl NetworkParams {
             ("shoulder_r", "shoulder_l", 0.25 * w),
             ("hip_r", "shoulder_r", 0.75 * w),
             ("shoulder_l", "shoulder_r", 0.25 * w),
-            ("hip_l", "pelvis", 0.75 * w),
-            ("hip_r", "pelvis", 0.25 * w),
+            ("hip_l", "pelvis", w),
+            ("hip_r", "pelvis", -0.5 * w),
         ];
         let couplings = edges.iter().map(|&(f, t, weight)| Coupling { from: idx(f), to: idx(t), weight }).collect();
         NetworkParams { controllers, couplings, dt: DEFAULT_DT }

@@ -3,13 +3,17 @@
 //! bit-identical.
 
 use super::clock::Accumulator;
-use super::dynamics::{rk4_step, slot, Rk4Scratch, Topology, A1, A2, DTHETA, N_CONTROLS, N_VARS, THETA, X1, X2};
+use super::dynamics::{rk4_steps, Controls, Lane, Rk4Scratch, Topology, Vars, N_VARS};
+use wide::f64x4;
 use super::params::{validate_control, Control, NetworkParams};
 use crate::error::{Error, Result};
 
-/// Characters integrated together in one lane block of a batch. Eight f64 lanes fill
-/// two AVX registers or four SSE2 / wasm SIMD ones.
-pub const BATCH_LANES: usize = 8;
+/// The lane type of batches: four characters per SIMD vector (one AVX register, two
+/// SSE2 or wasm SIMD ones).
+type BatchLane = f64x4;
+
+/// Characters integrated together in one lane block of a batch.
+pub const BATCH_LANES: usize = <BatchLane as Lane>::WIDTH;
 
 /// Largest number of characters in one batch.
 pub const MAX_CHARACTERS: usize = 1 << 20;
@@ -40,19 +44,13 @@ impl ControllerState {
         super::dynamics::pos(self.x1) - super::dynamics::pos(self.x2)
     }
 
+    /// In the order x1, x2, a1, a2, theta, dtheta.
     fn as_array(&self) -> [f64; N_VARS] {
-        let mut v = [0.0; N_VARS];
-        v[X1] = self.x1;
-        v[X2] = self.x2;
-        v[A1] = self.a1;
-        v[A2] = self.a2;
-        v[THETA] = self.theta;
-        v[DTHETA] = self.dtheta;
-        v
+        [self.x1, self.x2, self.a1, self.a2, self.theta, self.dtheta]
     }
 
-    fn from_array(v: [f64; N_VARS]) -> Self {
-        ControllerState { x1: v[X1], x2: v[X2], a1: v[A1], a2: v[A2], theta: v[THETA], dtheta: v[DTHETA] }
+    fn from_array([x1, x2, a1, a2, theta, dtheta]: [f64; N_VARS]) -> Self {
+        ControllerState { x1, x2, a1, a2, theta, dtheta }
     }
 }
 
@@ -80,21 +78,21 @@ impl NetworkParams {
     }
 }
 
-/// The engine behind both fronts: `n_chars` characters in blocks of `L` lanes.
+/// The engine behind both fronts: `n_chars` characters in blocks of `T::WIDTH` lanes.
 #[derive(Debug, Clone)]
-struct Lanes<const L: usize> {
+struct Lanes<T: Lane> {
     params: NetworkParams,
     topo: Topology,
     n_chars: usize,
-    /// `n_blocks * N_VARS * n` lane vectors; block b starts at `b * N_VARS * n`.
-    state: Vec<[f64; L]>,
-    /// `n_blocks * N_CONTROLS * n` lane vectors.
-    controls: Vec<[f64; L]>,
-    scratch: Rk4Scratch<L>,
+    /// `n_blocks * n` controller records; block b's are `state[b * n..(b + 1) * n]`.
+    state: Vec<Vars<T>>,
+    /// `n_blocks * n` control records, laid out as `state`.
+    controls: Vec<Controls<T>>,
+    scratch: Rk4Scratch<T>,
     clock: Accumulator,
 }
 
-impl<const L: usize> Lanes<L> {
+impl<T: Lane> Lanes<T> {
     fn new(params: &NetworkParams, n_chars: usize) -> Result<Self> {
         params.validate()?;
         if n_chars == 0 || n_chars > MAX_CHARACTERS {
@@ -103,15 +101,15 @@ impl<const L: usize> Lanes<L> {
             )));
         }
         let n = params.controllers.len();
-        let n_blocks = n_chars.div_ceil(L);
+        let n_blocks = n_chars.div_ceil(T::WIDTH);
         // Padding lanes of the last block stay at zero state with zero controls:
         // their derivatives are exactly zero, so they cost time but never produce NaN.
         let mut lanes = Lanes {
             params: params.clone(),
             topo: Topology::new(params),
             n_chars,
-            state: vec![[0.0; L]; n_blocks * N_VARS * n],
-            controls: vec![[0.0; L]; n_blocks * N_CONTROLS * n],
+            state: vec![Vars::zero(); n_blocks * n],
+            controls: vec![Controls::zero(); n_blocks * n],
             scratch: Rk4Scratch::new(n),
             clock: Accumulator::new(params.dt),
         };
@@ -119,7 +117,7 @@ impl<const L: usize> Lanes<L> {
         for ch in 0..n_chars {
             for (i, c) in params.controllers.iter().enumerate() {
                 for control in Control::ALL {
-                    *lanes.control_slot(ch, i, control) = c.control(control);
+                    lanes.write_control(ch, i, control, c.control(control));
                 }
                 lanes.write_state(ch, i, start[i]);
             }
@@ -141,31 +139,42 @@ impl<const L: usize> Lanes<L> {
         Ok(())
     }
 
-    fn control_slot(&mut self, ch: usize, ctrl: usize, control: Control) -> &mut f64 {
-        let n = self.n();
-        &mut self.controls[(ch / L) * N_CONTROLS * n + slot(control.index(), ctrl, n)][ch % L]
+    /// Index of the record of controller `ctrl` of character `ch`, and its lane.
+    fn record(&self, ch: usize, ctrl: usize) -> (usize, usize) {
+        ((ch / T::WIDTH) * self.n() + ctrl, ch % T::WIDTH)
     }
 
-    fn state_index(&self, ch: usize, var: usize, ctrl: usize) -> (usize, usize) {
-        let n = self.n();
-        ((ch / L) * N_VARS * n + slot(var, ctrl, n), ch % L)
+    /// The lane value holding `control` in a controls record, and which half of its pair.
+    fn control_half(c: &mut Controls<T>, control: Control) -> (&mut T::Pair, bool) {
+        match control {
+            Control::Stiffness => (&mut c.pd, false),
+            Control::Damping => (&mut c.pd, true),
+            Control::Tonic1 => (&mut c.tonic, false),
+            Control::Tonic2 => (&mut c.tonic, true),
+        }
+    }
+
+    fn write_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) {
+        let (r, l) = self.record(ch, ctrl);
+        let (pair, second) = Self::control_half(&mut self.controls[r], control);
+        let (mut a, mut b) = T::unpair(*pair);
+        if second { b.set(l, value) } else { a.set(l, value) }
+        *pair = T::pair(a, b);
     }
 
     fn read_state(&self, ch: usize, ctrl: usize) -> Result<ControllerState> {
         self.check(ch, ctrl)?;
-        let mut v = [0.0; N_VARS];
-        for (var, out) in v.iter_mut().enumerate() {
-            let (s, l) = self.state_index(ch, var, ctrl);
-            *out = self.state[s][l];
-        }
-        Ok(ControllerState::from_array(v))
+        let (r, l) = self.record(ch, ctrl);
+        Ok(ControllerState::from_array(self.state[r].unpack().map(|var| var.get(l))))
     }
 
     fn write_state(&mut self, ch: usize, ctrl: usize, st: ControllerState) {
-        for (var, value) in st.as_array().into_iter().enumerate() {
-            let (s, l) = self.state_index(ch, var, ctrl);
-            self.state[s][l] = value;
+        let (r, l) = self.record(ch, ctrl);
+        let mut vars = self.state[r].unpack();
+        for (var, value) in vars.iter_mut().zip(st.as_array()) {
+            var.set(l, value);
         }
+        self.state[r] = Vars::pack(vars);
     }
 
     fn set_state(&mut self, ch: usize, ctrl: usize, st: ControllerState) -> Result<()> {
@@ -186,27 +195,27 @@ impl<const L: usize> Lanes<L> {
 
     fn control(&self, ch: usize, ctrl: usize, control: Control) -> Result<f64> {
         self.check(ch, ctrl)?;
-        let n = self.n();
-        Ok(self.controls[(ch / L) * N_CONTROLS * n + slot(control.index(), ctrl, n)][ch % L])
+        let (r, l) = self.record(ch, ctrl);
+        let mut c = self.controls[r];
+        let (pair, second) = Self::control_half(&mut c, control);
+        let (a, b) = T::unpair(*pair);
+        Ok(if second { b.get(l) } else { a.get(l) })
     }
 
     fn set_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) -> Result<()> {
         self.check(ch, ctrl)?;
         validate_control(&self.params.controllers[ctrl].name, control, value, self.params.dt)?;
-        *self.control_slot(ch, ctrl, control) = value;
+        self.write_control(ch, ctrl, control, value);
         Ok(())
     }
 
     /// Integrates `steps` fixed steps for every character. Allocation-free.
     fn integrate(&mut self, steps: u64) {
         let n = self.n();
-        let (vs, cs) = (N_VARS * n, N_CONTROLS * n);
         let h = self.params.dt;
-        for (state, controls) in self.state.chunks_exact_mut(vs).zip(self.controls.chunks_exact(cs)) {
+        for (state, controls) in self.state.chunks_exact_mut(n).zip(self.controls.chunks_exact(n)) {
             // Block-outer: a block's working set stays in L1 across all its steps.
-            for _ in 0..steps {
-                rk4_step(&self.topo, controls, state, &mut self.scratch, h);
-            }
+            rk4_steps(&self.topo, controls, state, &mut self.scratch, h, steps);
         }
     }
 
@@ -260,7 +269,7 @@ macro_rules! common_accessors {
 /// One character's network.
 #[derive(Debug, Clone)]
 pub struct Network {
-    inner: Lanes<1>,
+    inner: Lanes<f64>,
 }
 
 impl Network {
@@ -295,7 +304,7 @@ impl Network {
 /// Many independent characters of one network model, stepped together.
 #[derive(Debug, Clone)]
 pub struct NetworkBatch {
-    inner: Lanes<BATCH_LANES>,
+    inner: Lanes<BatchLane>,
 }
 
 impl NetworkBatch {

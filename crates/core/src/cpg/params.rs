@@ -103,10 +103,6 @@ impl Control {
             ))),
         }
     }
-
-    pub(crate) fn index(self) -> usize {
-        self as usize
-    }
 }
 
 /// Largest `dt * sqrt(stiffness)` accepted. RK4 is stable up to about 2.8 on the

@@ -7,7 +7,8 @@ use crate::error::{Error, Result};
 /// A change of one runtime control at a given time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParameterChange {
-    /// When the change applies, s: before the first step that starts at or after it.
+    /// When the change applies, s: from the step whose start time is nearest to it
+    /// (a change half-way between two step starts applies at the earlier one).
     pub time: f64,
     /// The controller, or `None` for every controller.
     pub controller: Option<usize>,

@@ -1,0 +1,46 @@
+//! Stepping allocates nothing: a counting global allocator watches the hot paths.
+
+use cpgmotion_core::cpg::{Network, NetworkBatch, NetworkParams, DEFAULT_STIFFNESS};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    // Per thread: the test harness's own threads may allocate meanwhile.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn stepping_single_and_batched_networks_does_not_allocate() {
+    let p = NetworkParams::humanoid(DEFAULT_STIFFNESS);
+    let mut single = Network::new(&p).unwrap();
+    let mut batch = NetworkBatch::new(&p, 1000).unwrap();
+    let before = allocations();
+    single.step(500);
+    batch.step(50);
+    for _ in 0..100 {
+        single.advance(1.0 / 60.0).unwrap();
+        batch.advance(1.0 / 60.0).unwrap();
+    }
+    let after = allocations();
+    assert_eq!(after - before, 0, "allocations while stepping");
+    assert!(batch.time() > 1.0);
+}

@@ -1,0 +1,41 @@
+"""cpgmotion: Matsuoka neural oscillators driving PD controllers.
+
+The engine is the Rust core (``cpgmotion._native``); this package gives it a typed
+Python face (:func:`simulate` returning a :class:`Trace`), a CLI, figures and
+benchmarks. Units: time in s, stiffness in 1/s^2, damping in 1/s, angles in rad.
+"""
+
+from importlib.metadata import version
+
+from ._native import (
+    DEFAULT_DT,
+    DEFAULT_STIFFNESS,
+    HUMANOID_CONTROLLERS,
+    STATE_VARIABLES,
+    CpgmotionError,
+    Network,
+    NetworkBatch,
+    NetworkSpec,
+    measure_oscillation,
+    phase_lag,
+)
+from .engine import Change, Trace, simulate
+
+__version__ = version("cpgmotion")
+
+__all__ = [
+    "DEFAULT_DT",
+    "DEFAULT_STIFFNESS",
+    "HUMANOID_CONTROLLERS",
+    "STATE_VARIABLES",
+    "Change",
+    "CpgmotionError",
+    "Network",
+    "NetworkBatch",
+    "NetworkSpec",
+    "Trace",
+    "__version__",
+    "measure_oscillation",
+    "phase_lag",
+    "simulate",
+]

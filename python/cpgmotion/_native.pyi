@@ -1,0 +1,124 @@
+"""Type stubs of the native module (PyO3 bindings of cpgmotion-core).
+
+Units: time in s, stiffness in 1/s^2, damping in 1/s, angles in rad. State columns are
+``STATE_VARIABLES`` = (x1, x2, a1, a2, theta, dtheta).
+"""
+
+from typing import Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+
+DEFAULT_DT: float
+"""Default fixed integration step, s (1/600)."""
+DEFAULT_STIFFNESS: float
+"""Default stiffness, 1/s^2: the PD resonance at 1 Hz."""
+DEFAULT_DAMPING_RATIO: float
+"""Default damping / stiffness, s."""
+HUMANOID_CONTROLLERS: tuple[str, ...]
+"""hip_l hip_r knee_l knee_r pelvis shoulder_l shoulder_r."""
+STATE_VARIABLES: tuple[str, ...]
+"""Column order of state arrays: x1, x2, a1, a2, theta, dtheta."""
+CONTROLLER_KEYS: tuple[str, ...]
+"""Keys of a controller dict: name, stiffness, damping, tonic1, tonic2, tau_x, tau_a,
+beta, mutual_inhibition, feedback_gain, start_bias."""
+CONTROLS: tuple[str, ...]
+"""Runtime controls: stiffness, damping, tonic1, tonic2."""
+
+class CpgmotionError(ValueError):
+    """Every error of the core: a one-line message naming the parameter or input."""
+
+class NetworkSpec:
+    """Parameters of a network: controllers, coupling graph and fixed step.
+
+    ``controllers``: dicts with at least ``name`` and ``stiffness``; missing keys take the
+    defaults (damping = DEFAULT_DAMPING_RATIO * stiffness, tonic 1/1, default oscillator).
+    ``couplings``: (from, to, weight) by controller name; neuron j of ``to`` is inhibited
+    by ``weight * [x_j of from]+`` (a negative weight excites).
+    """
+
+    def __init__(
+        self,
+        controllers: Sequence[dict[str, float | str]],
+        couplings: Sequence[tuple[str, str, float]] = (),
+        dt: float = ...,
+    ) -> None: ...
+    @staticmethod
+    def humanoid(stiffness: float = ..., dt: float = ...) -> NetworkSpec:
+        """The paper's seven-controller humanoid, every controller at ``stiffness``,
+        integrated at ``dt`` s."""
+    @staticmethod
+    def single(name: str = "joint", stiffness: float = ..., dt: float = ...) -> NetworkSpec:
+        """One default controller."""
+    @property
+    def controller_names(self) -> list[str]: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def couplings(self) -> list[tuple[str, str, float]]: ...
+    def controllers(self) -> list[dict[str, float | str]]:
+        """Every controller as a dict with all of CONTROLLER_KEYS."""
+    def with_parameter(self, controller: str, parameter: str, value: float) -> NetworkSpec:
+        """A copy with one parameter (any CONTROLLER_KEYS but name) changed;
+        ``controller='*'`` changes every controller."""
+    def with_dt(self, dt: float) -> NetworkSpec: ...
+    def start_state(self) -> FloatArray:
+        """The state a network starts from, shape (n_controllers, 6)."""
+
+def simulate(
+    spec: NetworkSpec,
+    duration: float,
+    schedule: Sequence[tuple[float, str, str, float]] = (),
+    initial: FloatArray | None = None,
+) -> dict[str, FloatArray]:
+    """Simulates ``duration`` s under ``schedule`` entries (time, controller or '*',
+    control, value). Returns ``time`` (n_samples,) and ``theta dtheta y x1 x2 a1 a2``,
+    each (n_samples, n_controllers), sampled every dt from t = 0 (n_samples =
+    round(duration / dt) + 1). ``initial``: (n_controllers, 6) or None for the start
+    state."""
+
+def measure_oscillation(signal: FloatArray, dt: float) -> tuple[float, float, float, int] | None:
+    """(frequency Hz, amplitude, mean, whole cycles) of a 1-D signal (any stride) sampled
+    every dt s, or None with fewer than two whole cycles."""
+
+def phase_lag(reference: FloatArray, other: FloatArray, dt: float) -> float | None:
+    """Phase of ``other`` behind ``reference``, rad in (-pi, pi], or None."""
+
+class Network:
+    """One character's network, stepped in real time."""
+
+    def __init__(self, spec: NetworkSpec) -> None: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def controller_names(self) -> list[str]: ...
+    def step(self, n: int = 1) -> None:
+        """Takes ``n`` fixed steps (the GIL is released)."""
+    def advance(self, frame_time: float) -> int:
+        """Adds a frame time (s); takes the fixed steps now due and returns how many."""
+    def state(self) -> FloatArray:
+        """Shape (n_controllers, 6), columns STATE_VARIABLES."""
+    def set_state(self, state: FloatArray) -> None: ...
+    def control(self, controller: str, control: str) -> float: ...
+    def set_control(self, controller: str, control: str, value: float) -> None:
+        """``controller='*'`` sets every controller."""
+
+class NetworkBatch:
+    """Many independent characters of one network, stepped together."""
+
+    def __init__(self, spec: NetworkSpec, n_characters: int) -> None: ...
+    @property
+    def n_characters(self) -> int: ...
+    @property
+    def time(self) -> float: ...
+    def step(self, n: int = 1) -> None: ...
+    def advance(self, frame_time: float) -> int: ...
+    def state(self) -> FloatArray:
+        """Shape (n_characters, n_controllers, 6)."""
+    def theta(self) -> FloatArray:
+        """Shape (n_characters, n_controllers)."""
+    def set_control(self, character: int, controller: str, control: str, value: float) -> None: ...

@@ -1,0 +1,87 @@
+"""Speed of the engine, in nanoseconds per controller-step (one RK4 step of one controller).
+
+Each measurement times one native ``step(n)`` call with ``time.perf_counter``, so Python
+overhead is excluded; ``n`` is chosen so a call lasts about ``target_seconds``, and the
+best of ``repeats`` calls is kept.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+from typing import Callable
+
+import numpy as np
+
+from ._native import Network, NetworkBatch, NetworkSpec
+
+#: Characters in the batched measurement.
+N_CHARACTERS = 1000
+
+
+def _seconds(step: Callable[[int], None], n: int) -> float:
+    start = time.perf_counter()
+    step(n)
+    return time.perf_counter() - start
+
+
+def _best_seconds_per_step(step: Callable[[int], None], target_seconds: float, repeats: int) -> tuple[float, int]:
+    """Best seconds per ``step(1)`` over ``repeats`` calls of ``step(n)``, and ``n``."""
+    n = 1
+    while (elapsed := _seconds(step, n)) < 0.05 * target_seconds:
+        n *= 4
+    n = max(1, round(n * target_seconds / elapsed))
+    return min(_seconds(step, n) for _ in range(repeats)) / n, n
+
+
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def engine_benchmark(target_seconds: float = 0.5, repeats: int = 3) -> dict[str, float | int | str]:
+    """Measures the engine on the default humanoid network.
+
+    Parameters
+    ----------
+    target_seconds : float
+        Approximate duration of each timed call, s.
+    repeats : int
+        Timed calls per measurement; the fastest counts.
+
+    Returns
+    -------
+    dict
+        ``ns_per_controller_step_single`` (one character, ns) and
+        ``ns_per_controller_step_batch`` (``N_CHARACTERS`` characters stepped together, ns
+        per controller of one character), the step counts timed, and the context:
+        ``n_controllers``, ``n_characters``, ``dt`` (s), ``repeats``, ``python``,
+        ``numpy``, ``machine``, ``cpu``, ``cpu_count``, ``platform``.
+    """
+    spec = NetworkSpec.humanoid()
+    n_controllers = len(spec.controller_names)
+    single, steps_single = _best_seconds_per_step(Network(spec).step, target_seconds, repeats)
+    batch, steps_batch = _best_seconds_per_step(NetworkBatch(spec, N_CHARACTERS).step, target_seconds, repeats)
+    return {
+        "ns_per_controller_step_single": single * 1e9 / n_controllers,
+        "ns_per_controller_step_batch": batch * 1e9 / (n_controllers * N_CHARACTERS),
+        "steps_single": steps_single,
+        "steps_batch": steps_batch,
+        "n_controllers": n_controllers,
+        "n_characters": N_CHARACTERS,
+        "dt": spec.dt,
+        "repeats": repeats,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "machine": platform.machine(),
+        "cpu": _cpu_model(),
+        "cpu_count": os.cpu_count() or 1,
+        "platform": platform.platform(),
+    }

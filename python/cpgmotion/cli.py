@@ -1,0 +1,130 @@
+"""The ``cpgmotion`` command line.
+
+Every error of the core (``CpgmotionError``), bad option value and file error prints one
+line ``error: <message>`` to stderr and exits with code 2; typer's own usage errors keep
+their message and also exit with 2.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from ._native import DEFAULT_DT, CpgmotionError, NetworkSpec
+from .engine import simulate
+from .files import atomic_write, write_theta_csv
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_show_locals=False,
+    help="Matsuoka oscillators driving PD controllers (the humanoid network of the paper).",
+)
+
+#: Figures this CLI can draw, by number: the name of their function in ``figures``.
+FIGURES = {2: "figure2"}
+
+
+class OptionError(ValueError):
+    """A command-line option with a value the CLI cannot use."""
+
+
+def parse_tonic(text: str) -> tuple[float, float]:
+    """Parses ``C1,C2`` into two finite floats."""
+    try:
+        values = [float(part) for part in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != 2 or not all(math.isfinite(v) for v in values):
+        raise OptionError(f"invalid --tonic '{text}' (expected two finite numbers C1,C2, e.g. 1.2,0.8)")
+    return values[0], values[1]
+
+
+@app.command("simulate")
+def simulate_command(
+    stiffness: Annotated[float, typer.Option(help="Stiffness of every controller, 1/s^2.")],
+    duration: Annotated[float, typer.Option(help="Simulated time, s.")] = 30.0,
+    dt: Annotated[Optional[float], typer.Option(help=f"Fixed step, s (default 1/{1 / DEFAULT_DT:.0f}).")] = None,
+    tonic: Annotated[Optional[str], typer.Option(help="Tonic inputs C1,C2 of every controller.")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="CSV file to write (default: stdout).")] = None,
+) -> None:
+    """Simulate the humanoid network; write t and every controller's theta (rad) as CSV."""
+    spec = NetworkSpec.humanoid(stiffness, DEFAULT_DT if dt is None else dt)
+    if tonic is not None:
+        c1, c2 = parse_tonic(tonic)
+        spec = spec.with_parameter("*", "tonic1", c1).with_parameter("*", "tonic2", c2)
+    trace = simulate(spec, duration)
+    if out is None:
+        write_theta_csv(trace, sys.stdout)
+    else:
+        with atomic_write(out) as fh:
+            write_theta_csv(trace, fh)
+
+
+@app.command("figure")
+def figure_command(
+    number: Annotated[int, typer.Argument(help="Figure number of the paper (2).")],
+    out: Annotated[Path, typer.Option(help="Folder for the PNG files.")] = Path("out"),
+) -> None:
+    """Draw one of the paper's figures as PNG files, and print what was measured."""
+    if number not in FIGURES:
+        raise OptionError(f"no figure {number} (available: {', '.join(map(str, FIGURES))})")
+    from . import figures  # matplotlib loads only for the commands that draw
+
+    result = getattr(figures, FIGURES[number])(out)
+    for panel in result.panels:
+        print(panel.describe())
+    for path in result.paths:
+        print(f"wrote {path}")
+
+
+@app.command("bench")
+def bench_command(
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+) -> None:
+    """Measure the engine's speed in ns per controller-step (single character and batch)."""
+    from .bench import engine_benchmark
+
+    result = engine_benchmark()
+    if as_json:
+        print(json.dumps(result, indent=2))
+        return
+    table = Table(title="cpgmotion engine (default humanoid network)")
+    table.add_column("measure")
+    table.add_column("value", justify="right")
+    for key, value in result.items():
+        table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
+    Console().print(table)
+
+
+@app.command("demo")
+def demo_command(
+    out: Annotated[Path, typer.Option(help="Folder for the outputs.")] = Path("out"),
+) -> None:
+    """Simulate the default humanoid network; write humanoid.csv, figure 2 and summary.txt."""
+    from .demo import run_demo
+
+    demo = run_demo(out)
+    print(demo.summary, end="")
+    for path in demo.paths:
+        print(f"wrote {path}")
+
+
+def main() -> None:
+    """Entry point of the ``cpgmotion`` script."""
+    try:
+        app()
+    except (CpgmotionError, OptionError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,55 @@
+"""The core agrees with the plain numpy implementation of the same equations."""
+
+import numpy as np
+import pytest
+import reference_cpg
+
+from cpgmotion import STATE_VARIABLES, Change, NetworkSpec, simulate
+
+TOLERANCE = 1e-9
+DURATION = 10.0
+
+
+def max_differences(spec, duration, schedule=(), initial=None, **overrides):
+    """Largest |core - reference| of every recorded variable."""
+    core = simulate(spec, duration, schedule, initial)
+    reference = reference_cpg.simulate(spec, duration, schedule, initial, **overrides)
+    assert set(reference) == {"time", "y", *STATE_VARIABLES}
+    return {name: float(np.max(np.abs(getattr(core, name) - values))) for name, values in reference.items()}
+
+
+def test_humanoid_matches_reference_over_10_s():
+    differences = max_differences(NetworkSpec.humanoid(), DURATION)
+    assert max(differences.values()) <= TOLERANCE, differences
+
+
+def test_humanoid_matches_reference_under_a_schedule():
+    spec = NetworkSpec.humanoid()
+    k = spec.controllers()[0]["stiffness"]
+    schedule = [
+        Change(3.0, "hip_l", "stiffness", 1.5 * k),
+        Change(3.0, "*", "damping", 0.04 * k),
+        Change(6.0, "*", "tonic1", 1.3),
+        Change(6.0, "knee_r", "tonic2", 0.7),
+    ]
+    differences = max_differences(spec, DURATION, schedule)
+    assert max(differences.values()) <= TOLERANCE, differences
+    # The schedule matters: without it the run is far from the scheduled one.
+    unscheduled = simulate(spec, DURATION)
+    assert np.max(np.abs(unscheduled.theta - simulate(spec, DURATION, schedule).theta)) > 0.1
+
+
+def test_matches_reference_from_a_given_initial_state():
+    spec = NetworkSpec.humanoid()
+    initial = spec.start_state() + np.random.default_rng(7).normal(0.0, 0.2, (7, 6))
+    differences = max_differences(spec, DURATION, initial=initial)
+    assert max(differences.values()) <= TOLERANCE, differences
+
+
+@pytest.mark.parametrize(
+    "override",
+    [{"feedback_gain": 5.001}, {"tau_a": 2.001}, {"mutual_inhibition": 2.001}],
+)
+def test_comparison_fails_when_the_reference_differs(override):
+    differences = max_differences(NetworkSpec.humanoid(), DURATION, **override)
+    assert differences["theta"] > 1e3 * TOLERANCE, differences
