@@ -1,4 +1,5 @@
-"""The Python API: shapes of a Trace, schedules, and errors naming their parameter."""
+"""The Python API: shapes of a Trace, schedules, real-time and batched networks, and
+errors naming their parameter."""
 
 import dataclasses
 import math
@@ -12,6 +13,8 @@ from cpgmotion import (
     HUMANOID_CONTROLLERS,
     Change,
     CpgmotionError,
+    Network,
+    NetworkBatch,
     NetworkSpec,
     simulate,
 )
@@ -116,3 +119,43 @@ def test_valid_input_never_gives_nan(factor, tonic):
         assert np.all(np.isfinite(getattr(trace, name))), name
     # Finite and not trivially so: every controller moves.
     assert np.all(np.ptp(trace.theta[len(trace.time) // 2 :], axis=0) > 1e-3)
+
+
+def test_real_time_network_matches_the_offline_simulation_bit_for_bit():
+    spec = NetworkSpec.humanoid()
+    trace = simulate(spec, 2.0)
+    net = Network(spec)
+    for _ in range(120):  # 2 s at 60 fps through the accumulator
+        net.advance(1.0 / 60.0)
+    assert net.steps == trace.n_samples - 1
+    assert np.array_equal(net.state(), trace.final_state())
+
+
+def test_a_rejected_state_leaves_the_network_as_it_was():
+    net = Network(NetworkSpec.humanoid())
+    net.step(100)
+    before = net.state()
+    bad = before.copy()
+    bad[3, 4] = np.nan
+    with pytest.raises(CpgmotionError, match="theta of controller knee_r"):
+        net.set_state(bad)
+    assert np.array_equal(net.state(), before)
+    with pytest.raises(CpgmotionError, match="shape"):
+        net.set_state(before[:2])
+
+
+def test_batch_characters_follow_their_own_controls():
+    spec = NetworkSpec.humanoid()
+    batch = NetworkBatch(spec, 5)
+    batch.set_control(2, "*", "tonic1", 2.0)
+    batch.set_control(2, "*", "tonic2", 2.0)
+    batch.step(3000)
+    theta = batch.theta()
+    assert theta.shape == (5, 7) and batch.state().shape == (5, 7, 6)
+    single = Network(spec)
+    single.step(3000)
+    for character in (0, 1, 3, 4):
+        assert np.array_equal(theta[character], single.state()[:, 4])
+    assert np.abs(theta[2] - theta[0]).max() > 0.1
+    with pytest.raises(CpgmotionError, match="character 5 out of range"):
+        batch.set_control(5, "hip_l", "tonic1", 1.0)

@@ -334,13 +334,7 @@ impl Network {
 
     fn set_state(&mut self, state: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
         let states = states_from_array(self.inner.params(), &state)?;
-        // Validate every row before changing any, so a bad row leaves the state intact.
-        let mut next = self.inner.clone();
-        for (i, s) in states.into_iter().enumerate() {
-            next.set_state(i, s).map_err(py_err)?;
-        }
-        self.inner = next;
-        Ok(())
+        self.inner.set_states(&states).map_err(py_err)
     }
 
     fn control(&self, controller: &str, control: &str) -> PyResult<f64> {

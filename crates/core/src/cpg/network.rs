@@ -178,6 +178,12 @@ impl<T: Lane> Lanes<T> {
     }
 
     fn set_state(&mut self, ch: usize, ctrl: usize, st: ControllerState) -> Result<()> {
+        self.check_state(ch, ctrl, &st)?;
+        self.write_state(ch, ctrl, st);
+        Ok(())
+    }
+
+    fn check_state(&self, ch: usize, ctrl: usize, st: &ControllerState) -> Result<()> {
         self.check(ch, ctrl)?;
         let name = &self.params.controllers[ctrl].name;
         for (label, v) in ["x1", "x2", "a1", "a2", "theta", "dtheta"].iter().zip(st.as_array()) {
@@ -189,7 +195,6 @@ impl<T: Lane> Lanes<T> {
                 });
             }
         }
-        self.write_state(ch, ctrl, st);
         Ok(())
     }
 
@@ -288,6 +293,21 @@ impl Network {
     /// Replaces the state of controller `ctrl` (finite values only).
     pub fn set_state(&mut self, ctrl: usize, state: ControllerState) -> Result<()> {
         self.inner.set_state(0, ctrl, state)
+    }
+
+    /// Replaces the state of every controller, or of none if any value is invalid.
+    pub fn set_states(&mut self, states: &[ControllerState]) -> Result<()> {
+        let n = self.inner.n();
+        if states.len() != n {
+            return Err(Error::Invalid(format!("state has {} controllers, the network {n}", states.len())));
+        }
+        for (i, s) in states.iter().enumerate() {
+            self.inner.check_state(0, i, s)?;
+        }
+        for (i, s) in states.iter().enumerate() {
+            self.inner.write_state(0, i, *s);
+        }
+        Ok(())
     }
 
     /// Current value of a runtime control.

@@ -97,12 +97,7 @@ pub fn simulate(
     }
     let steps = steps as usize;
     if let Some(init) = initial {
-        if init.len() != n {
-            return Err(Error::Invalid(format!("initial state has {} controllers, the network {n}", init.len())));
-        }
-        for (i, s) in init.iter().enumerate() {
-            net.set_state(i, *s)?;
-        }
+        net.set_states(init)?;
     }
     let mut changes = schedule.to_vec();
     for c in &changes {
