@@ -80,7 +80,7 @@ impl NetworkParams {
 
 /// The engine behind both fronts: `n_chars` characters in blocks of `T::WIDTH` lanes.
 #[derive(Debug, Clone)]
-struct Lanes<T: Lane> {
+struct Engine<T: Lane> {
     params: NetworkParams,
     topo: Topology,
     n_chars: usize,
@@ -92,7 +92,7 @@ struct Lanes<T: Lane> {
     clock: Accumulator,
 }
 
-impl<T: Lane> Lanes<T> {
+impl<T: Lane> Engine<T> {
     fn new(params: &NetworkParams, n_chars: usize) -> Result<Self> {
         params.validate()?;
         if n_chars == 0 || n_chars > MAX_CHARACTERS {
@@ -104,7 +104,7 @@ impl<T: Lane> Lanes<T> {
         let n_blocks = n_chars.div_ceil(T::WIDTH);
         // Padding lanes of the last block stay at zero state with zero controls:
         // their derivatives are exactly zero, so they cost time but never produce NaN.
-        let mut lanes = Lanes {
+        let mut engine = Engine {
             params: params.clone(),
             topo: Topology::new(params),
             n_chars,
@@ -117,12 +117,12 @@ impl<T: Lane> Lanes<T> {
         for ch in 0..n_chars {
             for (i, c) in params.controllers.iter().enumerate() {
                 for control in Control::ALL {
-                    lanes.write_control(ch, i, control, c.control(control));
+                    engine.write_control(ch, i, control, c.control(control));
                 }
-                lanes.write_state(ch, i, start[i]);
+                engine.write_state(ch, i, start[i]);
             }
         }
-        Ok(lanes)
+        Ok(engine)
     }
 
     fn n(&self) -> usize {
@@ -274,13 +274,13 @@ macro_rules! common_accessors {
 /// One character's network.
 #[derive(Debug, Clone)]
 pub struct Network {
-    inner: Lanes<f64>,
+    inner: Engine<f64>,
 }
 
 impl Network {
     /// Builds a network at its start state ([`NetworkParams::start_state`]).
     pub fn new(params: &NetworkParams) -> Result<Self> {
-        Ok(Network { inner: Lanes::new(params, 1)? })
+        Ok(Network { inner: Engine::new(params, 1)? })
     }
 
     common_accessors!();
@@ -324,13 +324,13 @@ impl Network {
 /// Many independent characters of one network model, stepped together.
 #[derive(Debug, Clone)]
 pub struct NetworkBatch {
-    inner: Lanes<BatchLane>,
+    inner: Engine<BatchLane>,
 }
 
 impl NetworkBatch {
     /// `n_characters` copies of the network, each at the start state.
     pub fn new(params: &NetworkParams, n_characters: usize) -> Result<Self> {
-        Ok(NetworkBatch { inner: Lanes::new(params, n_characters)? })
+        Ok(NetworkBatch { inner: Engine::new(params, n_characters)? })
     }
 
     common_accessors!();
