@@ -33,11 +33,24 @@ pub(crate) fn positive(name: impl FnOnce() -> String, value: f64) -> Result<()> 
     }
 }
 
-/// Fails unless `value` is finite.
-pub(crate) fn finite(name: impl FnOnce() -> String, value: f64) -> Result<()> {
-    if value.is_finite() {
+/// Largest magnitude accepted for any parameter: far beyond every sensible value, and
+/// small enough that no product in the equations can overflow.
+pub const MAX_MAGNITUDE: f64 = 1e6;
+
+/// Fails unless `value` is finite, strictly positive and at most [`MAX_MAGNITUDE`].
+pub(crate) fn bounded_positive(name: impl FnOnce() -> String, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 && value <= MAX_MAGNITUDE {
         Ok(())
     } else {
-        Err(Error::InvalidParameter { name: name(), value, expected: "must be finite".into() })
+        Err(Error::InvalidParameter { name: name(), value, expected: format!("must be > 0 and <= {MAX_MAGNITUDE:e}") })
+    }
+}
+
+/// Fails unless `value` is finite with magnitude at most [`MAX_MAGNITUDE`].
+pub(crate) fn bounded(name: impl FnOnce() -> String, value: f64) -> Result<()> {
+    if value.is_finite() && value.abs() <= MAX_MAGNITUDE {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter { name: name(), value, expected: format!("must be finite, within +/-{MAX_MAGNITUDE:e}") })
     }
 }

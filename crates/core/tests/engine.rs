@@ -246,6 +246,9 @@ fn invalid_parameters_name_the_parameter() {
     expect_err(with(&|p| p.controllers[0].oscillator.tau_a = -2.0), "tau_a");
     expect_err(with(&|p| p.controllers[0].damping = f64::NAN), "damping");
     expect_err(with(&|p| p.controllers[0].tonic = [1.0, 0.0]), "tonic2");
+    // Finite but absurd: refused before anything can overflow.
+    expect_err(with(&|p| p.controllers[0].tonic = [f64::MAX, 1.0]), "tonic1 of controller hip_l");
+    expect_err(with(&|p| p.couplings[3].weight = -1e300), "weight of coupling");
     expect_err(with(&|p| p.couplings[0].weight = f64::NAN), "weight of coupling hip_l -> hip_r");
     expect_err(with(&|p| p.couplings[0].to = 99), "coupling 0");
     // A step too coarse for the stiffness would not be stable.

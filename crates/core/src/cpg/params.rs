@@ -5,7 +5,7 @@
 //! angles in radians (the controller angle is dimensionless in the paper; we call it
 //! radians because the conversion maps it onto joint angles).
 
-use crate::error::{finite, positive, Error, Result};
+use crate::error::{bounded, bounded_positive, positive, Error, Result};
 
 /// Constants of one Matsuoka oscillator (two mutually inhibiting neurons).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -113,10 +113,10 @@ impl Oscillator {
     /// Checks the constants and Matsuoka's oscillation condition
     /// `1 + tau_x/tau_a < w < 1 + beta`.
     pub fn validate(&self, who: &str) -> Result<()> {
-        positive(|| format!("tau_x of controller {who}"), self.tau_x)?;
-        positive(|| format!("tau_a of controller {who}"), self.tau_a)?;
-        positive(|| format!("beta of controller {who}"), self.beta)?;
-        finite(|| format!("feedback_gain of controller {who}"), self.feedback_gain)?;
+        bounded_positive(|| format!("tau_x of controller {who}"), self.tau_x)?;
+        bounded_positive(|| format!("tau_a of controller {who}"), self.tau_a)?;
+        bounded_positive(|| format!("beta of controller {who}"), self.beta)?;
+        bounded(|| format!("feedback_gain of controller {who}"), self.feedback_gain)?;
         if self.feedback_gain < 0.0 {
             return Err(Error::InvalidParameter {
                 name: format!("feedback_gain of controller {who}"),
@@ -142,7 +142,7 @@ impl Oscillator {
 /// Checks one runtime control value of controller `who`, given the step `dt`.
 pub(crate) fn validate_control(who: &str, control: Control, value: f64, dt: f64) -> Result<()> {
     let name = || format!("{} of controller {who}", control.name());
-    positive(name, value)?;
+    bounded_positive(name, value)?;
     if control == Control::Stiffness && dt * value.sqrt() > MAX_DT_TIMES_OMEGA {
         return Err(Error::InvalidParameter {
             name: name(),
@@ -244,7 +244,7 @@ impl NetworkParams {
                     self.controllers[cp.from].name
                 )));
             }
-            finite(|| format!("weight of coupling {} -> {}", self.controllers[cp.from].name, self.controllers[cp.to].name), cp.weight)?;
+            bounded(|| format!("weight of coupling {} -> {}", self.controllers[cp.from].name, self.controllers[cp.to].name), cp.weight)?;
         }
         Ok(())
     }
