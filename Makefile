@@ -32,7 +32,7 @@ $(STAMPS)/native: $(STAMPS)/venv $(RUST_SOURCES) $(PY_SOURCES)
 
 $(STAMPS)/wasm-target:
 	@mkdir -p $(STAMPS)
-	@rustup target list --installed | grep -qx wasm32-unknown-unknown || rustup target add wasm32-unknown-unknown
+	@for t in wasm32-unknown-unknown wasm32-wasip1; do rustup target list --installed | grep -qx $$t || rustup target add $$t; done
 	@touch $@
 
 demo: setup
@@ -47,7 +47,7 @@ test-rust:
 test-wasm: $(STAMPS)/wasm-target
 	cargo build --release --locked -p cpgmotion-core --target wasm32-unknown-unknown
 
-test-python: setup
+test-python: setup $(STAMPS)/wasm-target
 	$(BIN)/python -m pytest
 
 bench: bench-rust bench-python
