@@ -13,17 +13,21 @@ from ._native import (
     HUMANOID_CONTROLLERS,
     STATE_VARIABLES,
     CpgmotionError,
+    Motion,
     Network,
     NetworkBatch,
     NetworkSpec,
     measure_oscillation,
     phase_lag,
+    read_bvh,
 )
 from .engine import Change, Trace, simulate
 
 __version__ = version("cpgmotion")
 
 __all__ = [
+    "Motion",
+    "read_bvh",
     "DEFAULT_DT",
     "DEFAULT_STIFFNESS",
     "HUMANOID_CONTROLLERS",

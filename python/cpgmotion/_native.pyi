@@ -122,3 +122,35 @@ class NetworkBatch:
     def theta(self) -> FloatArray:
         """Shape (n_characters, n_controllers)."""
     def set_control(self, character: int, controller: str, control: str, value: float) -> None: ...
+
+class Motion:
+    """A captured motion: a skeleton and frame-major channel values (file units, degrees)."""
+
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def parents(self) -> list[int]:
+        """Parent index of each joint, -1 for the root; parents come first."""
+    @property
+    def offsets(self) -> FloatArray:
+        """Offset of each joint from its parent, shape (n_joints, 3), file units."""
+    @property
+    def channels(self) -> list[list[str]]:
+        """Each joint's channels in file order, e.g. ['Zrotation', 'Yrotation', 'Xrotation']."""
+    @property
+    def frame_time(self) -> float:
+        """Seconds per frame."""
+    @property
+    def fps(self) -> float: ...
+    @property
+    def frames(self) -> int: ...
+    @property
+    def values(self) -> FloatArray:
+        """Shape (frames, n_channels): positions in file units, rotations in degrees."""
+    def world_positions(self) -> FloatArray:
+        """Forward kinematics: shape (frames, n_joints, 3), file units."""
+    def to_bvh(self) -> str:
+        """BVH text that reads back to the same values."""
+
+def read_bvh(path: str) -> Motion:
+    """Reads a BVH file; a malformed file raises CpgmotionError 'PATH:LINE: problem'."""

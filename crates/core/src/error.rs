@@ -19,6 +19,15 @@ pub enum Error {
     /// A structural problem: unknown controller, bad coupling index, size limits.
     #[error("{0}")]
     Invalid(String),
+    /// Malformed input text (a motion-capture file), with the 1-based line it is on.
+    /// The caller that knows the file name prefixes it: `FILE:LINE: message`.
+    #[error("line {line}: {message}")]
+    Parse {
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong there.
+        message: String,
+    },
 }
 
 /// Result alias for the core.

@@ -10,5 +10,6 @@
 pub mod cpg;
 pub mod error;
 pub mod math;
+pub mod mocap;
 
 pub use error::{Error, Result};

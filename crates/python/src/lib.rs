@@ -5,7 +5,7 @@ use cpgmotion_core::cpg::{
     self, humanoid::DEFAULT_DAMPING_RATIO, Control, Controller, ControllerState, Coupling, NetworkParams,
     ParameterChange,
 };
-use cpgmotion_core::Error;
+use cpgmotion_core::{mocap, Error};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::create_exception;
@@ -416,6 +416,99 @@ impl NetworkBatch {
     }
 }
 
+/// Largest motion-capture file read, bytes.
+const MAX_FILE_BYTES: u64 = 1 << 31;
+
+/// Reads a whole file, refusing absurd sizes; errors name the file.
+fn read_file(path: &str) -> PyResult<Vec<u8>> {
+    let io = |e: std::io::Error| invalid(format!("{path}: {e}"));
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    if size > MAX_FILE_BYTES {
+        return Err(invalid(format!("{path}: {size} bytes is larger than the {MAX_FILE_BYTES}-byte limit")));
+    }
+    std::fs::read(path).map_err(io)
+}
+
+/// A core error about a file's content, as `FILE:LINE: message`.
+fn file_err(path: &str, e: Error) -> PyErr {
+    match e {
+        Error::Parse { line, message } => invalid(format!("{path}:{line}: {message}")),
+        other => invalid(format!("{path}: {other}")),
+    }
+}
+
+/// A captured motion: skeleton and channel values (file units, degrees).
+#[pyclass(frozen, module = "cpgmotion._native")]
+struct Motion {
+    inner: mocap::Motion,
+}
+
+#[pymethods]
+impl Motion {
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.inner.skeleton.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    #[getter]
+    fn parents(&self) -> Vec<i64> {
+        self.inner.skeleton.joints.iter().map(|j| j.parent.map_or(-1, |p| p as i64)).collect()
+    }
+
+    #[getter]
+    fn offsets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let flat: Vec<f64> = self.inner.skeleton.joints.iter().flat_map(|j| j.offset).collect();
+        Array2::from_shape_vec((self.inner.skeleton.joints.len(), 3), flat).expect("shape").into_pyarray(py)
+    }
+
+    #[getter]
+    fn channels(&self) -> Vec<Vec<String>> {
+        self.inner.skeleton.joints.iter().map(|j| j.channels.iter().map(|c| c.bvh_name()).collect()).collect()
+    }
+
+    #[getter]
+    fn frame_time(&self) -> f64 {
+        self.inner.frame_time
+    }
+
+    #[getter]
+    fn fps(&self) -> f64 {
+        self.inner.fps()
+    }
+
+    #[getter]
+    fn frames(&self) -> usize {
+        self.inner.frames()
+    }
+
+    #[getter]
+    fn values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let shape = (self.inner.frames(), self.inner.skeleton.n_channels());
+        Array2::from_shape_vec(shape, self.inner.values.clone()).expect("shape").into_pyarray(py)
+    }
+
+    fn world_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        let flat: Vec<f64> = py.detach(|| mocap::all_world_positions(&self.inner)).into_iter().flatten().collect();
+        let shape = (self.inner.frames(), self.inner.skeleton.joints.len(), 3);
+        Array3::from_shape_vec(shape, flat).expect("shape").into_pyarray(py)
+    }
+
+    fn to_bvh(&self) -> String {
+        mocap::bvh::write(&self.inner)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Motion({} joints, {} frames at {:.4} fps)", self.inner.skeleton.joints.len(), self.inner.frames(), self.inner.fps())
+    }
+}
+
+#[pyfunction]
+fn read_bvh(py: Python<'_>, path: &str) -> PyResult<Motion> {
+    let bytes = read_file(path)?;
+    let inner = py.detach(|| mocap::bvh::read(&bytes)).map_err(|e| file_err(path, e))?;
+    Ok(Motion { inner })
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -433,5 +526,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(measure_oscillation, m)?)?;
     m.add_function(wrap_pyfunction!(phase_lag, m)?)?;
+    m.add_class::<Motion>()?;
+    m.add_function(wrap_pyfunction!(read_bvh, m)?)?;
     Ok(())
 }

@@ -1,0 +1,8 @@
+//! BVH: our reader and writer (no maintained library reads real files correctly and
+//! safely enough; see DESIGN section 6 for the quirks handled).
+
+pub mod read;
+pub mod write;
+
+pub use read::{read, Limits};
+pub use write::write;

@@ -1,0 +1,63 @@
+//! Forward kinematics: world positions of every joint from a frame's channel values.
+//!
+//! Conventions (those of BVH): a joint's local transform translates by its offset, with
+//! each position channel replacing the offset's component on that axis, then rotates by
+//! its rotation channels applied in file order as intrinsic rotations
+//! (`R = R_c1 * R_c2 * R_c3`). Quaternions are built with [`crate::math`] so every
+//! target computes the same bits.
+
+use super::motion::{Channel, Motion, Skeleton};
+use crate::math;
+use glam::{DQuat, DVec3};
+
+/// Rotation of `degrees` about one axis.
+pub fn axis_rotation(axis: super::motion::Axis, degrees: f64) -> DQuat {
+    let half = 0.5 * degrees.to_radians();
+    let (s, c) = (math::sin(half), math::cos(half));
+    let mut v = [0.0; 3];
+    v[axis.index()] = s;
+    DQuat::from_xyzw(v[0], v[1], v[2], c)
+}
+
+/// Local translation and rotation of joint `j` given its channel values `values`
+/// (one per channel of the joint, in order).
+pub fn local_transform(skeleton: &Skeleton, j: usize, values: &[f64]) -> (DVec3, DQuat) {
+    let joint = &skeleton.joints[j];
+    let mut t = joint.offset;
+    let mut q = DQuat::IDENTITY;
+    for (&channel, &v) in joint.channels.iter().zip(values) {
+        match channel {
+            Channel::Position(a) => t[a.index()] = v,
+            Channel::Rotation(a) => q *= axis_rotation(a, v),
+        }
+    }
+    (DVec3::from_array(t), q)
+}
+
+/// World positions of every joint in frame `frame`, shape (n_joints,) of xyz in file
+/// units.
+pub fn world_positions(motion: &Motion, frame: usize) -> Vec<[f64; 3]> {
+    let skeleton = &motion.skeleton;
+    let values = motion.frame(frame);
+    let starts = skeleton.channel_starts();
+    let mut world: Vec<(DVec3, DQuat)> = Vec::with_capacity(skeleton.joints.len());
+    for (j, joint) in skeleton.joints.iter().enumerate() {
+        let n = joint.channels.len();
+        let (t, q) = local_transform(skeleton, j, &values[starts[j]..starts[j] + n]);
+        let global = match joint.parent {
+            None => (t, q),
+            Some(p) => {
+                let (pt, pq) = world[p];
+                (pt + pq * t, pq * q)
+            }
+        };
+        world.push(global);
+    }
+    world.into_iter().map(|(t, _)| t.to_array()).collect()
+}
+
+/// World positions of every joint in every frame, frame-major: shape
+/// (frames, n_joints) of xyz in file units.
+pub fn all_world_positions(motion: &Motion) -> Vec<[f64; 3]> {
+    (0..motion.frames()).flat_map(|f| world_positions(motion, f)).collect()
+}
