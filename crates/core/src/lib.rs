@@ -11,5 +11,6 @@ pub mod cpg;
 pub mod error;
 pub mod math;
 pub mod mocap;
+pub mod signals;
 
 pub use error::{Error, Result};

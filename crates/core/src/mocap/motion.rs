@@ -159,4 +159,11 @@ impl Motion {
         let w = self.skeleton.n_channels();
         &self.values[f * w..(f + 1) * w]
     }
+
+    /// Frames `range` of the motion as a motion of its own (clamped to the clip).
+    pub fn slice(&self, range: std::ops::Range<usize>) -> Motion {
+        let w = self.skeleton.n_channels();
+        let (a, b) = (range.start.min(self.frames()), range.end.min(self.frames()));
+        Motion { skeleton: self.skeleton.clone(), frame_time: self.frame_time, values: self.values[a * w..b.max(a) * w].to_vec() }
+    }
 }

@@ -1,0 +1,307 @@
+//! Cycles of a clip: the period (autocorrelation with sub-frame refinement), the steady
+//! cyclic segment, cycles cut at a consistent phase, the phase-normalised mean cycle and
+//! the cycle-to-cycle variability of every channel, a periodicity score, and a verdict
+//! with its reason.
+//!
+//! Signals are frame-major matrices, shape (frames, channels).
+
+/// Thresholds of the analysis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CycleOptions {
+    /// Shortest period considered, s.
+    pub min_period: f64,
+    /// Longest period considered, s.
+    pub max_period: f64,
+    /// Fewest periods a steady segment must span to be cyclic.
+    pub min_cycles: f64,
+    /// Lowest periodicity (normalised autocorrelation at the period) that is cyclic.
+    pub min_periodicity: f64,
+    /// Smallest motion that counts: the largest channel's standard deviation, in the
+    /// channels' units (rad for rotation vectors).
+    pub min_motion: f64,
+    /// Samples per cycle in the mean cycle.
+    pub phase_samples: usize,
+}
+
+impl Default for CycleOptions {
+    fn default() -> Self {
+        CycleOptions {
+            min_period: 0.3,
+            max_period: 4.0,
+            min_cycles: 1.5,
+            min_periodicity: 0.7,
+            min_motion: 3f64.to_radians(),
+            phase_samples: 100,
+        }
+    }
+}
+
+/// The cycles found in a clip.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cycles {
+    /// Period, s (sub-frame precision).
+    pub period: f64,
+    /// The steady segment, frames `start..end` of the signals.
+    pub segment: std::ops::Range<usize>,
+    /// Start of every whole cycle in the segment, fractional frames; cycle k runs from
+    /// `starts[k]` to `starts[k + 1]`.
+    pub starts: Vec<f64>,
+    /// Normalised autocorrelation at the period over the segment, in [-1, 1].
+    pub periodicity: f64,
+    /// The verdict.
+    pub cyclic: bool,
+    /// Why: the figures behind the verdict.
+    pub reason: String,
+    /// Mean cycle, shape (phase_samples, channels).
+    pub mean_cycle: Vec<f64>,
+    /// Cycle-to-cycle variability of each channel (RMS deviation of the cycles from the
+    /// mean cycle), shape (channels,).
+    pub variability: Vec<f64>,
+}
+
+/// A frame-major matrix view.
+struct Matrix<'a> {
+    values: &'a [f64],
+    width: usize,
+}
+
+impl Matrix<'_> {
+    fn rows(&self) -> usize {
+        if self.width == 0 {
+            0
+        } else {
+            self.values.len() / self.width
+        }
+    }
+
+    fn row(&self, t: usize) -> &[f64] {
+        &self.values[t * self.width..(t + 1) * self.width]
+    }
+}
+
+/// Channel means over frames `a..b`.
+fn means(x: &Matrix<'_>, a: usize, b: usize) -> Vec<f64> {
+    let mut m = vec![0.0; x.width];
+    for t in a..b {
+        for (mi, v) in m.iter_mut().zip(x.row(t)) {
+            *mi += v;
+        }
+    }
+    m.iter_mut().for_each(|v| *v /= (b - a).max(1) as f64);
+    m
+}
+
+/// Normalised correlation of frames `a..a+len` with `a+lag..a+lag+len`, channel means `mu`.
+fn correlation(x: &Matrix<'_>, mu: &[f64], a: usize, len: usize, lag: usize) -> f64 {
+    let (mut num, mut e0, mut e1) = (0.0, 0.0, 0.0);
+    for t in a..a + len {
+        for ((p, q), m) in x.row(t).iter().zip(x.row(t + lag)).zip(mu) {
+            let (p, q) = (p - m, q - m);
+            num += p * q;
+            e0 += p * p;
+            e1 += q * q;
+        }
+    }
+    if e0 <= 0.0 || e1 <= 0.0 {
+        return 0.0;
+    }
+    num / (e0 * e1).sqrt()
+}
+
+/// Autocorrelation over frames `a..b` at every lag of `lags`.
+fn autocorrelation(x: &Matrix<'_>, a: usize, b: usize, lags: std::ops::RangeInclusive<usize>) -> Vec<(usize, f64)> {
+    let mu = means(x, a, b);
+    lags.filter(|&lag| lag < b - a).map(|lag| (lag, correlation(x, &mu, a, b - a - lag, lag))).collect()
+}
+
+/// The period in frames (sub-frame) and its autocorrelation: the shortest lag whose
+/// autocorrelation peak reaches 80% of the highest, so a multiple of the period is not
+/// taken for it; refined by the parabola through the peak and its neighbours. `None`
+/// when no peak is positive.
+fn period(x: &Matrix<'_>, a: usize, b: usize, lags: std::ops::RangeInclusive<usize>) -> Option<(f64, f64)> {
+    let r = autocorrelation(x, a, b, lags);
+    let peaks: Vec<usize> = (1..r.len().saturating_sub(1)).filter(|&i| r[i].1 >= r[i - 1].1 && r[i].1 > r[i + 1].1).collect();
+    let best = peaks.iter().map(|&i| r[i].1).fold(f64::NEG_INFINITY, f64::max);
+    if !(best > 0.0) {
+        return None;
+    }
+    let &i = peaks.iter().find(|&&i| r[i].1 >= 0.8 * best)?;
+    let (l, c, rr) = (r[i - 1].1, r[i].1, r[i + 1].1);
+    let curvature = l - 2.0 * c + rr;
+    let shift = if curvature < 0.0 { 0.5 * (l - rr) / curvature } else { 0.0 };
+    let value = c - 0.125 * (rr - l) * (rr - l) / if curvature < 0.0 { curvature } else { -1.0 };
+    Some((r[i].0 as f64 + shift.clamp(-0.5, 0.5), value.min(1.0)))
+}
+
+/// The longest run of frames where each period resembles the next.
+fn steady_segment(x: &Matrix<'_>, lag: usize, threshold: f64) -> std::ops::Range<usize> {
+    let n = x.rows();
+    if n < 2 * lag + 1 {
+        return 0..n;
+    }
+    let mu = means(x, 0, n);
+    let hop = (lag / 8).max(1);
+    let good: Vec<(usize, bool)> =
+        (0..n - 2 * lag).step_by(hop).map(|t| (t, correlation(x, &mu, t, lag, lag) >= threshold)).collect();
+    let (mut best, mut run_start) = (None::<(usize, usize)>, None::<usize>);
+    for (i, &(t, ok)) in good.iter().enumerate() {
+        match (ok, run_start) {
+            (true, None) => run_start = Some(t),
+            (false, Some(s)) | (true, Some(s)) if !ok || i == good.len() - 1 => {
+                let end = if ok { t } else { good[i - 1].0 };
+                if best.is_none_or(|(bs, be)| end - s > be - bs) {
+                    best = Some((s, end));
+                }
+                run_start = None;
+            }
+            _ => {}
+        }
+    }
+    match best {
+        Some((s, e)) => s..(e + 2 * lag).min(n),
+        None => 0..0,
+    }
+}
+
+/// Upward crossings of channel `c`'s mean within `a..b`, fractional frames, kept one per
+/// period (the crossing nearest to the previous plus the period).
+fn phase_marks(x: &Matrix<'_>, c: usize, a: usize, b: usize, period: f64) -> Vec<f64> {
+    let m = (a..b).map(|t| x.row(t)[c]).sum::<f64>() / (b - a) as f64;
+    let crossings: Vec<f64> = (a..b - 1)
+        .filter_map(|t| {
+            let (p, q) = (x.row(t)[c] - m, x.row(t + 1)[c] - m);
+            (p < 0.0 && q >= 0.0).then(|| t as f64 + p / (p - q))
+        })
+        .collect();
+    let mut marks: Vec<f64> = Vec::new();
+    for &t in &crossings {
+        match marks.last() {
+            None => marks.push(t),
+            Some(&last) => {
+                let gap = t - last;
+                if (gap - period).abs() < 0.25 * period {
+                    marks.push(t);
+                } else if gap > 1.25 * period {
+                    // A lost crossing: restart the chain only if nothing was kept yet.
+                    if marks.len() == 1 {
+                        marks[0] = t;
+                    } else {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    marks
+}
+
+/// Linear interpolation of channel `c` at fractional frame `t`.
+fn sample(x: &Matrix<'_>, c: usize, t: f64) -> f64 {
+    let i = (t.floor() as usize).min(x.rows() - 2);
+    let f = t - i as f64;
+    x.row(i)[c] * (1.0 - f) + x.row(i + 1)[c] * f
+}
+
+/// Mean cycle (phase_samples, channels) and variability (channels,) of the cycles.
+fn mean_and_variability(x: &Matrix<'_>, starts: &[f64], samples: usize) -> (Vec<f64>, Vec<f64>) {
+    let w = x.width;
+    let cycles = starts.len().saturating_sub(1);
+    let mut mean = vec![0.0; samples * w];
+    if cycles == 0 {
+        return (mean, vec![0.0; w]);
+    }
+    let at = |k: usize, s: usize, c: usize| {
+        let t = starts[k] + (starts[k + 1] - starts[k]) * s as f64 / samples as f64;
+        sample(x, c, t)
+    };
+    for k in 0..cycles {
+        for s in 0..samples {
+            for c in 0..w {
+                mean[s * w + c] += at(k, s, c) / cycles as f64;
+            }
+        }
+    }
+    let mut variability = vec![0.0; w];
+    for k in 0..cycles {
+        for s in 0..samples {
+            for (c, v) in variability.iter_mut().enumerate() {
+                let d = at(k, s, c) - mean[s * w + c];
+                *v += d * d / (cycles * samples) as f64;
+            }
+        }
+    }
+    variability.iter_mut().for_each(|v| *v = v.sqrt());
+    (mean, variability)
+}
+
+/// Analyses `values` (frames x `width`, frame-major) sampled every `frame_time` s.
+/// `period_channels` selects the columns that find the period and segment (e.g. the
+/// joint rotations, leaving out root speeds in other units); every column gets a mean
+/// cycle and a variability.
+pub fn analyse(values: &[f64], width: usize, period_channels: &[usize], frame_time: f64, opts: &CycleOptions) -> Cycles {
+    let x = Matrix { values, width };
+    let n = x.rows();
+    let xr = &x;
+    let selected: Vec<f64> = (0..n).flat_map(|t| period_channels.iter().map(move |&c| xr.row(t)[c])).collect();
+    let p = Matrix { values: &selected, width: period_channels.len() };
+    let none = |reason: String| Cycles {
+        period: 0.0,
+        segment: 0..0,
+        starts: Vec::new(),
+        periodicity: 0.0,
+        cyclic: false,
+        reason,
+        mean_cycle: Vec::new(),
+        variability: vec![0.0; width],
+    };
+    let motion = (0..p.width)
+        .map(|c| {
+            let m = (0..n).map(|t| p.row(t)[c]).sum::<f64>() / n.max(1) as f64;
+            ((0..n).map(|t| (p.row(t)[c] - m).powi(2)).sum::<f64>() / n.max(1) as f64).sqrt()
+        })
+        .fold(0.0, f64::max);
+    if motion < opts.min_motion {
+        return none(format!(
+            "near static: the most moving channel varies by {:.2} deg (threshold {:.2} deg)",
+            motion.to_degrees(),
+            opts.min_motion.to_degrees()
+        ));
+    }
+    let lags = ((opts.min_period / frame_time).floor() as usize).max(2)..=((opts.max_period / frame_time).ceil() as usize);
+    let Some((global, _)) = period(&p, 0, n, lags.clone()) else {
+        return none(format!("no period between {} and {} s", opts.min_period, opts.max_period));
+    };
+    let segment = steady_segment(&p, global.round() as usize, opts.min_periodicity);
+    if segment.is_empty() {
+        return none(format!(
+            "no steady segment: no stretch where one {:.3} s period resembles the next (correlation >= {:.2})",
+            global * frame_time,
+            opts.min_periodicity
+        ));
+    }
+    let (a, b) = (segment.start, segment.end);
+    let refined = if b - a > 2 * lags.start() { period(&p, a, b, lags) } else { None };
+    let (lag, periodicity) = refined.unwrap_or((global, 0.0));
+    let period_s = lag * frame_time;
+    let span = (b - a) as f64 / lag;
+    let dominant = (0..p.width)
+        .max_by(|&i, &j| {
+            let var = |c: usize| (a..b).map(|t| p.row(t)[c].powi(2)).sum::<f64>();
+            var(i).total_cmp(&var(j))
+        })
+        .map(|c| period_channels[c]);
+    let starts = match dominant {
+        Some(c) if b > a + 1 => phase_marks(&x, c, a, b, lag),
+        _ => Vec::new(),
+    };
+    let (mean_cycle, variability) = mean_and_variability(&x, &starts, opts.phase_samples);
+    let (cyclic, reason) = if periodicity < opts.min_periodicity {
+        (false, format!("periodicity {periodicity:.2} below {:.2}", opts.min_periodicity))
+    } else if span < opts.min_cycles {
+        (false, format!("the steady segment spans {span:.2} periods, fewer than {:.1}", opts.min_cycles))
+    } else {
+        (true, format!("periodicity {periodicity:.2} over {span:.1} periods of {period_s:.3} s"))
+    };
+    Cycles { period: period_s, segment, starts, periodicity, cyclic, reason, mean_cycle, variability }
+}
+

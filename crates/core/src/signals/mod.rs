@@ -1,0 +1,135 @@
+//! Signals of a clip (DESIGN section 2): every joint's rotation relative to its mean as a
+//! rotation vector, and the root's height, sway, forward speed and heading rate; the
+//! synthetic T-pose that starts many conversions is detected and dropped.
+
+pub mod cycles;
+pub mod root;
+pub mod rotations;
+
+use crate::mocap::Motion;
+use glam::DVec3;
+pub use root::RootSignals;
+
+/// The continuous signals of a clip, over `frames` of the motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Signals {
+    /// Frames of the motion used (the T-pose, if any, excluded).
+    pub frames: std::ops::Range<usize>,
+    /// Seconds per frame.
+    pub frame_time: f64,
+    /// Whether frame 0 was a synthetic T-pose and was dropped.
+    pub dropped_t_pose: bool,
+    /// Rotation vectors, shape (frames, n_joints), rad.
+    pub rotations: Vec<Vec<DVec3>>,
+    /// The root's signals.
+    pub root: RootSignals,
+}
+
+/// Largest joint rotation between consecutive frames, rad, for frames `a` and `a + 1`.
+fn jump(rotations: &[Vec<glam::DQuat>], a: usize) -> f64 {
+    rotations[a]
+        .iter()
+        .zip(&rotations[a + 1])
+        .map(|(p, q)| rotations::log(p.inverse() * *q).length())
+        .fold(0.0, f64::max)
+}
+
+/// Share of the non-root rotation channels of frame `f` that are exactly zero.
+fn zero_rotations(motion: &Motion, f: usize) -> f64 {
+    let root_channels = motion.skeleton.joints[0].channels.len();
+    let rotations: Vec<f64> = motion
+        .skeleton
+        .joints
+        .iter()
+        .flat_map(|j| j.channels.iter())
+        .zip(motion.frame(f))
+        .skip(root_channels)
+        .filter(|(c, _)| matches!(c, crate::mocap::Channel::Rotation(_)))
+        .map(|(_, &v)| v)
+        .collect();
+    rotations.iter().filter(|v| v.abs() < 1e-9).count() as f64 / rotations.len().max(1) as f64
+}
+
+/// Whether frame 0 is a synthetic pose: nearly every joint rotation exactly zero while
+/// frame 1's are not (the T-pose that MotionBuilder- and Daz-friendly conversions put
+/// first), or a jump into frame 1 far larger than the capture's later frame-to-frame
+/// changes (it is smooth at 120 fps).
+pub fn starts_with_t_pose(motion: &Motion) -> bool {
+    let n = motion.frames().min(241);
+    if n < 10 {
+        return false;
+    }
+    if zero_rotations(motion, 0) >= 0.8 && zero_rotations(motion, 1) < 0.5 {
+        return true;
+    }
+    let rotations = rotations::local_rotations(motion, 0..n);
+    let first = jump(&rotations, 0);
+    let mut later: Vec<f64> = (1..n - 1).map(|a| jump(&rotations, a)).collect();
+    later.sort_by(f64::total_cmp);
+    let typical = later[later.len() * 9 / 10];
+    first > 10f64.to_radians() && first > 8.0 * typical
+}
+
+impl Signals {
+    /// The signals of `motion`, without its T-pose if it starts with one.
+    pub fn of(motion: &Motion) -> Signals {
+        let dropped_t_pose = starts_with_t_pose(motion);
+        let frames = usize::from(dropped_t_pose)..motion.frames();
+        Signals {
+            rotations: rotations::relative_rotation_vectors(motion, frames.clone()),
+            root: root::root_signals(motion, frames.clone()),
+            frames,
+            frame_time: motion.frame_time,
+            dropped_t_pose,
+        }
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.rotations.len()
+    }
+
+    /// Whether there is no frame.
+    pub fn is_empty(&self) -> bool {
+        self.rotations.is_empty()
+    }
+
+    /// Indices, within [`Signals::channels`], of the joint-rotation channels that move
+    /// (standard deviation above 0.5 degree) and never jump by more than `max_step` rad
+    /// between frames: the ones to find periods with. Real clips have flips (a foot
+    /// near gimbal lock turning 170 degrees in one frame) that would swamp the rest.
+    pub fn period_channels(&self, max_step: f64) -> Vec<usize> {
+        let n_joints = self.rotations.first().map_or(0, Vec::len);
+        let mut out = Vec::new();
+        for j in 0..n_joints {
+            for axis in 0..3 {
+                let col: Vec<f64> = self.rotations.iter().map(|f| f[j].to_array()[axis]).collect();
+                let mean = col.iter().sum::<f64>() / col.len().max(1) as f64;
+                let sd = (col.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / col.len().max(1) as f64).sqrt();
+                let jumps = col.windows(2).any(|w| (w[1] - w[0]).abs() > max_step);
+                if sd > 0.5f64.to_radians() && !jumps {
+                    out.push(3 * j + axis);
+                }
+            }
+        }
+        out
+    }
+
+    /// Every channel as a column: three per joint (rotation vector, rad), then the root's
+    /// height, sway, forward speed and heading rate. Shape (frames, channels), frame-major,
+    /// with the channel names.
+    pub fn channels(&self, joint_names: &[String]) -> (Vec<String>, Vec<f64>) {
+        let mut names: Vec<String> =
+            joint_names.iter().flat_map(|j| ["x", "y", "z"].map(|a| format!("{j}.r{a}"))).collect();
+        names.extend(["root.height", "root.sway", "root.forward_speed", "root.heading_rate"].map(String::from));
+        let mut values = Vec::with_capacity(self.len() * names.len());
+        for (f, joints) in self.rotations.iter().enumerate() {
+            for r in joints {
+                values.extend(r.to_array());
+            }
+            let root = &self.root;
+            values.extend([root.height[f], root.sway[f], root.forward_speed[f], root.heading_rate[f]]);
+        }
+        (names, values)
+    }
+}
