@@ -1,9 +1,11 @@
 //! Motion capture in and out: the motion type, BVH reading and writing, and forward
 //! kinematics.
 
+pub mod asf_amc;
 pub mod bvh;
 pub mod kinematics;
 pub mod motion;
+pub mod roles;
 
 pub use kinematics::{all_world_positions, world_positions};
 pub use motion::{Axis, Channel, Joint, Motion, Skeleton};
