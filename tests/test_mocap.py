@@ -48,3 +48,33 @@ def test_malformed_and_missing_files_name_the_file_and_line(tmp_path):
         read_bvh(str(tmp_path / "nowhere.bvh"))
     with pytest.raises(CpgmotionError, match="is a directory|Is a directory"):
         read_bvh(str(tmp_path))
+
+
+@needs_mocap
+def test_inspect_reports_the_cycles_of_a_walk_and_refuses_nothing_silently():
+    import json
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "inspect", str(WALK), "--json"],
+                         capture_output=True, text=True, check=True).stdout
+    report = json.loads(out)
+    assert {"fps", "frames", "joints", "segment", "period", "cycles", "periodicity", "cyclic", "reason"} <= set(report)
+    assert report["cyclic"] and 1.0 < report["period"] < 1.4 and report["cycles"] >= 2
+    start, end = report["segment"]
+    assert 0.0 <= start < end <= report["duration"]
+    dance = MOCAP / "noncyclic" / "cmu_05_02_dance_expressive_nonperiodic.bvh"
+    text = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "inspect", str(dance)],
+                          capture_output=True, text=True, check=True).stdout
+    assert "not cyclic:" in text
+
+
+def test_inspect_of_a_malformed_file_is_one_line_and_exit_2(tmp_path):
+    import subprocess
+    import sys
+
+    bad = tmp_path / "cut.bvh"
+    bad.write_text("HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 3 Xrotation Yrotation Zrotation\n}\nMOTION\nFrames: 3\nFrame Time: 0.01\n0 0 0\n")
+    run = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "inspect", str(bad)], capture_output=True, text=True)
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    assert run.stderr.strip() == f"error: {bad}:10: file ends after 1 of 3 frames"

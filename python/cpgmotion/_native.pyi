@@ -149,6 +149,9 @@ class Motion:
         """Shape (frames, n_channels): positions in file units, rotations in degrees."""
     def world_positions(self) -> FloatArray:
         """Forward kinematics: shape (frames, n_joints, 3), file units."""
+    def inspect(self) -> dict[str, object]:
+        """Summary: fps, frames, duration (s), joints, t_pose (dropped first frame),
+        segment (start, end) s, period s, cycles, periodicity, cyclic, reason."""
     def to_bvh(self) -> str:
         """BVH text that reads back to the same values."""
 

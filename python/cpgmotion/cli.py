@@ -104,6 +104,26 @@ def bench_command(
     Console().print(table)
 
 
+@app.command("inspect")
+def inspect_command(
+    clip: Annotated[Path, typer.Argument(help="A BVH file.")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+) -> None:
+    """Joints, fps, frames, the steady segment, period, cycles and the cyclic verdict."""
+    from ._native import read_bvh
+
+    report = read_bvh(str(clip)).inspect()
+    if as_json:
+        print(json.dumps(report, indent=2))
+        return
+    start, end = report["segment"]
+    print(f"{clip}: {len(report['joints'])} joints, {report['frames']} frames at {report['fps']:.4g} fps "
+          f"({report['duration']:.2f} s){', T-pose first frame dropped' if report['t_pose'] else ''}")
+    print(f"steady segment {start:.2f}-{end:.2f} s, period {report['period']:.3f} s, {report['cycles']} cycles, "
+          f"periodicity {report['periodicity']:.2f}")
+    print(f"{'cyclic' if report['cyclic'] else 'not cyclic'}: {report['reason']}")
+
+
 @app.command("demo")
 def demo_command(
     out: Annotated[Path, typer.Option(help="Folder for the outputs.")] = Path("out"),

@@ -24,7 +24,8 @@ fn cycles_of(m: &Motion) -> (Signals, Cycles) {
     let s = Signals::of(m);
     let names: Vec<String> = m.skeleton.joints.iter().map(|j| j.name.clone()).collect();
     let (channels, values) = s.channels(&names);
-    let c = analyse(&values, channels.len(), &s.period_channels(30f64.to_radians()), m.frame_time, &CycleOptions::default());
+    let step = cpgmotion_core::signals::inspect::MAX_PERIOD_CHANNEL_STEP;
+    let c = analyse(&values, channels.len(), &s.period_channels(step), m.frame_time, &CycleOptions::default());
     (s, c)
 }
 

@@ -493,6 +493,24 @@ impl Motion {
         Array3::from_shape_vec(shape, flat).expect("shape").into_pyarray(py)
     }
 
+    /// The clip's summary: size, T-pose, steady segment, period, cycles, verdict.
+    fn inspect<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let i = py.detach(|| cpgmotion_core::signals::inspect::inspect(&self.inner));
+        let d = PyDict::new(py);
+        d.set_item("fps", i.fps)?;
+        d.set_item("frames", i.frames)?;
+        d.set_item("duration", i.duration)?;
+        d.set_item("joints", self.joint_names())?;
+        d.set_item("t_pose", i.dropped_t_pose)?;
+        d.set_item("segment", (i.segment.0, i.segment.1))?;
+        d.set_item("period", i.period)?;
+        d.set_item("cycles", i.cycles)?;
+        d.set_item("periodicity", i.periodicity)?;
+        d.set_item("cyclic", i.cyclic)?;
+        d.set_item("reason", i.reason)?;
+        Ok(d)
+    }
+
     fn to_bvh(&self) -> String {
         mocap::bvh::write(&self.inner)
     }

@@ -3,6 +3,7 @@
 //! synthetic T-pose that starts many conversions is detected and dropped.
 
 pub mod cycles;
+pub mod inspect;
 pub mod root;
 pub mod rotations;
 

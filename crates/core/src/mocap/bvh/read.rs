@@ -52,11 +52,21 @@ fn words(s: &str) -> impl Iterator<Item = &str> {
     s.split(|c: char| c.is_ascii_whitespace()).filter(|w| !w.is_empty())
 }
 
+/// A token or name for an error message: in quotes, at most 40 characters, so one
+/// megabyte of garbage gives a one-line message, not a megabyte.
+fn quote(s: &str) -> String {
+    const MAX: usize = 40;
+    match s.char_indices().nth(MAX) {
+        None => format!("'{s}'"),
+        Some((cut, _)) => format!("'{}...' ({} bytes)", &s[..cut], s.len()),
+    }
+}
+
 fn number(t: Token<'_>, what: &str) -> Result<f64> {
     match t.text.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
-        Ok(_) => err(t.line, format!("{what} is not finite: '{}'", t.text)),
-        Err(_) => err(t.line, format!("{what} is not a number: '{}'", t.text)),
+        Ok(_) => err(t.line, format!("{what} is not finite: {}", quote(t.text))),
+        Err(_) => err(t.line, format!("{what} is not a number: {}", quote(t.text))),
     }
 }
 
@@ -82,7 +92,7 @@ pub fn read_with(bytes: &[u8], limits: &Limits) -> Result<Motion> {
             break;
         }
         header.extend(ws.map(|w| Token { line: n, text: w }));
-        if header.len() > 16 * limits.max_joints + 64 {
+        if header.len() > limits.max_joints.saturating_mul(16).saturating_add(64) {
             return err(n, format!("hierarchy too long (more than {} joints?)", limits.max_joints));
         }
     }
@@ -94,10 +104,9 @@ pub fn read_with(bytes: &[u8], limits: &Limits) -> Result<Motion> {
     let (frames, frame_time, mut line_no) = motion_header(&mut lines, motion_line, skeleton.n_channels(), limits)?;
     let width = skeleton.n_channels();
     // Capacity from what the file holds, never from what it claims.
-    let mut values = Vec::with_capacity((frames * width).min(bytes.len() / 2));
+    let mut values = Vec::with_capacity(frames.saturating_mul(width).min(bytes.len() / 2));
     let mut read_frames = 0;
     for (n, raw) in lines {
-        line_no = n;
         let line = text(n, raw)?;
         let mut count = 0;
         for w in words(line) {
@@ -110,6 +119,8 @@ pub fn read_with(bytes: &[u8], limits: &Limits) -> Result<Motion> {
         if count == 0 {
             continue;
         }
+        // Errors about the whole table point at its last line with content.
+        line_no = n;
         if read_frames == frames {
             return err(n, format!("more frame lines than 'Frames: {frames}'"));
         }
@@ -148,7 +159,7 @@ fn motion_header<'a>(
             return err(n, format!("Frames: {f} exceeds the limit of {}", limits.max_frames))
         }
         Ok(f) => f as usize,
-        Err(_) => return err(n, format!("Frames must be a whole number >= 0, got '{count}'")),
+        Err(_) => return err(n, format!("Frames must be a whole number >= 0, got {}", quote(count))),
     };
     if frames.saturating_mul(width) > limits.max_values {
         return err(n, format!("{frames} frames of {width} channels exceed the limit of {} values", limits.max_values));
@@ -167,11 +178,11 @@ fn labelled_value<'a>(n: usize, line: &'a str, label: &str) -> Result<&'a str> {
     let compact: String = label.split(' ').collect();
     let (head, value) = match line.rsplit_once(':') {
         Some((h, v)) => (h, v.trim()),
-        None => return err(n, format!("expected '{label}:' here, found '{line}'")),
+        None => return err(n, format!("expected '{label}:' here, found {}", quote(line))),
     };
     let head_compact: String = words(head).collect();
     if !head_compact.eq_ignore_ascii_case(&compact) || value.is_empty() || value.contains(char::is_whitespace) {
-        return err(n, format!("expected '{label}: <value>' here, found '{line}'"));
+        return err(n, format!("expected '{label}: <value>' here, found {}", quote(line)));
     }
     Ok(value)
 }
@@ -187,7 +198,7 @@ fn hierarchy(tokens: &[Token<'_>], limits: &Limits) -> Result<Skeleton> {
     let mut it = tokens.iter().copied().peekable();
     match it.next() {
         Some(t) if t.text.eq_ignore_ascii_case("HIERARCHY") => {}
-        Some(t) => return err(t.line, format!("expected HIERARCHY, found '{}'", t.text)),
+        Some(t) => return err(t.line, format!("expected HIERARCHY, found {}", quote(t.text))),
         None => return err(1, "empty file (expected HIERARCHY)"),
     }
     let mut joints: Vec<Joint> = Vec::new();
@@ -206,7 +217,7 @@ fn hierarchy(tokens: &[Token<'_>], limits: &Limits) -> Result<Skeleton> {
                 seen_root = true;
                 let name = joint_name(&mut it, t)?;
                 if joints.iter().any(|j| j.name == name) {
-                    return err(t.line, format!("joint name '{name}' is used twice"));
+                    return err(t.line, format!("joint name {} is used twice", quote(&name)));
                 }
                 if joints.len() == limits.max_joints {
                     return err(t.line, format!("more than {} joints", limits.max_joints));
@@ -231,7 +242,7 @@ fn hierarchy(tokens: &[Token<'_>], limits: &Limits) -> Result<Skeleton> {
                     return err(t.line, "End Site outside a joint's braces");
                 };
                 if joints[*p].end_site.is_some() {
-                    return err(t.line, format!("joint '{}' has two End Sites", joints[*p].name));
+                    return err(t.line, format!("joint {} has two End Sites", quote(&joints[*p].name)));
                 }
                 let p = *p;
                 joints[p].end_site = Some([0.0; 3]);
@@ -252,21 +263,21 @@ fn hierarchy(tokens: &[Token<'_>], limits: &Limits) -> Result<Skeleton> {
                 };
                 let j = *j;
                 if !joints[j].channels.is_empty() {
-                    return err(t.line, format!("joint '{}' has two CHANNELS lines", joints[j].name));
+                    return err(t.line, format!("joint {} has two CHANNELS lines", quote(&joints[j].name)));
                 }
                 let count = match it.next() {
                     Some(c) => c.text.parse::<usize>().ok().filter(|&c| c <= 6).ok_or_else(|| Error::Parse {
                         line: c.line,
-                        message: format!("CHANNELS count must be 0 to 6, got '{}'", c.text),
+                        message: format!("CHANNELS count must be 0 to 6, got {}", quote(c.text)),
                     })?,
                     None => return err(t.line, "CHANNELS without a count"),
                 };
                 for _ in 0..count {
                     let Some(c) = it.next() else { return err(t.line, "file ends inside CHANNELS") };
                     let channel = Channel::parse_bvh(c.text)
-                        .ok_or_else(|| Error::Parse { line: c.line, message: format!("unknown channel '{}'", c.text) })?;
+                        .ok_or_else(|| Error::Parse { line: c.line, message: format!("unknown channel {}", quote(c.text)) })?;
                     if joints[j].channels.contains(&channel) {
-                        return err(c.line, format!("channel {} appears twice", c.text));
+                        return err(c.line, format!("channel {} appears twice", quote(c.text)));
                     }
                     joints[j].channels.push(channel);
                 }
@@ -277,7 +288,7 @@ fn hierarchy(tokens: &[Token<'_>], limits: &Limits) -> Result<Skeleton> {
                 }
             }
             "{" => return err(t.line, "'{' without a joint or End Site before it"),
-            _ => return err(t.line, format!("unexpected '{}' in the hierarchy", t.text)),
+            _ => return err(t.line, format!("unexpected {} in the hierarchy", quote(t.text))),
         }
     }
     let last = tokens.last().map_or(1, |t| t.line);
@@ -309,7 +320,7 @@ fn joint_name<'a, I: Iterator<Item = Token<'a>>>(it: &mut std::iter::Peekable<I>
 fn expect_brace<'a>(it: &mut impl Iterator<Item = Token<'a>>, after: Token<'a>) -> Result<()> {
     match it.next() {
         Some(t) if t.text == "{" => Ok(()),
-        Some(t) => err(t.line, format!("expected '{{', found '{}'", t.text)),
+        Some(t) => err(t.line, format!("expected '{{', found {}", quote(t.text))),
         None => err(after.line, "file ends before '{'"),
     }
 }
