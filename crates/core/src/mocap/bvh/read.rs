@@ -8,6 +8,11 @@
 use crate::error::{Error, Result};
 use crate::mocap::motion::{Channel, Joint, Motion, Skeleton};
 
+/// Shortest frame time accepted, s (a million frames per second).
+pub const MIN_FRAME_TIME: f64 = 1e-6;
+/// Longest frame time accepted, s.
+pub const MAX_FRAME_TIME: f64 = 3600.0;
+
 /// Bounds on what a file may ask for.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
@@ -167,8 +172,8 @@ fn motion_header<'a>(
     let (t_line, line) = next_nonempty(n, "Frame Time:")?;
     let value = labelled_value(t_line, &line, "frame time")?;
     let frame_time = number(Token { line: t_line, text: value }, "Frame Time")?;
-    if frame_time <= 0.0 {
-        return err(t_line, format!("Frame Time must be > 0, got {frame_time}"));
+    if !(MIN_FRAME_TIME..=MAX_FRAME_TIME).contains(&frame_time) {
+        return err(t_line, format!("Frame Time must be within {MIN_FRAME_TIME} to {MAX_FRAME_TIME} s, got {frame_time}"));
     }
     Ok((frames, frame_time, t_line))
 }
@@ -202,6 +207,7 @@ fn hierarchy(tokens: &[Token<'_>], limits: &Limits) -> Result<Skeleton> {
         None => return err(1, "empty file (expected HIERARCHY)"),
     }
     let mut joints: Vec<Joint> = Vec::new();
+    let mut names = std::collections::HashSet::new();
     let mut stack: Vec<Open> = Vec::new();
     let mut seen_root = false;
     while let Some(t) = it.next() {
@@ -216,7 +222,7 @@ fn hierarchy(tokens: &[Token<'_>], limits: &Limits) -> Result<Skeleton> {
                 }
                 seen_root = true;
                 let name = joint_name(&mut it, t)?;
-                if joints.iter().any(|j| j.name == name) {
+                if !names.insert(name.clone()) {
                     return err(t.line, format!("joint name {} is used twice", quote(&name)));
                 }
                 if joints.len() == limits.max_joints {

@@ -8,6 +8,12 @@ use std::fmt::Write;
 /// The motion as BVH text.
 pub fn write(motion: &Motion) -> String {
     let skeleton = &motion.skeleton;
+    let mut children = vec![Vec::new(); skeleton.joints.len()];
+    for (j, joint) in skeleton.joints.iter().enumerate() {
+        if let Some(p) = joint.parent {
+            children[p].push(j);
+        }
+    }
     let mut out = String::from("HIERARCHY\n");
     // Depth-first over children, with an explicit stack of (joint, depth, closing?).
     let mut stack = vec![(0usize, 0usize, false)];
@@ -25,8 +31,7 @@ pub fn write(motion: &Motion) -> String {
         let _ = writeln!(out, "{pad}{kind} {}\n{pad}{{\n{pad}\tOFFSET {}", joint.name, triple(joint.offset));
         let _ = writeln!(out, "{pad}\tCHANNELS {}{}", joint.channels.len(), channel_list(joint));
         stack.push((j, depth, true));
-        let children: Vec<usize> = skeleton.children(j).collect();
-        for &c in children.iter().rev() {
+        for &c in children[j].iter().rev() {
             stack.push((c, depth + 1, false));
         }
     }
