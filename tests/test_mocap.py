@@ -78,3 +78,27 @@ def test_inspect_of_a_malformed_file_is_one_line_and_exit_2(tmp_path):
     run = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "inspect", str(bad)], capture_output=True, text=True)
     assert run.returncode == 2 and "Traceback" not in run.stderr
     assert run.stderr.strip() == f"error: {bad}:10: file ends after 1 of 3 frames"
+
+
+@needs_mocap
+def test_the_asf_amc_pair_reads_and_inspects_like_its_bvh_conversion():
+    from cpgmotion import read_asf_amc
+
+    folder = MOCAP / "other" / "asf_amc"
+    amc = read_asf_amc(str(folder / "cmu_01.asf"), str(folder / "cmu_01_01_forward_hops_turn.amc"))
+    bvh = read_bvh(str(MOCAP / "other" / "cmu_01_01_forward_hops_turn.bvh"))
+    assert amc.frames == 2751 and amc.fps == pytest.approx(120.0)
+    assert amc.joint_names[0] == "root" and "lfemur" in amc.joint_names
+    a, b = amc.inspect(), bvh.inspect()
+    # Same motion, two files: the same period within 2% (the BVH has one T-pose frame more).
+    assert a["period"] == pytest.approx(b["period"], rel=0.02)
+
+
+def test_asf_amc_errors_name_the_file_that_is_wrong(tmp_path):
+    from cpgmotion import read_asf_amc
+
+    asf, amc = tmp_path / "s.asf", tmp_path / "m.amc"
+    asf.write_text(":version 1.10\n:name x\n:units\n  angle deg\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n  position 0 0 0\n  orientation 0 0 0\n:bonedata\n:hierarchy\nbegin\nend\n")
+    amc.write_text(":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 zero 0 0 0\n")
+    with pytest.raises(CpgmotionError, match=r"m\.amc:4: "):
+        read_asf_amc(str(asf), str(amc))

@@ -19,6 +19,7 @@ from ._native import (
     NetworkSpec,
     measure_oscillation,
     phase_lag,
+    read_asf_amc,
     read_bvh,
 )
 from .engine import Change, Trace, simulate
@@ -27,6 +28,7 @@ __version__ = version("cpgmotion")
 
 __all__ = [
     "Motion",
+    "read_asf_amc",
     "read_bvh",
     "DEFAULT_DT",
     "DEFAULT_STIFFNESS",

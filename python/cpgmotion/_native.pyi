@@ -157,3 +157,7 @@ class Motion:
 
 def read_bvh(path: str) -> Motion:
     """Reads a BVH file; a malformed file raises CpgmotionError 'PATH:LINE: problem'."""
+
+def read_asf_amc(asf_path: str, amc_path: str) -> Motion:
+    """Reads a CMU ASF skeleton and AMC motion (120 fps) into a Motion with BVH
+    conventions; a malformed file raises CpgmotionError 'PATH:LINE: problem'."""

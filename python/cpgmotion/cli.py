@@ -106,13 +106,15 @@ def bench_command(
 
 @app.command("inspect")
 def inspect_command(
-    clip: Annotated[Path, typer.Argument(help="A BVH file.")],
+    clip: Annotated[Path, typer.Argument(help="A BVH file, or an AMC file with --asf.")],
+    asf: Annotated[Optional[Path], typer.Option(help="The ASF skeleton of an AMC clip.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
     """Joints, fps, frames, the steady segment, period, cycles and the cyclic verdict."""
-    from ._native import read_bvh
+    from ._native import read_asf_amc, read_bvh
 
-    report = read_bvh(str(clip)).inspect()
+    motion = read_bvh(str(clip)) if asf is None else read_asf_amc(str(asf), str(clip))
+    report = motion.inspect()
     if as_json:
         print(json.dumps(report, indent=2))
         return

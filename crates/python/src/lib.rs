@@ -527,6 +527,24 @@ fn read_bvh(py: Python<'_>, path: &str) -> PyResult<Motion> {
     Ok(Motion { inner })
 }
 
+#[pyfunction]
+fn read_asf_amc(py: Python<'_>, asf_path: &str, amc_path: &str) -> PyResult<Motion> {
+    let (asf, amc) = (read_file(asf_path)?, read_file(amc_path)?);
+    let inner = py.detach(|| mocap::asf_amc::read(&asf, &amc)).map_err(|e| match e {
+        // The reader's messages start with the file they are about.
+        Error::Parse { line, message } => {
+            let (path, rest) = match message.split_once(": ") {
+                Some(("asf", rest)) => (asf_path, rest.to_string()),
+                Some(("amc", rest)) => (amc_path, rest.to_string()),
+                _ => (amc_path, message.clone()),
+            };
+            invalid(format!("{path}:{line}: {rest}"))
+        }
+        other => invalid(format!("{amc_path}: {other}")),
+    })?;
+    Ok(Motion { inner })
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -546,5 +564,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(phase_lag, m)?)?;
     m.add_class::<Motion>()?;
     m.add_function(wrap_pyfunction!(read_bvh, m)?)?;
+    m.add_function(wrap_pyfunction!(read_asf_amc, m)?)?;
     Ok(())
 }
