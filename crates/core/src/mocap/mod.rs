@@ -5,6 +5,7 @@ pub mod asf_amc;
 pub mod bvh;
 pub mod kinematics;
 pub mod motion;
+pub mod roles;
 
 pub use kinematics::{all_world_positions, world_positions};
 pub use motion::{Axis, Channel, Joint, Motion, Skeleton};
