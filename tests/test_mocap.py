@@ -59,7 +59,8 @@ def test_inspect_reports_the_cycles_of_a_walk_and_refuses_nothing_silently():
     out = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "inspect", str(WALK), "--json"],
                          capture_output=True, text=True, check=True).stdout
     report = json.loads(out)
-    assert {"fps", "frames", "joints", "segment", "period", "cycles", "periodicity", "cyclic", "reason"} <= set(report)
+    assert {"fps", "frames", "joints", "roles", "segment", "period", "cycles", "periodicity", "cyclic", "reason"} <= set(report)
+    assert report["roles"]["knee_l"] == "LeftLeg" and report["roles"]["clavicle_r"] == "RightShoulder"
     assert report["cyclic"] and 1.0 < report["period"] < 1.4 and report["cycles"] >= 2
     start, end = report["segment"]
     assert 0.0 <= start < end <= report["duration"]
@@ -102,3 +103,20 @@ def test_asf_amc_errors_name_the_file_that_is_wrong(tmp_path):
     amc.write_text(":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 zero 0 0 0\n")
     with pytest.raises(CpgmotionError, match=r"m\.amc:4: "):
         read_asf_amc(str(asf), str(amc))
+
+
+@needs_mocap
+def test_a_roles_file_overrides_one_role_and_a_bad_one_names_file_and_line(tmp_path):
+    import subprocess
+    import sys
+
+    good = tmp_path / "roles.toml"
+    good.write_text('[roles]\nknee_l = "LeftFoot"\n')
+    report = read_bvh(str(WALK)).inspect(good.read_text(), str(good))
+    assert report["roles"]["knee_l"] == "LeftFoot" and report["roles"]["knee_r"] == "RightLeg"
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[roles]\n\nelbow_x = "LeftArm"\n')
+    run = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "inspect", str(WALK), "--roles", str(bad)],
+                         capture_output=True, text=True)
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    assert run.stderr.startswith(f"error: {bad}:3: ") and "elbow_x" in run.stderr

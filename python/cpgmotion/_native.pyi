@@ -149,9 +149,14 @@ class Motion:
         """Shape (frames, n_channels): positions in file units, rotations in degrees."""
     def world_positions(self) -> FloatArray:
         """Forward kinematics: shape (frames, n_joints, 3), file units."""
-    def inspect(self) -> dict[str, object]:
-        """Summary: fps, frames, duration (s), joints, t_pose (dropped first frame),
-        segment (start, end) s, period s, cycles, periodicity, cyclic, reason."""
+    def roles(self, overrides: str | None = None, overrides_path: str = "roles.toml") -> list[tuple[str, str]]:
+        """(role, joint name) for every role found (pelvis, hip_l, knee_l, ...), decided by
+        topology and geometry with names as hints; ``overrides`` is a TOML text with a
+        ``[roles]`` table (``knee_l = "LeftLeg"``, ``"" `` clears)."""
+    def inspect(self, overrides: str | None = None, overrides_path: str = "roles.toml") -> dict[str, object]:
+        """Summary: fps, frames, duration (s), joints, roles {role: joint}, t_pose
+        (dropped first frame), segment (start, end) s, period s, cycles, periodicity,
+        cyclic, reason."""
     def to_bvh(self) -> str:
         """BVH text that reads back to the same values."""
 

@@ -108,19 +108,21 @@ def bench_command(
 def inspect_command(
     clip: Annotated[Path, typer.Argument(help="A BVH file, or an AMC file with --asf.")],
     asf: Annotated[Optional[Path], typer.Option(help="The ASF skeleton of an AMC clip.")] = None,
+    roles: Annotated[Optional[Path], typer.Option(help="TOML file overriding roles ([roles] knee_l = \"LeftLeg\").")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
     """Joints, fps, frames, the steady segment, period, cycles and the cyclic verdict."""
     from ._native import read_asf_amc, read_bvh
 
     motion = read_bvh(str(clip)) if asf is None else read_asf_amc(str(asf), str(clip))
-    report = motion.inspect()
+    report = motion.inspect(None if roles is None else roles.read_text(encoding="utf-8"), str(roles))
     if as_json:
         print(json.dumps(report, indent=2))
         return
     start, end = report["segment"]
     print(f"{clip}: {len(report['joints'])} joints, {report['frames']} frames at {report['fps']:.4g} fps "
           f"({report['duration']:.2f} s){', T-pose first frame dropped' if report['t_pose'] else ''}")
+    print("roles: " + ", ".join(f"{role}={joint}" for role, joint in report["roles"].items()))
     print(f"steady segment {start:.2f}-{end:.2f} s, period {report['period']:.3f} s, {report['cycles']} cycles, "
           f"periodicity {report['periodicity']:.2f}")
     print(f"{'cyclic' if report['cyclic'] else 'not cyclic'}: {report['reason']}")

@@ -493,14 +493,32 @@ impl Motion {
         Array3::from_shape_vec(shape, flat).expect("shape").into_pyarray(py)
     }
 
-    /// The clip's summary: size, T-pose, steady segment, period, cycles, verdict.
-    fn inspect<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    /// Role name -> joint name for every role found; `overrides` is the text of a TOML
+    /// file (`[roles]` table, `knee_l = "LeftLeg"`), `overrides_path` its name for errors.
+    #[pyo3(signature = (overrides = None, overrides_path = "roles.toml"))]
+    fn roles(&self, overrides: Option<&str>, overrides_path: &str) -> PyResult<Vec<(String, String)>> {
+        let mut map = mocap::roles::assign_roles(&self.inner);
+        if let Some(text) = overrides {
+            map.apply_toml(text, &self.inner.skeleton).map_err(|e| file_err(overrides_path, e))?;
+        }
+        Ok(map.named(&self.inner.skeleton).into_iter().map(|(r, j)| (r.name().to_string(), j.to_string())).collect())
+    }
+
+    /// The clip's summary: size, roles, T-pose, steady segment, period, cycles, verdict.
+    #[pyo3(signature = (overrides = None, overrides_path = "roles.toml"))]
+    fn inspect<'py>(&self, py: Python<'py>, overrides: Option<&str>, overrides_path: &str) -> PyResult<Bound<'py, PyDict>> {
+        let roles = self.roles(overrides, overrides_path)?;
         let i = py.detach(|| cpgmotion_core::signals::inspect::inspect(&self.inner));
         let d = PyDict::new(py);
+        let role_dict = PyDict::new(py);
+        for (role, joint) in roles {
+            role_dict.set_item(role, joint)?;
+        }
         d.set_item("fps", i.fps)?;
         d.set_item("frames", i.frames)?;
         d.set_item("duration", i.duration)?;
         d.set_item("joints", self.joint_names())?;
+        d.set_item("roles", role_dict)?;
         d.set_item("t_pose", i.dropped_t_pose)?;
         d.set_item("segment", (i.segment.0, i.segment.1))?;
         d.set_item("period", i.period)?;
