@@ -120,3 +120,23 @@ def test_a_roles_file_overrides_one_role_and_a_bad_one_names_file_and_line(tmp_p
                          capture_output=True, text=True)
     assert run.returncode == 2 and "Traceback" not in run.stderr
     assert run.stderr.startswith(f"error: {bad}:3: ") and "elbow_x" in run.stderr
+
+
+@needs_mocap
+def test_analyse_gives_signals_and_the_mean_cycle_with_documented_shapes():
+    motion = read_bvh(str(MOCAP / "walk" / "cmu_104_02_walk_neutral.bvh"))
+    a = motion.analyse()
+    names, values = a["channel_names"], a["values"]
+    start, end = a["frames"]
+    assert (start, end) == (1, motion.frames)  # T-pose dropped
+    assert values.shape == (end - start, 3 * len(motion.joint_names) + 4)
+    assert len(names) == values.shape[1] and names[-4:] == ["root.height", "root.sway", "root.forward_speed", "root.heading_rate"]
+    assert a["mean_cycle"].shape == (100, len(names)) and a["variability"].shape == (len(names),)
+    cycles = np.diff(a["starts"]) * motion.frame_time
+    assert len(cycles) >= 3 and np.allclose(cycles, a["period"], rtol=0.05)
+    # Walking forward at a steady pace: the mean forward speed is well above its variability.
+    speed = names.index("root.forward_speed")
+    assert a["mean_cycle"][:, speed].mean() > 5 * a["variability"][speed]
+    # Rotation vectors are continuous: no frame-to-frame jump near 2 pi.
+    hip = names.index("LeftUpLeg.rx")
+    assert np.abs(np.diff(values[:, hip])).max() < 0.2

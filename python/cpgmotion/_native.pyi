@@ -157,6 +157,15 @@ class Motion:
         """Summary: fps, frames, duration (s), joints, roles {role: joint}, t_pose
         (dropped first frame), segment (start, end) s, period s, cycles, periodicity,
         cyclic, reason."""
+    def analyse(self) -> dict[str, object]:
+        """Signals and cycles. Keys: channel_names (list, three per joint ``J.rx ry rz``
+        rotation vector in rad relative to the joint's mean rotation, then ``root.height``,
+        ``root.sway`` (file units), ``root.forward_speed`` (units/s), ``root.heading_rate``
+        (rad/s)); values, shape (frames, channels); frames, (start, end) of the file used
+        (a T-pose first frame is dropped); period, s; segment, (start, end) frames of
+        ``values``; starts, shape (cycles + 1,), fractional frames of ``values``;
+        mean_cycle, shape (100, channels); variability, shape (channels,), RMS deviation of
+        the cycles from the mean cycle; periodicity; cyclic; reason."""
     def to_bvh(self) -> str:
         """BVH text that reads back to the same values."""
 

@@ -529,6 +529,30 @@ impl Motion {
         Ok(d)
     }
 
+    /// Signals and cycles: channel names, values (frames, channels), the frames used
+    /// (start, end) of the file, period s, segment (start, end) frames of the values,
+    /// cycle starts (fractional frames of the values), mean_cycle (100, channels),
+    /// variability (channels,), periodicity, cyclic, reason.
+    fn analyse<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let a = py.detach(|| cpgmotion_core::signals::inspect::analyse_motion(&self.inner));
+        let width = a.channel_names.len();
+        let frames = a.signals.len();
+        let samples = if width == 0 { 0 } else { a.cycles.mean_cycle.len() / width };
+        let d = PyDict::new(py);
+        d.set_item("channel_names", a.channel_names)?;
+        d.set_item("values", Array2::from_shape_vec((frames, width), a.values).expect("shape").into_pyarray(py))?;
+        d.set_item("frames", (a.signals.frames.start, a.signals.frames.end))?;
+        d.set_item("period", a.cycles.period)?;
+        d.set_item("segment", (a.cycles.segment.start, a.cycles.segment.end))?;
+        d.set_item("starts", PyArray1::from_vec(py, a.cycles.starts))?;
+        d.set_item("mean_cycle", Array2::from_shape_vec((samples, width), a.cycles.mean_cycle).expect("shape").into_pyarray(py))?;
+        d.set_item("variability", PyArray1::from_vec(py, a.cycles.variability))?;
+        d.set_item("periodicity", a.cycles.periodicity)?;
+        d.set_item("cyclic", a.cycles.cyclic)?;
+        d.set_item("reason", a.cycles.reason)?;
+        Ok(d)
+    }
+
     fn to_bvh(&self) -> String {
         mocap::bvh::write(&self.inner)
     }

@@ -34,13 +34,32 @@ pub struct Inspection {
     pub reason: String,
 }
 
-/// Signals, cycles and the summary of `motion`.
-pub fn inspect(motion: &Motion) -> Inspection {
+/// Everything the analysis of a clip produces: its signals and their cycles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analysis {
+    /// The signals (T-pose dropped).
+    pub signals: Signals,
+    /// Channel names, e.g. `LeftUpLeg.rx`, `root.height`.
+    pub channel_names: Vec<String>,
+    /// Channel values, shape (frames, channels), frame-major.
+    pub values: Vec<f64>,
+    /// The cycles of the values.
+    pub cycles: super::cycles::Cycles,
+}
+
+/// Signals and cycles of `motion`, with the default options.
+pub fn analyse_motion(motion: &Motion) -> Analysis {
     let signals = Signals::of(motion);
     let names: Vec<String> = motion.skeleton.joints.iter().map(|j| j.name.clone()).collect();
-    let (channels, values) = signals.channels(&names);
+    let (channel_names, values) = signals.channels(&names);
     let period_channels = signals.period_channels(MAX_PERIOD_CHANNEL_STEP);
-    let c = analyse(&values, channels.len(), &period_channels, motion.frame_time, &CycleOptions::default());
+    let cycles = analyse(&values, channel_names.len(), &period_channels, motion.frame_time, &CycleOptions::default());
+    Analysis { signals, channel_names, values, cycles }
+}
+
+/// The summary of `motion`.
+pub fn inspect(motion: &Motion) -> Inspection {
+    let Analysis { signals, cycles: c, .. } = analyse_motion(motion);
     let offset = signals.frames.start;
     let time = |f: usize| (f + offset) as f64 * motion.frame_time;
     Inspection {
