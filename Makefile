@@ -1,6 +1,6 @@
 # cpgmotion: `make demo` runs the main job, `make test` every test suite. Both set up
 # what they need (virtual environment, pinned Python packages, the native module, the
-# wasm target) and skip what is already done.
+# wasm targets, npm packages) and skip what is already done.
 
 SHELL := /bin/bash
 PYTHON ?= python3
@@ -30,6 +30,12 @@ $(STAMPS)/native: $(STAMPS)/venv $(RUST_SOURCES) $(PY_SOURCES)
 	VIRTUAL_ENV=$(CURDIR)/$(VENV) $(BIN)/maturin develop --release --quiet
 	@touch $@
 
+# npm packages of the browser front, exactly as web/package-lock.json pins them.
+$(STAMPS)/web: web/package-lock.json
+	@mkdir -p $(STAMPS)
+	cd web && npm ci --no-audit --no-fund --loglevel=error
+	@touch $@
+
 $(STAMPS)/wasm-target:
 	@mkdir -p $(STAMPS)
 	@for t in wasm32-unknown-unknown wasm32-wasip1; do rustup target list --installed | grep -qx $$t || rustup target add $$t; done
@@ -47,7 +53,7 @@ test-rust:
 test-wasm: $(STAMPS)/wasm-target
 	cargo build --release --locked -p cpgmotion-core --target wasm32-unknown-unknown
 
-test-python: setup $(STAMPS)/wasm-target
+test-python: setup $(STAMPS)/wasm-target $(STAMPS)/web
 	$(BIN)/python -m pytest
 
 bench: bench-rust bench-python
