@@ -1,34 +1,10 @@
 //! The BVH reader and writer on every real clip of ../shared/mocap.
 
 use cpgmotion_core::mocap::{bvh, world_positions, Motion};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn mocap_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/mocap");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("skipped: no motion capture at {} (the tests need ../shared/mocap)", dir.display());
-        None
-    }
-}
-
-fn clips(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut todo = vec![dir.to_path_buf()];
-    while let Some(d) = todo.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                todo.push(p);
-            } else if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("bvh")) {
-                out.push(p);
-            }
-        }
-    }
-    out.sort();
-    out
-}
+mod support;
+use support::{bvh_files as clips, mocap_dir};
 
 /// Frames and channels counted straight from the text: lines after "Frame Time:", and
 /// CHANNELS counts.

@@ -6,14 +6,10 @@ use cpgmotion_core::signals::cycles::{analyse, CycleOptions, Cycles};
 use cpgmotion_core::signals::Signals;
 use std::path::{Path, PathBuf};
 
+mod support;
+
 fn mocap(rel: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/mocap").join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("skipped: {} not found (the tests need ../shared/mocap)", p.display());
-        None
-    }
+    support::mocap_dir().map(|d| d.join(rel))
 }
 
 fn read(path: &Path) -> Motion {

@@ -5,37 +5,12 @@
 use cpgmotion_core::error::Error;
 use cpgmotion_core::mocap::roles::{assign_roles, assign_roles_in_pose, roles_from_toml, Role, RoleMap};
 use cpgmotion_core::mocap::{asf_amc, bvh, world_positions, Axis, Channel, Joint, Motion, Skeleton};
-use std::path::{Path, PathBuf};
+
+mod support;
+use support::{bvh_files, mocap_dir};
 
 // ---------------------------------------------------------------------------------------
 // Helpers
-
-fn mocap_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/mocap");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("SKIPPED: {} not found (the shared mocap clips are not checked out here)", dir.display());
-        None
-    }
-}
-
-fn bvh_files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("bvh")) {
-                out.push(path);
-            }
-        }
-    }
-    out.sort();
-    out
-}
 
 /// The joint name of each role, "-" where none.
 fn role_names(map: &RoleMap, skeleton: &Skeleton) -> Vec<(&'static str, String)> {

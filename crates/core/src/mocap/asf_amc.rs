@@ -68,24 +68,7 @@ use std::f64::consts::{PI, TAU};
 /// Seconds per AMC frame in the CMU database (captured at 120 Hz); AMC files do not say.
 pub const CMU_FRAME_TIME: f64 = 1.0 / 120.0;
 
-/// Bounds on what the files may ask for.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Limits {
-    /// Deepest chain of bones below the root.
-    pub max_depth: usize,
-    /// Most bones (the root not counted).
-    pub max_joints: usize,
-    /// Most frames.
-    pub max_frames: usize,
-    /// Most channel values (frames x channels).
-    pub max_values: usize,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Limits { max_depth: 256, max_joints: 10_000, max_frames: 10_000_000, max_values: 1 << 28 }
-    }
-}
+pub use crate::mocap::limits::Limits;
 
 /// Reads an ASF skeleton and an AMC motion at the CMU frame rate ([`CMU_FRAME_TIME`]) and
 /// default [`Limits`]. Lengths in ASF units, angles in degrees.

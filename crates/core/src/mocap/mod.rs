@@ -4,8 +4,10 @@
 pub mod asf_amc;
 pub mod bvh;
 pub mod kinematics;
+pub mod limits;
 pub mod motion;
 pub mod roles;
 
 pub use kinematics::{all_world_positions, world_positions};
+pub use limits::Limits;
 pub use motion::{Axis, Channel, Joint, Motion, Skeleton};

@@ -38,3 +38,33 @@ impl Rng {
         lo + (hi - lo) * u
     }
 }
+
+/// The shared motion-capture folder (`../shared/mocap` beside the repository), or `None`
+/// with the reason printed, so a test without it skips rather than fails.
+pub fn mocap_dir() -> Option<std::path::PathBuf> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/mocap");
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!("skipped: no motion capture at {} (the tests need ../shared/mocap)", dir.display());
+        None
+    }
+}
+
+/// Every `.bvh` file below `dir`, sorted.
+pub fn bvh_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                todo.push(path);
+            } else if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("bvh")) {
+                out.push(path);
+            }
+        }
+    }
+    out.sort();
+    out
+}

@@ -13,24 +13,7 @@ pub const MIN_FRAME_TIME: f64 = 1e-6;
 /// Longest frame time accepted, s.
 pub const MAX_FRAME_TIME: f64 = 3600.0;
 
-/// Bounds on what a file may ask for.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Limits {
-    /// Deepest nesting of joints.
-    pub max_depth: usize,
-    /// Most joints.
-    pub max_joints: usize,
-    /// Most frames.
-    pub max_frames: usize,
-    /// Most channel values (frames x channels).
-    pub max_values: usize,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Limits { max_depth: 256, max_joints: 10_000, max_frames: 10_000_000, max_values: 1 << 28 }
-    }
-}
+pub use crate::mocap::limits::Limits;
 
 fn err<T>(line: usize, message: impl Into<String>) -> Result<T> {
     Err(Error::Parse { line, message: message.into() })
