@@ -128,9 +128,12 @@ fn period(x: &Matrix<'_>, a: usize, b: usize, lags: std::ops::RangeInclusive<usi
     let &i = peaks.iter().find(|&&i| r[i].1 >= 0.8 * best)?;
     let (l, c, rr) = (r[i - 1].1, r[i].1, r[i + 1].1);
     let curvature = l - 2.0 * c + rr;
-    let shift = if curvature < 0.0 { 0.5 * (l - rr) / curvature } else { 0.0 };
-    let value = c - 0.125 * (rr - l) * (rr - l) / if curvature < 0.0 { curvature } else { -1.0 };
-    Some((r[i].0 as f64 + shift.clamp(-0.5, 0.5), value.min(1.0)))
+    if !(curvature < 0.0) {
+        return Some((r[i].0 as f64, c));
+    }
+    let shift = (0.5 * (l - rr) / curvature).clamp(-0.5, 0.5);
+    let value = c - 0.125 * (rr - l) * (rr - l) / curvature;
+    Some((r[i].0 as f64 + shift, value.min(1.0)))
 }
 
 /// The longest run of frames where each period resembles the next.
@@ -143,18 +146,19 @@ fn steady_segment(x: &Matrix<'_>, lag: usize, threshold: f64) -> std::ops::Range
     let hop = (lag / 8).max(1);
     let good: Vec<(usize, bool)> =
         (0..n - 2 * lag).step_by(hop).map(|t| (t, correlation(x, &mu, t, lag, lag) >= threshold)).collect();
-    let (mut best, mut run_start) = (None::<(usize, usize)>, None::<usize>);
-    for (i, &(t, ok)) in good.iter().enumerate() {
-        match (ok, run_start) {
-            (true, None) => run_start = Some(t),
-            (false, Some(s)) | (true, Some(s)) if !ok || i == good.len() - 1 => {
-                let end = if ok { t } else { good[i - 1].0 };
-                if best.is_none_or(|(bs, be)| end - s > be - bs) {
-                    best = Some((s, end));
-                }
-                run_start = None;
+    // Longest run of consecutive good window starts.
+    let mut best: Option<(usize, usize)> = None;
+    let mut run: Option<(usize, usize)> = None;
+    for &(t, ok) in &good {
+        run = match (ok, run) {
+            (true, None) => Some((t, t)),
+            (true, Some((s, _))) => Some((s, t)),
+            (false, _) => None,
+        };
+        if let Some((s, e)) = run {
+            if best.is_none_or(|(bs, be)| e - s > be - bs) {
+                best = Some((s, e));
             }
-            _ => {}
         }
     }
     match best {
