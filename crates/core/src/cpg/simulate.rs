@@ -57,9 +57,11 @@ impl Trace {
         values.iter().skip(ctrl).step_by(self.n_controllers).copied().collect()
     }
 
-    fn record(&mut self, t: f64, states: impl Iterator<Item = ControllerState>) {
-        self.time.push(t);
-        for s in states {
+    /// Appends the network's current state as one sample.
+    fn record(&mut self, net: &Network) -> Result<()> {
+        self.time.push(net.time());
+        for i in 0..self.n_controllers {
+            let s: ControllerState = net.state(i)?;
             self.x1.push(s.x1);
             self.x2.push(s.x2);
             self.a1.push(s.a1);
@@ -68,6 +70,7 @@ impl Trace {
             self.dtheta.push(s.dtheta);
             self.y.push(s.y());
         }
+        Ok(())
     }
 }
 
@@ -126,8 +129,7 @@ pub fn simulate(
         dtheta: Vec::with_capacity((steps + 1) * n),
         y: Vec::with_capacity((steps + 1) * n),
     };
-    let states = |net: &Network| (0..n).map(|i| net.state(i)).collect::<Result<Vec<_>>>();
-    trace.record(0.0, states(&net)?.into_iter());
+    trace.record(&net)?;
     let mut next = 0;
     for step in 0..steps {
         // A change at time t applies to the step starting at the first multiple of dt >= t.
@@ -141,7 +143,7 @@ pub fn simulate(
             next += 1;
         }
         net.step(1);
-        trace.record(net.time(), states(&net)?.into_iter());
+        trace.record(&net)?;
     }
     Ok(trace)
 }

@@ -288,12 +288,8 @@ pub fn analyse(values: &[f64], width: usize, period_channels: &[usize], frame_ti
     let (lag, periodicity) = refined.unwrap_or((global, 0.0));
     let period_s = lag * frame_time;
     let span = (b - a) as f64 / lag;
-    let dominant = (0..p.width)
-        .max_by(|&i, &j| {
-            let var = |c: usize| (a..b).map(|t| p.row(t)[c].powi(2)).sum::<f64>();
-            var(i).total_cmp(&var(j))
-        })
-        .map(|c| period_channels[c]);
+    let energy: Vec<f64> = (0..p.width).map(|c| (a..b).map(|t| p.row(t)[c].powi(2)).sum()).collect();
+    let dominant = (0..p.width).max_by(|&i, &j| energy[i].total_cmp(&energy[j])).map(|c| period_channels[c]);
     let starts = match dominant {
         Some(c) if b > a + 1 => phase_marks(&x, c, a, b, lag),
         _ => Vec::new(),
