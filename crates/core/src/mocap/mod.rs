@@ -7,6 +7,7 @@ pub mod kinematics;
 pub mod limits;
 pub mod motion;
 pub mod roles;
+pub mod synthetic_walk;
 
 pub use kinematics::{all_world_positions, world_positions};
 pub use limits::Limits;
