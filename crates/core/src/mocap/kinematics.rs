@@ -12,8 +12,11 @@ use glam::{DQuat, DVec3};
 
 /// Rotation of `degrees` about one axis.
 pub fn axis_rotation(axis: super::motion::Axis, degrees: f64) -> DQuat {
-    let half = 0.5 * degrees.to_radians();
-    let (s, c) = (math::sin(half), math::cos(half));
+    if degrees == 0.0 {
+        // Helper joints and unused axes: most channels of a skeleton are exactly zero.
+        return DQuat::IDENTITY;
+    }
+    let (s, c) = math::sin_cos(0.5 * degrees.to_radians());
     let mut v = [0.0; 3];
     v[axis.index()] = s;
     DQuat::from_xyzw(v[0], v[1], v[2], c)
@@ -59,5 +62,7 @@ pub fn world_positions(motion: &Motion, frame: usize) -> Vec<[f64; 3]> {
 /// World positions of every joint in every frame, frame-major: shape
 /// (frames, n_joints) of xyz in file units.
 pub fn all_world_positions(motion: &Motion) -> Vec<[f64; 3]> {
-    (0..motion.frames()).flat_map(|f| world_positions(motion, f)).collect()
+    (0..motion.frames())
+        .flat_map(|f| world_positions(motion, f))
+        .collect()
 }

@@ -20,8 +20,11 @@ pub struct Signals {
     pub frame_time: f64,
     /// Whether frame 0 was a synthetic T-pose and was dropped.
     pub dropped_t_pose: bool,
-    /// Rotation vectors, shape (frames, n_joints), rad.
+    /// Rotation vectors relative to each joint's mean, shape (frames, n_joints), rad.
     pub rotations: Vec<Vec<DVec3>>,
+    /// Each joint's mean local rotation (the root's without heading), shape (n_joints,):
+    /// frame f's rotation is `mean_rotations[j] * exp(rotations[f][j])`.
+    pub mean_rotations: Vec<glam::DQuat>,
     /// The root's signals.
     pub root: RootSignals,
 }
@@ -56,16 +59,24 @@ fn zero_rotations(motion: &Motion, f: usize) -> f64 {
 /// first), or a jump into frame 1 far larger than the capture's later frame-to-frame
 /// changes (it is smooth at 120 fps).
 pub fn starts_with_t_pose(motion: &Motion) -> bool {
-    let n = motion.frames().min(241);
+    let n = motion.frames().min(T_POSE_WINDOW);
+    t_pose_in(motion, &rotations::local_rotations(motion, 0..n))
+}
+
+/// Frames [`starts_with_t_pose`] looks at.
+const T_POSE_WINDOW: usize = 241;
+
+/// [`starts_with_t_pose`] given the local rotations of the first frames (any number).
+fn t_pose_in(motion: &Motion, rotations: &[Vec<glam::DQuat>]) -> bool {
+    let n = rotations.len().min(T_POSE_WINDOW);
     if n < 10 {
         return false;
     }
     if zero_rotations(motion, 0) >= 0.8 && zero_rotations(motion, 1) < 0.5 {
         return true;
     }
-    let rotations = rotations::local_rotations(motion, 0..n);
-    let first = jump(&rotations, 0);
-    let mut later: Vec<f64> = (1..n - 1).map(|a| jump(&rotations, a)).collect();
+    let first = jump(rotations, 0);
+    let mut later: Vec<f64> = (1..n - 1).map(|a| jump(rotations, a)).collect();
     later.sort_by(f64::total_cmp);
     let typical = later[later.len() * 9 / 10];
     first > 10f64.to_radians() && first > 8.0 * typical
@@ -74,10 +85,16 @@ pub fn starts_with_t_pose(motion: &Motion) -> bool {
 impl Signals {
     /// The signals of `motion`, without its T-pose if it starts with one.
     pub fn of(motion: &Motion) -> Signals {
-        let dropped_t_pose = starts_with_t_pose(motion);
+        let mut local = rotations::local_rotations(motion, 0..motion.frames());
+        let dropped_t_pose = t_pose_in(motion, &local);
+        if dropped_t_pose {
+            local.remove(0);
+        }
         let frames = usize::from(dropped_t_pose)..motion.frames();
+        let (rotations, mean_rotations) = rotations::relative_rotation_vectors(local);
         Signals {
-            rotations: rotations::relative_rotation_vectors(motion, frames.clone()),
+            rotations,
+            mean_rotations,
             root: root::root_signals(motion, frames.clone()),
             frames,
             frame_time: motion.frame_time,
@@ -104,9 +121,15 @@ impl Signals {
         let mut out = Vec::new();
         for j in 0..n_joints {
             for axis in 0..3 {
-                let col: Vec<f64> = self.rotations.iter().map(|f| f[j].to_array()[axis]).collect();
+                let col: Vec<f64> = self
+                    .rotations
+                    .iter()
+                    .map(|f| f[j].to_array()[axis])
+                    .collect();
                 let mean = col.iter().sum::<f64>() / col.len().max(1) as f64;
-                let sd = (col.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / col.len().max(1) as f64).sqrt();
+                let sd = (col.iter().map(|v| (v - mean).powi(2)).sum::<f64>()
+                    / col.len().max(1) as f64)
+                    .sqrt();
                 let jumps = col.windows(2).any(|w| (w[1] - w[0]).abs() > max_step);
                 if sd > 0.5f64.to_radians() && !jumps {
                     out.push(3 * j + axis);
@@ -120,16 +143,31 @@ impl Signals {
     /// height, sway, forward speed and heading rate. Shape (frames, channels), frame-major,
     /// with the channel names.
     pub fn channels(&self, joint_names: &[String]) -> (Vec<String>, Vec<f64>) {
-        let mut names: Vec<String> =
-            joint_names.iter().flat_map(|j| ["x", "y", "z"].map(|a| format!("{j}.r{a}"))).collect();
-        names.extend(["root.height", "root.sway", "root.forward_speed", "root.heading_rate"].map(String::from));
+        let mut names: Vec<String> = joint_names
+            .iter()
+            .flat_map(|j| ["x", "y", "z"].map(|a| format!("{j}.r{a}")))
+            .collect();
+        names.extend(
+            [
+                "root.height",
+                "root.sway",
+                "root.forward_speed",
+                "root.heading_rate",
+            ]
+            .map(String::from),
+        );
         let mut values = Vec::with_capacity(self.len() * names.len());
         for (f, joints) in self.rotations.iter().enumerate() {
             for r in joints {
                 values.extend(r.to_array());
             }
             let root = &self.root;
-            values.extend([root.height[f], root.sway[f], root.forward_speed[f], root.heading_rate[f]]);
+            values.extend([
+                root.height[f],
+                root.sway[f],
+                root.forward_speed[f],
+                root.heading_rate[f],
+            ]);
         }
         (names, values)
     }

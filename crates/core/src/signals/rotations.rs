@@ -34,16 +34,22 @@ pub fn exp(r: DVec3) -> DQuat {
 /// The mean of unit quaternions: the rotation minimising the summed squared geodesic
 /// distance, by a few Gauss-Newton steps from the sign-aligned normalised sum.
 pub fn mean_rotation(qs: &[DQuat]) -> DQuat {
-    let Some(&first) = qs.first() else { return DQuat::IDENTITY };
+    let Some(&first) = qs.first() else {
+        return DQuat::IDENTITY;
+    };
     let sum = qs.iter().fold(DVec3::ZERO.extend(0.0), |acc, &q| {
         let q = if q.dot(first) < 0.0 { -q } else { q };
         acc + glam::DVec4::new(q.x, q.y, q.z, q.w)
     });
     let mut mean = DQuat::from_vec4(sum).normalize();
     for _ in 0..4 {
-        let step = qs.iter().fold(DVec3::ZERO, |acc, &q| acc + log(mean.inverse() * q)) / qs.len() as f64;
+        let step = qs
+            .iter()
+            .fold(DVec3::ZERO, |acc, &q| acc + log(mean.inverse() * q))
+            / qs.len() as f64;
         mean = (mean * exp(step)).normalize();
-        if step.length() < 1e-14 {
+        // Converged far below any visible angle (the mean only centres the signals).
+        if step.length() < 1e-10 {
             break;
         }
     }
@@ -78,22 +84,29 @@ pub fn without_heading(q: DQuat) -> DQuat {
     (twist / len).inverse() * q
 }
 
-/// Rotation vectors of every joint relative to its mean over `frames`: shape
-/// (frames, n_joints), rad. The root's heading is removed first (it is a signal of its
-/// own, the heading rate, and a turning clip would otherwise wrap past 180 degrees).
-pub fn relative_rotation_vectors(motion: &Motion, frames: std::ops::Range<usize>) -> Vec<Vec<DVec3>> {
-    let mut rotations = local_rotations(motion, frames);
+/// Rotation vectors of every joint relative to its mean, from the local rotations of
+/// every frame (shape (frames, n_joints), see [`local_rotations`]), shape
+/// (frames, n_joints), rad, with the means, shape (n_joints,): the joint's local rotation
+/// is `mean * exp(r)`. The root's heading is removed first (it is a signal of its own,
+/// the heading rate, and a turning clip would otherwise wrap past 180 degrees).
+pub fn relative_rotation_vectors(mut rotations: Vec<Vec<DQuat>>) -> (Vec<Vec<DVec3>>, Vec<DQuat>) {
     for f in &mut rotations {
         if let Some(root) = f.first_mut() {
             *root = without_heading(*root);
         }
     }
-    let n_joints = motion.skeleton.joints.len();
+    let n_joints = rotations.first().map_or(0, Vec::len);
     let means: Vec<DQuat> = (0..n_joints)
         .map(|j| mean_rotation(&rotations.iter().map(|f| f[j]).collect::<Vec<_>>()))
         .collect();
-    rotations
+    let vectors = rotations
         .iter()
-        .map(|f| f.iter().zip(&means).map(|(&q, m)| log(m.inverse() * q)).collect())
-        .collect()
+        .map(|f| {
+            f.iter()
+                .zip(&means)
+                .map(|(&q, m)| log(m.inverse() * q))
+                .collect()
+        })
+        .collect();
+    (vectors, means)
 }
