@@ -7,10 +7,13 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod conversion;
 pub mod cpg;
 pub mod error;
+pub mod fit;
 pub mod math;
 pub mod mocap;
+pub mod model;
 pub mod signals;
 
 pub use error::{Error, Result};

@@ -1,0 +1,187 @@
+//! Stiffness calibration and the steady cycle (DESIGN section 3, step 3).
+//!
+//! The coupled network's frequency rises with stiffness (the PD resonance entrains the
+//! oscillators: about sqrt(k) / 2 pi), so the stiffness that gives the clip's period is
+//! found by the secant method on log frequency against log stiffness, starting from the
+//! resonance guess k = (2 pi / T)^2. Each evaluation continues from the state the
+//! previous one ended in, so only the first pays for settling from the start state.
+
+use crate::cpg::{analysis, ControllerState, Network, NetworkParams};
+use crate::error::{Error, Result};
+use std::f64::consts::TAU;
+
+/// Relative frequency error at which the calibration stops.
+const TOLERANCE: f64 = 2e-4;
+/// Most network simulations the calibration may run.
+const MAX_EVALUATIONS: usize = 12;
+/// Cycles to settle from the start state, and after each change of stiffness.
+const FIRST_SETTLE_CYCLES: f64 = 8.0;
+const SETTLE_CYCLES: f64 = 2.0;
+/// Cycles over which the frequency is measured.
+const MEASURE_CYCLES: f64 = 3.0;
+
+/// The network at the calibrated stiffness and where it is on its limit cycle.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    /// The network, every controller at the calibrated stiffness (damping at the base
+    /// ratio).
+    pub params: NetworkParams,
+    /// Measured period of the network, s.
+    pub period: f64,
+    /// State at the end of the last evaluation (on the limit cycle).
+    pub state: Vec<ControllerState>,
+    /// Network simulations run.
+    pub evaluations: usize,
+}
+
+/// `base` with every controller at `stiffness` and damping keeping its ratio.
+fn with_stiffness(base: &NetworkParams, stiffness: f64) -> NetworkParams {
+    let mut params = base.clone();
+    for c in &mut params.controllers {
+        let ratio = c.damping / c.stiffness;
+        c.stiffness = stiffness;
+        c.damping = ratio * stiffness;
+    }
+    params
+}
+
+/// Runs `params` from `state` for `settle + measure` cycles of `period` s and measures
+/// the frequency of controller `reference` over the last `measure` cycles. Returns the
+/// frequency (None if it does not oscillate) and the end state.
+fn measure_frequency(
+    params: &NetworkParams,
+    state: &[ControllerState],
+    reference: usize,
+    period: f64,
+    settle: f64,
+) -> Result<(Option<f64>, Vec<ControllerState>)> {
+    let mut net = Network::new(params)?;
+    net.set_states(state)?;
+    let settle_steps = (settle * period / params.dt).ceil() as u64;
+    let measure_steps = (MEASURE_CYCLES * period / params.dt).ceil() as usize;
+    net.step(settle_steps);
+    let mut theta = Vec::with_capacity(measure_steps);
+    for _ in 0..measure_steps {
+        net.step(1);
+        theta.push(net.state(reference)?.theta);
+    }
+    let end = (0..params.controllers.len()).map(|i| net.state(i)).collect::<Result<Vec<_>>>()?;
+    Ok((analysis::measure(&theta, params.dt).map(|o| o.frequency), end))
+}
+
+/// Finds the common stiffness of `base`'s controllers at which the network's steady
+/// period, measured on controller `reference`, is `period` s.
+pub fn calibrate(base: &NetworkParams, reference: usize, period: f64) -> Result<Calibration> {
+    let target = 1.0 / period;
+    let mut k = (TAU * target).powi(2);
+    let mut state = base.start_state();
+    let mut settle = FIRST_SETTLE_CYCLES;
+    let mut previous: Option<(f64, f64)> = None; // (ln k, ln f - ln target)
+    let mut last = (k, f64::NAN);
+    for evaluation in 1..=MAX_EVALUATIONS {
+        let params = with_stiffness(base, k);
+        let (frequency, end) = measure_frequency(&params, &state, reference, period, settle)?;
+        let Some(f) = frequency.filter(|f| f.is_finite() && *f > 0.0) else {
+            return Err(Error::Invalid(format!(
+                "the network does not oscillate at stiffness {k:.4} (aiming at a period of {period:.4} s)"
+            )));
+        };
+        last = (k, f);
+        let g = (f / target).ln();
+        if g.abs() < TOLERANCE {
+            return Ok(Calibration { params, period: 1.0 / f, state: end, evaluations: evaluation });
+        }
+        // Secant on ln f(ln k); the first step assumes f ~ sqrt(k).
+        let slope = match previous {
+            Some((lk, pg)) if (k.ln() - lk).abs() > 1e-12 && (g - pg).abs() > 1e-12 => (g - pg) / (k.ln() - lk),
+            _ => 0.5,
+        };
+        let slope = slope.clamp(0.1, 2.0);
+        previous = Some((k.ln(), g));
+        k = (k.ln() - g / slope).exp();
+        state = end;
+        settle = SETTLE_CYCLES;
+    }
+    Err(Error::Invalid(format!(
+        "cannot lock the network to the clip's period of {period:.4} s: after {MAX_EVALUATIONS} simulations \
+         it runs at {:.4} s (stiffness {:.4})",
+        1.0 / last.1,
+        last.0
+    )))
+}
+
+/// One steady cycle of every controller, sampled at the phases s / P of the clip's mean
+/// cycle.
+#[derive(Debug, Clone)]
+pub struct SteadyCycle {
+    /// The network's state at phase 0.
+    pub start_state: Vec<ControllerState>,
+    /// Controller angles, shape (P, n_controllers), rad.
+    pub theta: Vec<f64>,
+    /// Controller velocities, shape (P, n_controllers), rad/s.
+    pub dtheta: Vec<f64>,
+    /// Half the peak-to-peak range of each controller's angle, shape (n_controllers,).
+    pub amplitude: Vec<f64>,
+}
+
+/// Cubic Hermite interpolation between (x0, d0) and (x1, d1) over a step `h`, at `tau`.
+fn hermite(x0: f64, d0: f64, x1: f64, d1: f64, h: f64, tau: f64) -> f64 {
+    let (t2, t3) = (tau * tau, tau * tau * tau);
+    (2.0 * t3 - 3.0 * t2 + 1.0) * x0 + (t3 - 2.0 * t2 + tau) * h * d0 + (-2.0 * t3 + 3.0 * t2) * x1 + (t3 - t2) * h * d1
+}
+
+/// Records one cycle of the calibrated network, starting where controller `reference`'s
+/// fundamental has phase `target_phase` modulo pi (the phase of the clip channel it will
+/// drive, whose sign is arbitrary), so controller phase 0 is the clip's phase 0.
+pub fn record_cycle(cal: &Calibration, reference: usize, target_phase: f64, samples: usize) -> Result<SteadyCycle> {
+    let params = &cal.params;
+    let (dt, period, n) = (params.dt, cal.period, params.controllers.len());
+    let mut net = Network::new(params)?;
+    net.set_states(&cal.state)?;
+    let steps = (2.6 * period / dt).ceil() as usize;
+    let mut states: Vec<Vec<ControllerState>> = Vec::with_capacity(steps + 1);
+    for step in 0..=steps {
+        if step > 0 {
+            net.step(1);
+        }
+        states.push((0..n).map(|i| net.state(i)).collect::<Result<_>>()?);
+    }
+    let accel = |s: &ControllerState, i: usize| {
+        let c = &params.controllers[i];
+        c.stiffness * (s.y() - s.theta) - c.damping * s.dtheta
+    };
+    // (theta, dtheta) of controller i at time t from the recording's start.
+    let at = |t: f64, i: usize| {
+        let k = ((t / dt).floor() as usize).min(steps - 1);
+        let tau = t / dt - k as f64;
+        let (a, b) = (&states[k][i], &states[k + 1][i]);
+        (
+            hermite(a.theta, a.dtheta, b.theta, b.dtheta, dt, tau),
+            hermite(a.dtheta, accel(a, i), b.dtheta, accel(b, i), dt, tau),
+        )
+    };
+    let phase_time = |s: usize| period * s as f64 / samples as f64;
+    let first: Vec<f64> = (0..samples).map(|s| at(phase_time(s), reference).0).collect();
+    let psi = super::fourier::harmonics(&first, 1)[1].1;
+    // theta(t0 + p T) has fundamental phase psi - 2 pi t0 / T: make that target_phase.
+    let shift = (psi - target_phase).rem_euclid(std::f64::consts::PI) / TAU;
+    let origin = (shift * period / dt).round() as usize;
+    let t0 = origin as f64 * dt;
+    let mut theta = Vec::with_capacity(samples * n);
+    let mut dtheta = Vec::with_capacity(samples * n);
+    for s in 0..samples {
+        for i in 0..n {
+            let (x, v) = at(t0 + phase_time(s), i);
+            theta.push(x);
+            dtheta.push(v);
+        }
+    }
+    let amplitude = (0..n)
+        .map(|i| {
+            let col = theta.iter().skip(i).step_by(n);
+            let (lo, hi) = col.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+            0.5 * (hi - lo)
+        })
+        .collect();
+    Ok(SteadyCycle { start_state: states[origin].clone(), theta, dtheta, amplitude })
+}

@@ -1,0 +1,141 @@
+//! The model file (issue 4): saving and loading give the same model and output, and a
+//! malformed file gives one clear line that names the line or the field.
+
+mod support;
+
+use cpgmotion_core::fit::{fit, FitOptions, Silent};
+use cpgmotion_core::mocap::bvh;
+use cpgmotion_core::mocap::roles::assign_roles;
+use cpgmotion_core::model::Model;
+use serde_json::Value;
+use std::sync::OnceLock;
+
+fn model() -> Option<&'static Model> {
+    static MODEL: OnceLock<Option<Model>> = OnceLock::new();
+    MODEL
+        .get_or_init(|| {
+            let dir = support::mocap_dir()?;
+            let motion = bvh::read(&std::fs::read(dir.join("walk/cmu_07_01_walk.bvh")).unwrap()).unwrap();
+            Some(fit(&motion, assign_roles(&motion), &FitOptions::default(), &mut Silent).unwrap())
+        })
+        .as_ref()
+}
+
+#[test]
+fn a_saved_model_loads_identical_with_identical_output() {
+    let Some(model) = model() else { return };
+    let text = model.to_json();
+    let loaded = Model::from_json(&text).unwrap();
+    assert_eq!(loaded.source, model.source);
+    assert_eq!(loaded.skeleton, model.skeleton);
+    assert_eq!(loaded.roles, model.roles);
+    assert_eq!(loaded.network, model.network);
+    assert_eq!(loaded.start_state, model.start_state);
+    assert_eq!(loaded.mean_rotations, model.mean_rotations);
+    assert_eq!(loaded.channels, model.channels);
+    assert_eq!(loaded.report, model.report);
+    assert_eq!(&loaded, model);
+    assert_eq!(loaded.cycle_outputs(), model.cycle_outputs());
+    assert_eq!(loaded.to_json(), text, "saving again gives the same bytes");
+    let v: Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["format"], "cpgmotion-model");
+    assert_eq!(v["version"], 1);
+    assert_eq!(v["channels"].as_array().unwrap().len(), 3 * model.skeleton.joints.len() + 4);
+}
+
+/// Loads `model` after `edit` of its JSON and returns the error's message.
+fn error_after(edit: impl FnOnce(&mut Value)) -> String {
+    let mut v: Value = serde_json::from_str(&model().unwrap().to_json()).unwrap();
+    edit(&mut v);
+    let text = serde_json::to_string_pretty(&v).unwrap();
+    let message = Model::from_json(&text).unwrap_err().to_string();
+    assert!(!message.contains('\n'), "one line: {message}");
+    message
+}
+
+#[test]
+fn malformed_model_files_give_clear_errors() {
+    if model().is_none() {
+        return;
+    }
+    let cases: Vec<(Box<dyn FnOnce(&mut Value)>, &str)> = vec![
+        (Box::new(|v| v["version"] = 2.into()), "version: unsupported version 2 (this cpgmotion reads version 1)"),
+        (Box::new(|v| v["version"] = "one".into()), "version: missing or not a whole number"),
+        (Box::new(|v| v["format"] = "something-else".into()), "format: `something-else` is not `cpgmotion-model`"),
+        (
+            Box::new(|v| {
+                v.as_object_mut().unwrap().remove("format");
+            }),
+            "format: missing",
+        ),
+        (
+            Box::new(|v| {
+                v.as_object_mut().unwrap().remove("network");
+            }),
+            "missing field `network`",
+        ),
+        (Box::new(|v| v["extra"] = 1.into()), "unknown field `extra`"),
+        (Box::new(|v| v["network"]["dt"] = (-1.0).into()), "invalid model: network: invalid dt"),
+        (Box::new(|v| v["network"]["controllers"][0]["stiffness"] = 0.0.into()), "stiffness"),
+        (
+            Box::new(|v| v["network"]["couplings"][0]["from"] = "tail".into()),
+            "network.couplings[0]: no controller `tail`",
+        ),
+        (
+            Box::new(|v| v["channels"][0]["phases"] = serde_json::json!([0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9])),
+            "channels[0]",
+        ),
+        (Box::new(|v| v["channels"][5]["coefficients"] = serde_json::json!([])), "coefficients"),
+        (Box::new(|v| v["channels"][3]["scale"] = 0.0.into()), "scale: 0 must be > 0"),
+        (Box::new(|v| v["channels"][3]["omega"] = 1e300.into()), "omega: 1e300 is not a finite number"),
+        (
+            Box::new(|v| v["channels"][3]["mean_cycle"] = serde_json::json!([1.0, 2.0])),
+            "mean cycle of 2 samples, expected 100",
+        ),
+        (Box::new(|v| v["channels"][3]["unit"] = "furlong".into()), "unknown unit `furlong`"),
+        (Box::new(|v| v["channels"][3]["controller"] = "tail".into()), "no controller `tail`"),
+        (
+            Box::new(|v| {
+                v["channels"].as_array_mut().unwrap().pop();
+            }),
+            "channels: 96 channels, the skeleton has 97",
+        ),
+        (Box::new(|v| v["channels"][0]["name"] = "Hips.rq".into()), "expected channel `Hips.rx` here"),
+        (Box::new(|v| v["skeleton"][1]["parent"] = "Nowhere".into()), "parent `Nowhere` is not an earlier joint"),
+        (Box::new(|v| v["skeleton"][1]["name"] = "Hips".into()), "joint names must be non-empty and unique"),
+        (Box::new(|v| v["skeleton"][0]["channels"][0] = "Wrotation".into()), "unknown channel `Wrotation`"),
+        (Box::new(|v| v["roles"]["tail"] = "Hips".into()), "roles: unknown role `tail`"),
+        (Box::new(|v| v["roles"]["pelvis"] = "Nobody".into()), "roles: pelvis: no joint `Nobody`"),
+        (
+            Box::new(|v| v["mean_rotations"][0] = serde_json::json!([0.0, 0.0, 0.0, 2.0])),
+            "mean_rotations[0]: not a unit quaternion",
+        ),
+        (
+            Box::new(|v| v["cycle"]["start_state"] = serde_json::json!([])),
+            "cycle.start_state: 0 states for 7 controllers",
+        ),
+        (
+            Box::new(|v| v["cycle"]["theta"][0] = serde_json::json!([0.0])),
+            "cycle.theta: expected 7 controllers x 100 phase samples",
+        ),
+        (Box::new(|v| v["cycle"]["period"] = (-1.0).into()), "cycle.period: -1 must be > 0"),
+        (Box::new(|v| v["channels"][3]["variability"] = "big".into()), "invalid type"),
+    ];
+    for (edit, want) in cases {
+        let message = error_after(edit);
+        assert!(message.contains(want), "expected `{want}` in: {message}");
+    }
+}
+
+#[test]
+fn text_that_is_not_a_model_names_the_line() {
+    for (text, want) in [
+        ("", "line 1: EOF while parsing"),
+        ("{\n  \"format\": \"cpgmotion-model\",\n  \"version\": 1,\n  oops\n}", "line 4: key must be a string"),
+        ("\n[1, 2, 3]", "line 2: not a cpgmotion model: expected a JSON object"),
+        ("{\"format\": \"cpgmotion-model\", \"version\": 1}", "missing field `source`"),
+    ] {
+        let message = Model::from_json(text).unwrap_err().to_string();
+        assert!(message.contains(want), "expected `{want}` in: {message}");
+    }
+}
