@@ -101,7 +101,7 @@ def test_figure_2_writes_two_pngs(tmp_path):
 def test_unknown_figure_exits_2(tmp_path):
     result = cli("figure", "7", "--out", str(tmp_path))
     assert result.returncode == 2
-    assert result.stderr.strip().splitlines() == ["error: no figure 7 (available: 2)"]
+    assert result.stderr.strip().splitlines() == ["error: no figure 7 (available: 2, 3)"]
     assert list(tmp_path.iterdir()) == []
 
 
@@ -119,7 +119,8 @@ def test_demo_writes_outputs_and_prints_the_summary(tmp_path):
     result = cli("demo", "--out", str(out))
     assert result.returncode == 0, result.stderr
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["figure2a.png", "figure2b.png", "humanoid.csv", "summary.txt"]
+    assert names == ["demo_walk.bvh", "demo_walk.model.json", "demo_walk.report.json", "figure2a.png",
+                     "figure2b.png", "figure3_demo_walk.png", "humanoid.csv", "summary.txt"]
     summary = (out / "summary.txt").read_text()
     assert result.stdout.startswith(summary)
     rows = [line.split() for line in summary.splitlines()]
@@ -128,6 +129,10 @@ def test_demo_writes_outputs_and_prints_the_summary(tmp_path):
     frequencies = [row[0] for row in table.values()]
     assert max(frequencies) / min(frequencies) < 1.001  # one common frequency
     assert abs(abs(table["hip_r"][2]) - 180.0) <= 10.0  # hips in anti-phase
-    assert "figure 2a" in summary and "figure 2b" in summary
+    assert "figure 2a" in summary and "figure 2b" in summary and "figure 3 demo_walk.bvh" in summary
+    # The embedded clip is cyclic and its fit reproduces the clip's period.
+    report = json.loads((out / "demo_walk.report.json").read_text())
+    assert "embedded clip (synthetic walk, seed 1)" in summary and "cyclic: periodicity" in summary
+    assert abs(report["network_period"] / report["period"] - 1) < 0.005 and report["harmonics"] == "auto"
     header, values = read_csv((out / "humanoid.csv").read_text())
     assert header == HEADER and values.shape == (round(30.0 / DEFAULT_DT) + 1, 8)

@@ -1,8 +1,8 @@
 """cpgmotion: Matsuoka neural oscillators driving PD controllers.
 
 The engine is the Rust core (``cpgmotion._native``); this package gives it a typed
-Python face (:func:`simulate` returning a :class:`Trace`), a CLI, figures and
-benchmarks. Units: time in s, stiffness in 1/s^2, damping in 1/s, angles in rad.
+Python face (:func:`simulate` returning a :class:`Trace`, :func:`fit` returning a
+:class:`Model`), a CLI, figures and benchmarks. Units: time in s, stiffness in 1/s^2, damping in 1/s, angles in rad.
 """
 
 from importlib.metadata import version
@@ -13,6 +13,8 @@ from ._native import (
     HUMANOID_CONTROLLERS,
     STATE_VARIABLES,
     CpgmotionError,
+    FitProblem,
+    Model,
     Motion,
     Network,
     NetworkBatch,
@@ -23,11 +25,20 @@ from ._native import (
     read_bvh,
 )
 from .engine import Change, Trace, simulate
+from .fitting import METHODS, fit, load_model, read_clip, save_model, save_report
 
 __version__ = version("cpgmotion")
 
 __all__ = [
+    "METHODS",
+    "FitProblem",
+    "Model",
     "Motion",
+    "fit",
+    "load_model",
+    "read_clip",
+    "save_model",
+    "save_report",
     "read_asf_amc",
     "read_bvh",
     "DEFAULT_DT",

@@ -4,7 +4,7 @@ Units: time in s, stiffness in 1/s^2, damping in 1/s, angles in rad. State colum
 ``STATE_VARIABLES`` = (x1, x2, a1, a2, theta, dtheta).
 """
 
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -164,8 +164,8 @@ class Motion:
         (rad/s)); values, shape (frames, channels); frames, (start, end) of the file used
         (a T-pose first frame is dropped); period, s; segment, (start, end) frames of
         ``values``; starts, shape (cycles + 1,), fractional frames of ``values``;
-        mean_cycle, shape (100, channels); variability, shape (channels,), RMS deviation of
-        the cycles from the mean cycle; periodicity; cyclic; reason."""
+        mean_cycle, shape (100, channels); variability, shape (channels,), RMS over phases of
+        the standard deviation across cycles; periodicity; cyclic; reason."""
     def to_bvh(self) -> str:
         """BVH text that reads back to the same values."""
 
@@ -175,3 +175,99 @@ def read_bvh(path: str) -> Motion:
 def read_asf_amc(asf_path: str, amc_path: str) -> Motion:
     """Reads a CMU ASF skeleton and AMC motion (120 fps) into a Motion with BVH
     conventions; a malformed file raises CpgmotionError 'PATH:LINE: problem'."""
+
+def synthetic_walk(
+    seed: int = 1, cycles: int = 6, period: float = 1.1, fps: float = 120.0, variation: float = 0.04
+) -> Motion:
+    """The project's own demo clip: a seeded walk of ``cycles`` strides of ``period`` s on a
+    CMU-style skeleton (metres, degrees), with relative cycle-to-cycle ``variation``."""
+
+class Model:
+    """A fitted model: skeleton, roles, calibrated network, one conversion per channel,
+    the clip's mean cycles and the fit report (file format: docs/model.md)."""
+
+    @staticmethod
+    def from_json(text: str, path: str = "model.json") -> Model:
+        """Parses a model file; errors read 'PATH:LINE: problem' or 'PATH: invalid model: FIELD: problem'."""
+    def to_json(self) -> str: ...
+    def report_json(self) -> str:
+        """The fit report: method, harmonics, period, network_period (s), stiffness,
+        calibration_runs, setup_time and fit_time (s), channels [{name, unit, controller,
+        harmonics, rms_error, fourier_rms_error, variability, fit_time}] in report units."""
+    def with_source_file(self, file: str) -> Model: ...
+    @property
+    def source_file(self) -> str: ...
+    @property
+    def channel_names(self) -> list[str]:
+        """Three per joint (``J.rx``, ``J.ry``, ``J.rz``), then the root's four."""
+    @property
+    def units(self) -> list[str]:
+        """Report unit per channel: deg, length, length/s or deg/s."""
+    @property
+    def unit_factors(self) -> FloatArray:
+        """Shape (channels,): model units (rad, rad/s, file lengths) to report units."""
+    @property
+    def drivers(self) -> list[str]:
+        """Driving controller of each channel."""
+    @property
+    def harmonics(self) -> list[int]: ...
+    @property
+    def controller_names(self) -> list[str]: ...
+    @property
+    def period(self) -> float:
+        """The clip's period, s."""
+    @property
+    def network_period(self) -> float: ...
+    @property
+    def stiffness(self) -> float: ...
+    @property
+    def mean_cycles(self) -> FloatArray:
+        """Shape (P, channels), model units."""
+    @property
+    def variability(self) -> FloatArray:
+        """Shape (channels,), model units."""
+    def cycle_outputs(self) -> FloatArray:
+        """The model's output over its steady cycle, shape (P, channels), model units."""
+    @property
+    def cycle_theta(self) -> FloatArray:
+        """Controller angles over the steady cycle, shape (P, controllers), rad."""
+    @property
+    def roles(self) -> list[tuple[str, str]]: ...
+    def role_channel(self, role: str) -> int | None:
+        """Channel of the joint with ``role`` that moves most (its flexion), or None."""
+
+def fit_motion(
+    motion: Motion,
+    harmonics: str = "auto",
+    paper: bool = False,
+    roles: str | None = None,
+    roles_path: str = "roles.toml",
+    progress: Callable[[int, int], object] | None = None,
+) -> Model:
+    """Fits by variable projection; a clip that is not cyclic raises CpgmotionError with the reason."""
+
+class FitProblem:
+    """The per-channel objectives of a clip, for other optimisers."""
+
+    def __init__(self, motion: Motion, roles: str | None = None, roles_path: str = "roles.toml") -> None: ...
+    @property
+    def channel_names(self) -> list[str]: ...
+    def role_channel(self, role: str) -> int | None: ...
+    def target(self, c: int) -> FloatArray:
+        """Mean cycle of channel c, shape (P,), model units."""
+    def unit_factor(self, c: int) -> float: ...
+    def plan(self, harmonics: str = "auto", paper: bool = False) -> list[int | None]:
+        """Modes per channel (None: held at its mean)."""
+    def objective(self, c: int, params: FloatArray) -> FloatArray:
+        """Mean squared error of each row of params, shape (S, 2N + 1): phi_1..phi_N then
+        a_0..a_N; returns shape (S,)."""
+    def fit_vp(self, c: int, harmonics: str) -> tuple[list[float], list[float], float]: ...
+    def fourier_rms(self, c: int, n: int) -> float: ...
+    def assemble(
+        self,
+        conversions: list[tuple[list[float], list[float]]],
+        method: str,
+        harmonics: str,
+        times: list[float | None],
+        fit_time: float | None,
+    ) -> Model: ...

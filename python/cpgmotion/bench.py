@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import platform
 import time
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -85,3 +86,17 @@ def engine_benchmark(target_seconds: float = 0.5, repeats: int = 3) -> dict[str,
         "cpu_count": os.cpu_count() or 1,
         "platform": platform.platform(),
     }
+
+
+def provenance() -> str:
+    """One line saying when, where and from which commit a figure was made."""
+    import datetime
+    import subprocess
+
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                                cwd=Path(__file__).resolve().parent, check=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = "unknown"
+    when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    return f"Measured {when} on {_cpu_model()} ({os.cpu_count() or 1} cores, {platform.machine()}), commit {commit}."

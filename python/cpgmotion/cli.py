@@ -29,7 +29,9 @@ app = typer.Typer(
 )
 
 #: Figures this CLI can draw, by number: the name of their function in ``figures``.
-FIGURES = {2: "figure2"}
+FIGURES = {2: "figure2", 3: "figure3"}
+#: Figures drawn from clips named on the command line.
+CLIP_FIGURES = {3}
 
 
 class OptionError(ValueError):
@@ -70,15 +72,20 @@ def simulate_command(
 
 @app.command("figure")
 def figure_command(
-    number: Annotated[int, typer.Argument(help="Figure number of the paper (2).")],
+    number: Annotated[int, typer.Argument(help="Figure number of the paper (2 or 3).")],
+    clips: Annotated[Optional[list[Path]], typer.Argument(help="Clips to fit (figure 3: a walk and a march).")] = None,
     out: Annotated[Path, typer.Option(help="Folder for the PNG files.")] = Path("out"),
 ) -> None:
     """Draw one of the paper's figures as PNG files, and print what was measured."""
     if number not in FIGURES:
         raise OptionError(f"no figure {number} (available: {', '.join(map(str, FIGURES))})")
+    if number in CLIP_FIGURES and not clips:
+        raise OptionError(f"figure {number} needs one or more clips (e.g. a walk and a march)")
+    if number not in CLIP_FIGURES and clips:
+        raise OptionError(f"figure {number} takes no clips")
     from . import figures  # matplotlib loads only for the commands that draw
 
-    result = getattr(figures, FIGURES[number])(out)
+    result = getattr(figures, FIGURES[number])(*([clips] if clips else []), out)
     for panel in result.panels:
         print(panel.describe())
     for path in result.paths:
@@ -126,6 +133,100 @@ def inspect_command(
     print(f"steady segment {start:.2f}-{end:.2f} s, period {report['period']:.3f} s, {report['cycles']} cycles, "
           f"periodicity {report['periodicity']:.2f}")
     print(f"{'cyclic' if report['cyclic'] else 'not cyclic'}: {report['reason']}")
+
+
+def refuse_overwrite(outputs: list[Optional[Path]], inputs: list[Optional[Path]]) -> None:
+    """Refuses to write any output over an input file (or one output over another)."""
+    seen: dict[Path, Path] = {}
+    for path in inputs:
+        if path is not None and path.exists():
+            seen[path.resolve()] = path
+    for path in outputs:
+        if path is None:
+            continue
+        resolved = path.resolve()
+        if resolved in seen:
+            raise OptionError(f"refusing to write {path} over {seen[resolved]}")
+        seen[resolved] = path
+
+
+@app.command("fit")
+def fit_command(
+    clip: Annotated[Path, typer.Argument(help="A BVH file, or an AMC file with --asf.")],
+    out: Annotated[Path, typer.Option("-o", "--out", help="Model file to write (JSON).")],
+    harmonics: Annotated[str, typer.Option(help="Modes per channel: 1..8 or auto.")] = "auto",
+    method: Annotated[str, typer.Option(help="Optimiser: vp (variable projection), ga, simplex or anneal.")] = "vp",
+    paper: Annotated[bool, typer.Option("--paper", help="The paper's setting: 7 hinge joints, 2 modes.")] = False,
+    report: Annotated[Optional[Path], typer.Option(help="Also write the fit report here (JSON).")] = None,
+    asf: Annotated[Optional[Path], typer.Option(help="The ASF skeleton of an AMC clip.")] = None,
+    roles: Annotated[Optional[Path], typer.Option(help="TOML file overriding roles.")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the ga, simplex and anneal optimisers.")] = 0,
+) -> None:
+    """Fit controllers to a cyclic clip; write the model (and its report)."""
+    from rich.progress import Progress
+
+    from .fitting import fit, read_clip, save_model, save_report
+
+    refuse_overwrite([out, report], [clip, asf, roles])
+    motion = read_clip(clip, asf)
+    with Progress(transient=True, console=Console(stderr=True)) as bar:
+        task = bar.add_task(f"fitting {clip.name} ({method})", total=None)
+        try:
+            model = fit(motion, harmonics, method, paper, roles, lambda done, total: bar.update(task, completed=done, total=total), seed)
+        except CpgmotionError as exc:
+            raise CpgmotionError(f"{clip}: {exc}") from None
+    model = model.with_source_file(clip.name)
+    save_model(model, out)
+    if report is not None:
+        save_report(model, report)
+    print(summarise_fit(model))
+    print(f"wrote {out}" + (f" and {report}" if report is not None else ""))
+
+
+def summarise_fit(model) -> str:
+    """A few lines on a fitted model: period, time, hip and knee errors, the worst channels."""
+    r = json.loads(model.report_json())
+    lines = [
+        f"period {r['period']:.4f} s (network {r['network_period']:.4f} s at stiffness {r['stiffness']:.3f}), "
+        f"{len(r['channels'])} channels, harmonics {r['harmonics']}, method {r['method']}, "
+        f"fit time {1e3 * (r['fit_time'] or 0):.1f} ms"
+    ]
+    for role in ("hip_l", "hip_r", "knee_l", "knee_r"):
+        c = model.role_channel(role)
+        if c is not None:
+            ch = r["channels"][c]
+            lines.append(f"  {role:7s} {ch['name']:18s} {ch['rms_error']:.3f} deg (Fourier {ch['fourier_rms_error']:.3f}, "
+                         f"variability {ch['variability']:.3f}, {ch['harmonics']} harmonics)")
+    return "\n".join(lines)
+
+
+@app.command("compare-optimisers")
+def compare_command(
+    clip: Annotated[Path, typer.Argument(help="A walking clip (BVH).")],
+    out: Annotated[Optional[Path], typer.Option(help="Markdown file to write the table into.")] = None,
+    seeds: Annotated[int, typer.Option(help="Runs per method and channel.")] = 20,
+    harmonics: Annotated[int, typer.Option(help="Modes per channel (the paper's 2).")] = 2,
+) -> None:
+    """The paper's optimiser comparison on the hip and knee channels of a clip."""
+    from ._native import FitProblem
+    from .fitting import read_clip
+    from .optimisers import compare, comparison_markdown
+    from .bench import provenance
+
+    if not 1 <= seeds <= 1000:
+        raise OptionError(f"invalid --seeds {seeds} (expected 1 to 1000)")
+    if not 1 <= harmonics <= 8:
+        raise OptionError(f"invalid --harmonics {harmonics} (expected 1 to 8)")
+    refuse_overwrite([out], [clip])
+    problem = FitProblem(read_clip(clip))
+    channels = [c for c in (problem.role_channel(r) for r in ("hip_l", "hip_r", "knee_l", "knee_r")) if c is not None]
+    text = comparison_markdown(compare(problem, channels, harmonics, seeds), clip.name, seeds, harmonics, provenance())
+    if out is None:
+        print(text, end="")
+    else:
+        with atomic_write(out) as fh:
+            fh.write(text)
+        print(f"wrote {out}")
 
 
 @app.command("demo")

@@ -1,15 +1,19 @@
-"""What ``make demo`` runs for now: the humanoid network, measured, and figure 2."""
+"""What ``make demo`` runs: the engine (the humanoid network, measured, and figure 2)
+and the main job on the embedded clip: the project's own synthetic walk, inspected,
+fitted, with its report and figure 3."""
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from ._native import NetworkSpec, measure_oscillation, phase_lag
+from ._native import NetworkSpec, measure_oscillation, phase_lag, synthetic_walk
 from .engine import Trace, simulate
-from .figures import figure2
+from .figures import figure2, figure3
 from .files import atomic_write, write_theta_csv
+from .fitting import fit, save_model, save_report
 
 #: Simulated time, s.
 DURATION = 30.0
@@ -17,6 +21,8 @@ DURATION = 30.0
 SETTLE = 10.0
 #: Phases are given relative to this controller.
 PHASE_REFERENCE = "hip_l"
+#: Seed of the embedded clip.
+CLIP_SEED = 1
 
 
 @dataclass(frozen=True)
@@ -45,9 +51,39 @@ def steady_state_table(trace: Trace, settle: float = SETTLE) -> list[str]:
     return lines
 
 
+def fit_embedded_clip(out_dir: Path) -> tuple[list[Path], list[str]]:
+    """Generates the embedded walk, inspects and fits it; writes ``demo_walk.bvh``,
+    ``demo_walk.model.json``, ``demo_walk.report.json`` and figure 3. Returns the paths
+    and the summary lines."""
+    motion = synthetic_walk(seed=CLIP_SEED)
+    clip = out_dir / "demo_walk.bvh"
+    with atomic_write(clip) as fh:
+        fh.write(motion.to_bvh())
+    summary = motion.inspect()
+    model = fit(motion).with_source_file(clip.name)
+    model_path, report_path = out_dir / "demo_walk.model.json", out_dir / "demo_walk.report.json"
+    save_model(model, model_path)
+    save_report(model, report_path)
+    figure = figure3([clip], out_dir)
+    report = json.loads(model.report_json())
+    lines = [
+        f"embedded clip (synthetic walk, seed {CLIP_SEED}): {len(summary['joints'])} joints, {summary['frames']} frames "
+        f"at {summary['fps']:g} fps; {'cyclic' if summary['cyclic'] else 'not cyclic'}: {summary['reason']}",
+        f"fit (auto harmonics): period {report['period']:.4f} s, network {report['network_period']:.4f} s at stiffness "
+        f"{report['stiffness']:.3f} 1/s^2, {len(report['channels'])} channels in {1e3 * report['fit_time']:.1f} ms",
+    ]
+    for role in ("hip_l", "knee_l", "hip_r", "knee_r"):
+        c = report["channels"][model.role_channel(role)]
+        lines.append(f"  {c['name']:14s} ({role}) {c['rms_error']:.3f} deg (Fourier {c['fourier_rms_error']:.3f}, "
+                     f"variability {c['variability']:.3f}, {c['harmonics']} harmonics)")
+    lines += [panel.describe() for panel in figure.panels]
+    return [clip, model_path, report_path, *figure.paths], lines
+
+
 def run_demo(out_dir: Path) -> Demo:
-    """Writes ``humanoid.csv`` (see ``cpgmotion simulate``), the figure-2 PNGs and
-    ``summary.txt`` into ``out_dir`` (created if missing)."""
+    """Writes ``humanoid.csv`` (see ``cpgmotion simulate``), the figure-2 PNGs, the
+    embedded clip's fit (see :func:`fit_embedded_clip`) and ``summary.txt`` into
+    ``out_dir`` (created if missing)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     spec = NetworkSpec.humanoid()
@@ -56,6 +92,7 @@ def run_demo(out_dir: Path) -> Demo:
     with atomic_write(csv_path) as fh:
         write_theta_csv(trace, fh)
     figure = figure2(out_dir)
+    fit_paths, fit_lines = fit_embedded_clip(out_dir)
     stiffness = spec.controllers()[0]["stiffness"]
     lines = [
         f"humanoid network, {DURATION:g} s at dt = {trace.dt:.6g} s, stiffness {stiffness:.4g} 1/s^2",
@@ -63,9 +100,11 @@ def run_demo(out_dir: Path) -> Demo:
         *steady_state_table(trace),
         "",
         *(panel.describe() for panel in figure.panels),
+        "",
+        *fit_lines,
     ]
     summary = "\n".join(lines) + "\n"
     summary_path = out_dir / "summary.txt"
     with atomic_write(summary_path) as fh:
         fh.write(summary)
-    return Demo((csv_path, *figure.paths, summary_path), summary)
+    return Demo((csv_path, *figure.paths, *fit_paths, summary_path), summary)

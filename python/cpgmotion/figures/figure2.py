@@ -16,9 +16,9 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from ._native import CpgmotionError, NetworkSpec, measure_oscillation
-from .engine import Change, Trace, simulate
-from .files import atomic_write
+from .._native import CpgmotionError, NetworkSpec, measure_oscillation
+from ..engine import Change, Trace, simulate
+from ..files import atomic_write
 
 #: Seconds skipped after the start and after each change before measuring a segment.
 TRANSIENT = 4.0

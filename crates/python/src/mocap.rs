@@ -1,0 +1,217 @@
+//! Motion capture: the `Motion` class and the BVH and ASF/AMC readers.
+
+use crate::invalid;
+use cpgmotion_core::{mocap, Error};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Largest motion-capture file read, bytes.
+const MAX_FILE_BYTES: u64 = 1 << 31;
+
+/// Reads a whole file, refusing absurd sizes; errors name the file.
+pub fn read_file(path: &str) -> PyResult<Vec<u8>> {
+    let io = |e: std::io::Error| invalid(format!("{path}: {e}"));
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    if size > MAX_FILE_BYTES {
+        return Err(invalid(format!("{path}: {size} bytes is larger than the {MAX_FILE_BYTES}-byte limit")));
+    }
+    std::fs::read(path).map_err(io)
+}
+
+/// A core error about a file's content, as `FILE:LINE: message`.
+pub fn file_err(path: &str, e: Error) -> PyErr {
+    match e {
+        Error::Parse { line, message } => invalid(format!("{path}:{line}: {message}")),
+        other => invalid(format!("{path}: {other}")),
+    }
+}
+
+/// A captured motion: skeleton and channel values (file units, degrees).
+#[pyclass(frozen, module = "cpgmotion._native")]
+pub struct Motion {
+    pub inner: mocap::Motion,
+}
+
+impl Motion {
+    /// The roles found, with the TOML `overrides` (file `overrides_path`) applied.
+    pub fn role_map(&self, overrides: Option<&str>, overrides_path: &str) -> PyResult<mocap::roles::RoleMap> {
+        let mut map = mocap::roles::assign_roles(&self.inner);
+        if let Some(text) = overrides {
+            map.apply_toml(text, &self.inner.skeleton).map_err(|e| file_err(overrides_path, e))?;
+        }
+        Ok(map)
+    }
+}
+
+#[pymethods]
+impl Motion {
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.inner.skeleton.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    #[getter]
+    fn parents(&self) -> Vec<i64> {
+        self.inner.skeleton.joints.iter().map(|j| j.parent.map_or(-1, |p| p as i64)).collect()
+    }
+
+    #[getter]
+    fn offsets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let flat: Vec<f64> = self.inner.skeleton.joints.iter().flat_map(|j| j.offset).collect();
+        Array2::from_shape_vec((self.inner.skeleton.joints.len(), 3), flat).expect("shape").into_pyarray(py)
+    }
+
+    #[getter]
+    fn channels(&self) -> Vec<Vec<String>> {
+        self.inner.skeleton.joints.iter().map(|j| j.channels.iter().map(|c| c.bvh_name()).collect()).collect()
+    }
+
+    #[getter]
+    fn frame_time(&self) -> f64 {
+        self.inner.frame_time
+    }
+
+    #[getter]
+    fn fps(&self) -> f64 {
+        self.inner.fps()
+    }
+
+    #[getter]
+    fn frames(&self) -> usize {
+        self.inner.frames()
+    }
+
+    #[getter]
+    fn values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let shape = (self.inner.frames(), self.inner.skeleton.n_channels());
+        Array2::from_shape_vec(shape, self.inner.values.clone()).expect("shape").into_pyarray(py)
+    }
+
+    fn world_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        let flat: Vec<f64> = py.detach(|| mocap::all_world_positions(&self.inner)).into_iter().flatten().collect();
+        let shape = (self.inner.frames(), self.inner.skeleton.joints.len(), 3);
+        Array3::from_shape_vec(shape, flat).expect("shape").into_pyarray(py)
+    }
+
+    /// Role name -> joint name for every role found; `overrides` is the text of a TOML
+    /// file (`[roles]` table, `knee_l = "LeftLeg"`), `overrides_path` its name for errors.
+    #[pyo3(signature = (overrides = None, overrides_path = "roles.toml"))]
+    fn roles(&self, overrides: Option<&str>, overrides_path: &str) -> PyResult<Vec<(String, String)>> {
+        let map = self.role_map(overrides, overrides_path)?;
+        Ok(map.named(&self.inner.skeleton).into_iter().map(|(r, j)| (r.name().to_string(), j.to_string())).collect())
+    }
+
+    /// The clip's summary: size, roles, T-pose, steady segment, period, cycles, verdict.
+    #[pyo3(signature = (overrides = None, overrides_path = "roles.toml"))]
+    fn inspect<'py>(
+        &self,
+        py: Python<'py>,
+        overrides: Option<&str>,
+        overrides_path: &str,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let roles = self.roles(overrides, overrides_path)?;
+        let i = py.detach(|| cpgmotion_core::signals::inspect::inspect(&self.inner));
+        let d = PyDict::new(py);
+        let role_dict = PyDict::new(py);
+        for (role, joint) in roles {
+            role_dict.set_item(role, joint)?;
+        }
+        d.set_item("fps", i.fps)?;
+        d.set_item("frames", i.frames)?;
+        d.set_item("duration", i.duration)?;
+        d.set_item("joints", self.joint_names())?;
+        d.set_item("roles", role_dict)?;
+        d.set_item("t_pose", i.dropped_t_pose)?;
+        d.set_item("segment", (i.segment.0, i.segment.1))?;
+        d.set_item("period", i.period)?;
+        d.set_item("cycles", i.cycles)?;
+        d.set_item("periodicity", i.periodicity)?;
+        d.set_item("cyclic", i.cyclic)?;
+        d.set_item("reason", i.reason)?;
+        Ok(d)
+    }
+
+    /// Signals and cycles: channel names, values (frames, channels), the frames used
+    /// (start, end) of the file, period s, segment (start, end) frames of the values,
+    /// cycle starts (fractional frames of the values), mean_cycle (100, channels),
+    /// variability (channels,), periodicity, cyclic, reason.
+    fn analyse<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let a = py.detach(|| cpgmotion_core::signals::inspect::analyse_motion(&self.inner));
+        let width = a.channel_names.len();
+        let frames = a.signals.len();
+        let samples = if width == 0 { 0 } else { a.cycles.mean_cycle.len() / width };
+        let d = PyDict::new(py);
+        d.set_item("channel_names", a.channel_names)?;
+        d.set_item("values", Array2::from_shape_vec((frames, width), a.values).expect("shape").into_pyarray(py))?;
+        d.set_item("frames", (a.signals.frames.start, a.signals.frames.end))?;
+        d.set_item("period", a.cycles.period)?;
+        d.set_item("segment", (a.cycles.segment.start, a.cycles.segment.end))?;
+        d.set_item("starts", PyArray1::from_vec(py, a.cycles.starts))?;
+        d.set_item(
+            "mean_cycle",
+            Array2::from_shape_vec((samples, width), a.cycles.mean_cycle).expect("shape").into_pyarray(py),
+        )?;
+        d.set_item("variability", PyArray1::from_vec(py, a.cycles.variability))?;
+        d.set_item("periodicity", a.cycles.periodicity)?;
+        d.set_item("cyclic", a.cycles.cyclic)?;
+        d.set_item("reason", a.cycles.reason)?;
+        Ok(d)
+    }
+
+    fn to_bvh(&self) -> String {
+        mocap::bvh::write(&self.inner)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Motion({} joints, {} frames at {:.4} fps)",
+            self.inner.skeleton.joints.len(),
+            self.inner.frames(),
+            self.inner.fps()
+        )
+    }
+}
+
+#[pyfunction]
+pub fn read_bvh(py: Python<'_>, path: &str) -> PyResult<Motion> {
+    let bytes = read_file(path)?;
+    let inner = py.detach(|| mocap::bvh::read(&bytes)).map_err(|e| file_err(path, e))?;
+    Ok(Motion { inner })
+}
+
+#[pyfunction]
+pub fn read_asf_amc(py: Python<'_>, asf_path: &str, amc_path: &str) -> PyResult<Motion> {
+    let (asf, amc) = (read_file(asf_path)?, read_file(amc_path)?);
+    let inner = py.detach(|| mocap::asf_amc::read(&asf, &amc)).map_err(|e| match e {
+        // The reader's messages start with the file they are about.
+        Error::Parse { line, message } => {
+            let (path, rest) = match message.split_once(": ") {
+                Some(("asf", rest)) => (asf_path, rest.to_string()),
+                Some(("amc", rest)) => (amc_path, rest.to_string()),
+                _ => (amc_path, message.clone()),
+            };
+            invalid(format!("{path}:{line}: {rest}"))
+        }
+        other => invalid(format!("{amc_path}: {other}")),
+    })?;
+    Ok(Motion { inner })
+}
+
+/// The project's own demo clip: a seeded walk of `cycles` strides of `period` s at `fps`
+/// on a CMU-style skeleton (metres, degrees), with relative cycle-to-cycle `variation`.
+#[pyfunction]
+#[pyo3(signature = (seed = 1, cycles = 6, period = 1.1, fps = 120.0, variation = 0.04))]
+pub fn synthetic_walk(
+    py: Python<'_>,
+    seed: u64,
+    cycles: usize,
+    period: f64,
+    fps: f64,
+    variation: f64,
+) -> PyResult<Motion> {
+    let options = mocap::synthetic_walk::WalkOptions { seed, cycles, period, fps, variation };
+    let inner = py.detach(|| mocap::synthetic_walk::synthetic_walk(&options)).map_err(crate::py_err)?;
+    Ok(Motion { inner })
+}

@@ -1,0 +1,84 @@
+"""Fitting controllers to a clip, and model files.
+
+:func:`fit` runs the core's variable projection (``method="vp"``) or one of the paper's
+optimisers over the same per-channel objective (:mod:`cpgmotion.optimisers`). Models are
+saved as versioned JSON (``docs/model.md``), always atomically.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable, Optional
+
+from ._native import CpgmotionError, FitProblem, Model, Motion, fit_motion, read_asf_amc, read_bvh
+from .files import atomic_write
+
+#: Optimisers of ``fit``: the core's variable projection, and the paper's comparison.
+METHODS = ("vp", "ga", "simplex", "anneal")
+
+Progress = Callable[[int, int], None]
+
+
+def read_clip(path: Path, asf: Optional[Path] = None) -> Motion:
+    """Reads a BVH file, or an AMC file with its ASF skeleton."""
+    return read_bvh(str(path)) if asf is None else read_asf_amc(str(asf), str(path))
+
+
+def fit(
+    motion: Motion,
+    harmonics: str | int = "auto",
+    method: str = "vp",
+    paper: bool = False,
+    roles: Optional[Path] = None,
+    progress: Optional[Progress] = None,
+    seed: int = 0,
+) -> Model:
+    """Fits a model to ``motion``.
+
+    Parameters
+    ----------
+    harmonics : ``"auto"`` or 1..8
+        Modes per channel (``auto``: per channel, see ``docs/fitting.md``).
+    method : one of :data:`METHODS`
+        ``vp`` is the core's variable projection; ``ga``, ``simplex`` and ``anneal`` are
+        scipy's differential evolution, Nelder-Mead and dual annealing on the same
+        objective (slower by orders of magnitude; kept to check the paper's comparison).
+    paper : bool
+        The paper's setting: seven hinge joints with two modes.
+    roles : path of a TOML file overriding roles, optional.
+    progress : callable(done, total), called after each channel.
+    seed : seed of the stochastic optimisers.
+    """
+    if method not in METHODS:
+        raise CpgmotionError(f"unknown method '{method}' (expected one of: {', '.join(METHODS)})")
+    roles_text = None if roles is None else Path(roles).read_text(encoding="utf-8")
+    roles_path = str(roles) if roles is not None else "roles.toml"
+    if method == "vp":
+        return fit_motion(motion, str(harmonics), paper, roles_text, roles_path, progress)
+    from .optimisers import fit_problem
+
+    problem = FitProblem(motion, roles_text, roles_path)
+    return fit_problem(problem, method, str(harmonics), paper, seed, progress)
+
+
+def load_model(path: Path) -> Model:
+    """Reads a model file; errors name the file and line (``CpgmotionError``)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise CpgmotionError(f"{path}: not a cpgmotion model: not UTF-8 text ({exc.reason})") from None
+    return Model.from_json(text, str(path))
+
+
+def save_model(model: Model, path: Path) -> None:
+    """Writes ``model`` to ``path`` atomically (a temporary file renamed into place)."""
+    with atomic_write(Path(path)) as fh:
+        fh.write(model.to_json())
+
+
+def save_report(model: Model, path: Path) -> None:
+    """Writes the fit report as JSON to ``path`` atomically."""
+    with atomic_write(Path(path)) as fh:
+        fh.write(model.report_json() + "\n")
+
