@@ -60,6 +60,10 @@ pub(crate) fn bounded(name: impl FnOnce() -> String, value: f64) -> Result<()> {
     if value.is_finite() && value.abs() <= MAX_MAGNITUDE {
         Ok(())
     } else {
-        Err(Error::InvalidParameter { name: name(), value, expected: format!("must be finite, within +/-{MAX_MAGNITUDE:e}") })
+        Err(Error::InvalidParameter {
+            name: name(),
+            value,
+            expected: format!("must be finite, within +/-{MAX_MAGNITUDE:e}"),
+        })
     }
 }

@@ -167,7 +167,8 @@ fn nums(w: &[&str]) -> Vec<f64> {
 }
 
 fn ref_asf(text: &str) -> RefAsf {
-    let mut asf = RefAsf { root_order: vec![], root_position: DVec3::ZERO, bones: HashMap::new(), children: HashMap::new() };
+    let mut asf =
+        RefAsf { root_order: vec![], root_position: DVec3::ZERO, bones: HashMap::new(), children: HashMap::new() };
     let mut section = String::new();
     let mut bone: Option<RefBone> = None;
     for line in text.lines() {
@@ -185,7 +186,13 @@ fn ref_asf(text: &str) -> RefAsf {
             (":root", "position") => asf.root_position = DVec3::from_slice(&nums(&w[1..4])),
             (":root", "orientation") => assert_eq!(nums(&w[1..4]), [0.0; 3], "the reference has no root orientation"),
             (":bonedata", "begin") => {
-                bone = Some(RefBone { name: String::new(), direction: DVec3::ZERO, length: 0.0, axis: [0.0; 3], dofs: vec![] })
+                bone = Some(RefBone {
+                    name: String::new(),
+                    direction: DVec3::ZERO,
+                    length: 0.0,
+                    axis: [0.0; 3],
+                    dofs: vec![],
+                })
             }
             (":bonedata", "end") => {
                 let b = bone.take().expect("end after begin");
@@ -206,7 +213,9 @@ fn ref_asf(text: &str) -> RefAsf {
                 }
             }
             (":hierarchy", "begin" | "end") => {}
-            (":hierarchy", parent) => asf.children.entry(parent.to_string()).or_default().extend(w[1..].iter().map(|s| s.to_string())),
+            (":hierarchy", parent) => {
+                asf.children.entry(parent.to_string()).or_default().extend(w[1..].iter().map(|s| s.to_string()))
+            }
             _ => {}
         }
     }
@@ -325,7 +334,8 @@ fn max_deviation_from_definition(asf_text: &str, amc_text: &str, motion: &Motion
 #[test]
 fn cmu_pair_has_every_amc_frame_at_the_documented_120_fps() {
     let Some(real) = real() else { return };
-    let frame_lines = real.amc.lines().filter(|l| !l.trim().is_empty() && l.trim().bytes().all(|b| b.is_ascii_digit())).count();
+    let frame_lines =
+        real.amc.lines().filter(|l| !l.trim().is_empty() && l.trim().bytes().all(|b| b.is_ascii_digit())).count();
     assert_eq!(frame_lines, 2751);
     assert_eq!(real.motion.frames(), 2751);
     assert_eq!(real.motion.frame_time, CMU_FRAME_TIME);
@@ -356,7 +366,11 @@ fn expected_channels(name: &str, asf: &RefAsf) -> Vec<Channel> {
     };
     if name == "root" {
         let (t, r): (Vec<&String>, Vec<&String>) = asf.root_order.iter().partition(|d| d.starts_with('t'));
-        return t.iter().map(|d| Channel::Position(axis_of(d))).chain(r.iter().rev().map(|d| Channel::Rotation(axis_of(d)))).collect();
+        return t
+            .iter()
+            .map(|d| Channel::Position(axis_of(d)))
+            .chain(r.iter().rev().map(|d| Channel::Rotation(axis_of(d))))
+            .collect();
     }
     let b = &asf.bones[name];
     if b.dofs.is_empty() {
@@ -378,7 +392,8 @@ fn channels_follow_the_asf_dofs() {
     }
     assert_eq!(
         skeleton.joints[0].channels,
-        ["Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xrotation"].map(|n| Channel::parse_bvh(n).unwrap())
+        ["Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xrotation"]
+            .map(|n| Channel::parse_bvh(n).unwrap())
     );
     // 62 AMC values a frame: 6 root + 18 spine/neck/head + 4 clavicles + 34 limbs; the
     // 20 limb bones with a tilted axis carry 3 channels each, the rest their own dofs.
@@ -394,7 +409,11 @@ fn channels_follow_the_asf_dofs() {
         for (f, frame) in amc.iter().enumerate() {
             let got = &real.motion.frame(f)[starts[j]..starts[j] + skeleton.joints[j].channels.len()];
             let v = &frame[name];
-            let want: Vec<f64> = if name == "root" { vec![v[0], v[1], v[2], v[5], v[4], v[3]] } else { v.iter().rev().copied().collect() };
+            let want: Vec<f64> = if name == "root" {
+                vec![v[0], v[1], v[2], v[5], v[4], v[3]]
+            } else {
+                v.iter().rev().copied().collect()
+            };
             assert_eq!(got, &want[..], "{name} frame {f}");
         }
     }
@@ -414,9 +433,11 @@ fn both_feet_are_below_the_pelvis_in_frame_1() {
 
 #[test]
 fn rest_pose_bone_lengths_and_directions_are_the_asf_ones() {
-    for (asf_text, motion) in real().map(|r| (r.asf.as_str(), r.motion.clone())).into_iter().chain([(MINI_ASF, mini())]) {
+    for (asf_text, motion) in real().map(|r| (r.asf.as_str(), r.motion.clone())).into_iter().chain([(MINI_ASF, mini())])
+    {
         let asf = ref_asf(asf_text);
-        let rest = Motion::new(motion.skeleton.clone(), CMU_FRAME_TIME, vec![0.0; motion.skeleton.n_channels()]).unwrap();
+        let rest =
+            Motion::new(motion.skeleton.clone(), CMU_FRAME_TIME, vec![0.0; motion.skeleton.n_channels()]).unwrap();
         let p: Vec<DVec3> = kinematics::world_positions(&rest, 0).into_iter().map(DVec3::from_array).collect();
         let skeleton = &rest.skeleton;
         let mut checked = 0;
@@ -438,7 +459,11 @@ fn rest_pose_bone_lengths_and_directions_are_the_asf_ones() {
                     bone.length
                 );
                 if bone.length > 0.0 {
-                    assert!((v / bone.length - bone.direction.normalize()).length() < 1e-12, "{} direction", joint.name);
+                    assert!(
+                        (v / bone.length - bone.direction.normalize()).length() < 1e-12,
+                        "{} direction",
+                        joint.name
+                    );
                 }
                 checked += 1;
             }
@@ -586,9 +611,15 @@ fn local_rotations_agree_with_the_cgspeed_bvh_conversion_of_the_same_trial() {
         for (bvh_name, bone) in CGSPEED_NAMES {
             let j = skeleton.index_of(bone).unwrap();
             let joint = &skeleton.joints[j];
-            let (_, ours) = kinematics::local_transform(skeleton, j, &real.motion.frame(f)[starts[j]..starts[j] + joint.channels.len()]);
+            let (_, ours) = kinematics::local_transform(
+                skeleton,
+                j,
+                &real.motion.frame(f)[starts[j]..starts[j] + joint.channels.len()],
+            );
             let s = bvh_starts[bvh_name] + if bone == "root" { 3 } else { 0 };
-            let theirs = axis_rotation(Axis::Z, row[s]) * axis_rotation(Axis::Y, row[s + 1]) * axis_rotation(Axis::X, row[s + 2]);
+            let theirs = axis_rotation(Axis::Z, row[s])
+                * axis_rotation(Axis::Y, row[s + 1])
+                * axis_rotation(Axis::X, row[s + 2]);
             let angle = 2.0 * ours.dot(theirs).abs().min(1.0).acos().to_degrees();
             worst = worst.max(angle);
         }
@@ -736,14 +767,21 @@ fn unknown_bone_in_amc_is_refused() {
 #[test]
 fn wrong_value_count_is_refused() {
     let amc = MINI_AMC.replace("femur -80 30 -50", "femur -80 30");
-    assert_parse_error(read_pair(MINI_ASF, &amc), "amc", line_of(&amc, "femur -80 30"), "frame 2 has 2 values for femur, expected 3");
+    assert_parse_error(
+        read_pair(MINI_ASF, &amc),
+        "amc",
+        line_of(&amc, "femur -80 30"),
+        "frame 2 has 2 values for femur, expected 3",
+    );
     let amc = MINI_AMC.replace("root 0.5 17 -3 10 -20 30", "root 0.5 17 -3 10 -20 30 1");
     assert_parse_error(read_pair(MINI_ASF, &amc), "amc", 5, "has 7 values for root, expected 6");
 }
 
 #[test]
 fn non_finite_and_non_numeric_values_are_refused() {
-    for (bad, needle) in [("NaN", "not finite"), ("inf", "not finite"), ("-1e999", "not finite"), ("4O", "not a number")] {
+    for (bad, needle) in
+        [("NaN", "not finite"), ("inf", "not finite"), ("-1e999", "not finite"), ("4O", "not a number")]
+    {
         let amc = MINI_AMC.replace("tibia 40", &format!("tibia {bad}"));
         assert_parse_error(read_pair(MINI_ASF, &amc), "amc", line_of(&amc, "tibia "), needle);
         let asf = MINI_ASF.replace("length 4.5", &format!("length {bad}"));
@@ -757,7 +795,11 @@ fn malformed_frames_are_refused() {
         (MINI_AMC.replace("\n2\n", "\n4\n"), "4", "frame number 4 follows 1, expected 2"),
         (MINI_AMC.replace("tibia 120\n", ""), "2", "frame 2 has no line for tibia"),
         (MINI_AMC.replace("tibia 120\n", "tibia 120\ntibia 121\n"), "tibia 121", "lists \"tibia\" twice"),
-        (MINI_AMC.replace(":DEGREES\n", ":DEGREES\nroot 1 2 3 4 5 6\n"), "root 1 2 3 4 5 6", "before the first frame number"),
+        (
+            MINI_AMC.replace(":DEGREES\n", ":DEGREES\nroot 1 2 3 4 5 6\n"),
+            "root 1 2 3 4 5 6",
+            "before the first frame number",
+        ),
         (MINI_AMC.replace("\n3\n", "\n3\n:RADIANS\n"), ":RADIANS", "after the first frame"),
         (MINI_AMC.replace("\n2\n", "\n99999999999999999999999\n"), "99999999999999999999999", "too large"),
     ];

@@ -55,7 +55,12 @@ fn in_frame_1_both_feet_are_below_the_pelvis() {
         let pos = world_positions(&m, 1);
         let pelvis = pos[0][1];
         for foot in ["LeftFoot", "RightFoot"] {
-            assert!(pos[idx(foot)][1] < pelvis - 1.0, "{}: {foot} at y {} vs pelvis {pelvis}", path.display(), pos[idx(foot)][1]);
+            assert!(
+                pos[idx(foot)][1] < pelvis - 1.0,
+                "{}: {foot} at y {} vs pelvis {pelvis}",
+                path.display(),
+                pos[idx(foot)][1]
+            );
         }
     }
 }

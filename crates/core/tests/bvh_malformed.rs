@@ -256,7 +256,11 @@ fn malformed_files_give_a_one_line_error_naming_the_line() {
                 if !message.contains(want_text) {
                     wrong.push(format!("message lacks {want_text:?}"));
                 }
-                if wrong.is_empty() { Ok(()) } else { Err(format!("{} (got: {e})", wrong.join("; "))) }
+                if wrong.is_empty() {
+                    Ok(())
+                } else {
+                    Err(format!("{} (got: {e})", wrong.join("; ")))
+                }
             }),
         };
         if let Err(why) = outcome {
@@ -271,7 +275,13 @@ fn malformed_files_give_a_one_line_error_naming_the_line() {
             failures.push(format!("{file}: allocated {peak} bytes at peak"));
         }
     }
-    assert!(failures.is_empty(), "{} of {} malformed files misread:\n{}", failures.len(), MALFORMED.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {} malformed files misread:\n{}",
+        failures.len(),
+        MALFORMED.len(),
+        failures.join("\n")
+    );
 }
 
 // ---------------------------------------------------------------------------------------
@@ -335,8 +345,14 @@ fn base() -> Motion {
 fn expected(name: &str) -> Motion {
     let mut m = base();
     match name {
-        "valid_crlf" | "valid_tabs" | "valid_utf8_bom" | "valid_no_trailing_newline" | "valid_blank_lines"
-        | "valid_brace_on_name_line" | "valid_one_line_hierarchy" | "valid_rotation_order_zxy" => {}
+        "valid_crlf"
+        | "valid_tabs"
+        | "valid_utf8_bom"
+        | "valid_no_trailing_newline"
+        | "valid_blank_lines"
+        | "valid_brace_on_name_line"
+        | "valid_one_line_hierarchy"
+        | "valid_rotation_order_zxy" => {}
         "valid_lowercase_keywords" => {
             m.skeleton.joints[0].name = "hips".into();
             m.skeleton.joints[1].name = "chest".into();
@@ -451,7 +467,10 @@ fn truncations_and_byte_substitutions_of_valid_files() {
 fn chain(depth: usize, frames: usize) -> String {
     let mut s = String::from("HIERARCHY\n");
     for i in 0..depth {
-        s += &format!("{} j{i} {{ OFFSET 0 1 0 CHANNELS 3 Zrotation Xrotation Yrotation\n", if i == 0 { "ROOT" } else { "JOINT" });
+        s += &format!(
+            "{} j{i} {{ OFFSET 0 1 0 CHANNELS 3 Zrotation Xrotation Yrotation\n",
+            if i == 0 { "ROOT" } else { "JOINT" }
+        );
     }
     s += "End Site { OFFSET 0 1 0 }\n";
     s += &"} ".repeat(depth);
@@ -540,7 +559,8 @@ fn joint_count_limit_is_exact_and_fast() {
 
 #[test]
 fn absurd_frame_claims_are_refused_without_allocating() {
-    for name in ["frames_billion", "frames_claim_large_truncated", "frames_exceed_values_limit", "frames_overflows_u64"] {
+    for name in ["frames_billion", "frames_claim_large_truncated", "frames_exceed_values_limit", "frames_overflows_u64"]
+    {
         let bytes = load(&format!("malformed_{name}"));
         let (r, peak, elapsed) = measured(|| bvh::read(&bytes));
         assert!(matches!(r, Err(Error::Parse { .. })), "{name}: {r:?}");
@@ -602,7 +622,11 @@ fn error_messages_quote_long_tokens_briefly() {
         (format!("{long}\n"), 1, "HIERARCHY"),
         (base.replace("\t\tOFFSET 0.0 5.0 0.0", &format!("\t\t{long} 0.0 5.0 0.0")), 8, "unexpected"),
         (base.replace("\t\tOFFSET 0.0 5.0 0.0", &format!("\t\tOFFSET 0.0 {long} 0.0")), 8, "OFFSET y"),
-        (base.replace("Zrotation Xrotation Yrotation\n\t\tEnd", &format!("Zrotation {long} Yrotation\n\t\tEnd")), 9, "channel"),
+        (
+            base.replace("Zrotation Xrotation Yrotation\n\t\tEnd", &format!("Zrotation {long} Yrotation\n\t\tEnd")),
+            9,
+            "channel",
+        ),
         (base.replace("Frames: 2", &format!("Frames: {long}")), 17, "Frames"),
         (base.replace("-5.0 0.5 45.0\n", &format!("-5.0 {long} 45.0\n")), 19, "channel value"),
     ];
@@ -624,7 +648,11 @@ fn limits_at_their_maximum_do_not_overflow() {
     let d = Limits::default();
     let base = load("valid_rotation_order_zxy");
     // (No final newline: this test is about overflow, not about the line named at EOF.)
-    let claim = String::from_utf8(base.clone()).unwrap().replace("Frames: 2", &format!("Frames: {}", u64::MAX)).trim_end().to_string();
+    let claim = String::from_utf8(base.clone())
+        .unwrap()
+        .replace("Frames: 2", &format!("Frames: {}", u64::MAX))
+        .trim_end()
+        .to_string();
     let mut failures = Vec::new();
     for (what, limits) in [
         ("max_joints", Limits { max_joints: usize::MAX, ..d }),

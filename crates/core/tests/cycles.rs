@@ -113,7 +113,8 @@ fn foot_period(m: &Motion, name: &str, from: usize, window: f64) -> Option<f64> 
             swinging = false;
         }
     }
-    (landings.len() >= 2).then(|| (landings[landings.len() - 1] - landings[0]) / (landings.len() - 1) as f64 * m.frame_time)
+    (landings.len() >= 2)
+        .then(|| (landings[landings.len() - 1] - landings[0]) / (landings.len() - 1) as f64 * m.frame_time)
 }
 
 /// Issue 3 asks for 2% on every walking and marching clip. The contact estimate is only
@@ -132,7 +133,11 @@ fn walking_and_marching_periods_agree_with_foot_contacts() {
         let contacts = contact_period(&m.slice(0..s.frames.start + c.segment.end), from, c.period);
         let periods = c.segment.len() as f64 * m.frame_time / c.period;
         let error = c.period / contacts - 1.0;
-        println!("{rel}: autocorrelation {:.4} s, foot contacts {contacts:.4} s ({:+.2}%), {periods:.1} periods", c.period, 100.0 * error);
+        println!(
+            "{rel}: autocorrelation {:.4} s, foot contacts {contacts:.4} s ({:+.2}%), {periods:.1} periods",
+            c.period,
+            100.0 * error
+        );
         let bound = if periods >= 3.5 { 0.02 } else { 0.2 };
         long_clips += usize::from(periods >= 3.5);
         assert!(error.abs() < bound, "{rel}: autocorrelation {:.4} s, foot contacts {contacts:.4} s", c.period);
@@ -166,7 +171,11 @@ fn the_mean_cycle_has_the_shape_and_variability_of_the_cycles() {
 
 #[test]
 fn the_synthetic_t_pose_of_the_conversions_is_dropped() {
-    for rel in ["walk/cmu_05_01_walk.bvh", "march/cmu_138_01_march.bvh", "noncyclic/cmu_05_02_dance_expressive_nonperiodic.bvh"] {
+    for rel in [
+        "walk/cmu_05_01_walk.bvh",
+        "march/cmu_138_01_march.bvh",
+        "noncyclic/cmu_05_02_dance_expressive_nonperiodic.bvh",
+    ] {
         let Some(path) = mocap(rel) else { return };
         let m = read(&path);
         let s = Signals::of(&m);

@@ -90,7 +90,8 @@ fn doubling_stiffness_and_damping_raises_the_frequency_by_sqrt2_without_a_jump()
         assert!((rise / 2f64.sqrt() - 1.0).abs() < 0.03, "change {change}: frequency x{rise:.4}");
         let t = change * segment;
         let transition = largest_step(&theta_window(&trace, 0, t - 0.5, t + 5.0));
-        let steady_step = largest_step(&theta_window(&trace, 0, b0, b1)).max(largest_step(&theta_window(&trace, 0, a0, a1)));
+        let steady_step =
+            largest_step(&theta_window(&trace, 0, b0, b1)).max(largest_step(&theta_window(&trace, 0, a0, a1)));
         assert!(
             transition <= 1.5 * steady_step,
             "change {change}: step {transition:.3e} rad in the transition vs {steady_step:.3e} steady"
@@ -173,7 +174,9 @@ fn frame_rate_does_not_change_the_state_at_10_s() {
     let reference = at_10s(60);
     for fps in [30, 144] {
         for (a, b) in at_10s(fps).iter().zip(&reference) {
-            for (x, y) in [(a.x1, b.x1), (a.x2, b.x2), (a.a1, b.a1), (a.a2, b.a2), (a.theta, b.theta), (a.dtheta, b.dtheta)] {
+            for (x, y) in
+                [(a.x1, b.x1), (a.x2, b.x2), (a.a1, b.a1), (a.a2, b.a2), (a.theta, b.theta), (a.dtheta, b.dtheta)]
+            {
                 assert!((x - y).abs() <= 1e-12, "{fps} fps: {x} vs {y}");
             }
         }
@@ -241,7 +244,10 @@ fn invalid_parameters_name_the_parameter() {
         p
     };
     // Outside 1 + tau_x/tau_a < w < 1 + beta.
-    expect_err(with(&|p| p.controllers[2].oscillator.mutual_inhibition = 1.05), "mutual_inhibition of controller knee_l");
+    expect_err(
+        with(&|p| p.controllers[2].oscillator.mutual_inhibition = 1.05),
+        "mutual_inhibition of controller knee_l",
+    );
     expect_err(with(&|p| p.controllers[2].oscillator.mutual_inhibition = 3.6), "mutual_inhibition");
     expect_err(with(&|p| p.controllers[0].oscillator.tau_a = -2.0), "tau_a");
     expect_err(with(&|p| p.controllers[0].damping = f64::NAN), "damping");
@@ -285,12 +291,17 @@ fn humanoid_keeps_a_clean_limit_cycle_from_half_to_twice_the_speed() {
         let f0 = oscillation(&trace, 0, from, duration).frequency;
         for ctrl in 0..p.controllers.len() {
             let o = oscillation(&trace, ctrl, from, duration);
-            assert!((o.frequency / f0 - 1.0).abs() < 1e-3, "speed {speed}: controller {ctrl} at {:.4} Hz vs {f0:.4}", o.frequency);
+            assert!(
+                (o.frequency / f0 - 1.0).abs() < 1e-3,
+                "speed {speed}: controller {ctrl} at {:.4} Hz vs {f0:.4}",
+                o.frequency
+            );
             assert!(o.amplitude > 0.1, "speed {speed}: controller {ctrl} amplitude {:.3}", o.amplitude);
             // Clean: every cycle's peak is the same.
             let w = theta_window(&trace, ctrl, from, duration);
             let peaks: Vec<f64> = w.windows(3).filter(|s| s[1] > s[0] && s[1] >= s[2]).map(|s| s[1]).collect();
-            let spread = peaks.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) - peaks.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+            let spread = peaks.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+                - peaks.iter().fold(f64::INFINITY, |a, &b| a.min(b));
             assert!(spread < 1e-3 * o.amplitude, "speed {speed}: controller {ctrl} peaks vary by {spread:.2e}");
         }
         assert!((f0 / speed - 1.0).abs() < 0.06, "speed {speed}: network at {f0:.3} Hz");

@@ -10,7 +10,9 @@ use support::Rng;
 fn wild(rng: &mut Rng, typical: f64) -> f64 {
     match (rng.uniform(0.0, 10.0)) as u32 {
         0 => f64::NAN,
-        1 => [f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, f64::MAX, f64::MIN_POSITIVE][(rng.uniform(0.0, 6.0)) as usize],
+        1 => {
+            [f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, f64::MAX, f64::MIN_POSITIVE][(rng.uniform(0.0, 6.0)) as usize]
+        }
         2 => -typical * rng.uniform(0.0, 3.0),
         3 => typical * 10f64.powf(rng.uniform(-12.0, 12.0)),
         _ => typical * rng.uniform(0.2, 3.0),
@@ -39,7 +41,8 @@ fn random_parameters_are_refused_or_give_finite_motion() {
             10 => p.couplings[(rng.uniform(0.0, 10.0)) as usize].weight = wild(&mut rng, 6.0),
             _ => p.dt = wild(&mut rng, 1.0 / 600.0),
         }
-        let schedule = [ParameterChange { time: 0.5, controller: None, control: Control::Stiffness, value: wild(&mut rng, 60.0) }];
+        let schedule =
+            [ParameterChange { time: 0.5, controller: None, control: Control::Stiffness, value: wild(&mut rng, 60.0) }];
         match simulate(&p, None, 2.0, &schedule) {
             Ok(trace) => {
                 accepted += 1;

@@ -14,15 +14,21 @@ use support::{bvh_files, mocap_dir};
 
 /// The joint name of each role, "-" where none.
 fn role_names(map: &RoleMap, skeleton: &Skeleton) -> Vec<(&'static str, String)> {
-    Role::ALL.iter().map(|&r| (r.name(), map.get(r).map_or("-".to_string(), |j| skeleton.joints[j].name.clone()))).collect()
+    Role::ALL
+        .iter()
+        .map(|&r| (r.name(), map.get(r).map_or("-".to_string(), |j| skeleton.joints[j].name.clone())))
+        .collect()
 }
 
 /// (role, joint name) for every role: `axis` gives pelvis, spine, chest, neck, head;
 /// `limb(role, side)` the joint of a limb role (`role` as in `knee`, `side` "l" or "r");
 /// "-" for no joint.
 fn expect(axis: [&str; 5], limb: impl Fn(&str, &str) -> String) -> Vec<(String, String)> {
-    let mut v: Vec<(String, String)> =
-        ["pelvis", "spine", "chest", "neck", "head"].iter().zip(axis).map(|(r, j)| (r.to_string(), j.to_string())).collect();
+    let mut v: Vec<(String, String)> = ["pelvis", "spine", "chest", "neck", "head"]
+        .iter()
+        .zip(axis)
+        .map(|(r, j)| (r.to_string(), j.to_string()))
+        .collect();
     for side in ["l", "r"] {
         for role in ["hip", "knee", "ankle", "toe", "clavicle", "shoulder", "elbow", "wrist"] {
             v.push((format!("{role}_{side}"), limb(role, side)));
@@ -230,7 +236,12 @@ fn assert_same_in_every_pose(what: &str, motion: &Motion, expected: &RoleMap, st
         let named = assign_roles_in_pose(&motion.skeleton, &positions);
         assert_eq!(named, *expected, "{what}: frame {frame}: {:?}", role_names(&named, &motion.skeleton));
         let unnamed = assign_roles_in_pose(&anon.skeleton, &positions);
-        assert_eq!(unnamed, *expected, "{what}: frame {frame} without names: {:?}", role_names(&unnamed, &motion.skeleton));
+        assert_eq!(
+            unnamed,
+            *expected,
+            "{what}: frame {frame} without names: {:?}",
+            role_names(&unnamed, &motion.skeleton)
+        );
         checked += 1;
     }
     checked
@@ -525,7 +536,8 @@ fn upper_leg_underscore_side_style_with_twist_joints() {
             ("Hand_{S}", "LowerArmTwist_{S}", [13.0, 0.0, 0.0]),
         ],
     );
-    let ends = side_ends(&[("Head", [0.0, 18.0, 0.0])], &[("Toes_{S}", [0.0, 0.0, 7.0]), ("Hand_{S}", [18.0, 0.0, 0.0])]);
+    let ends =
+        side_ends(&[("Head", [0.0, 18.0, 0.0])], &[("Toes_{S}", [0.0, 0.0, 7.0]), ("Hand_{S}", [18.0, 0.0, 0.0])]);
     let skel = build(&rows, &ends);
     let map = assign_roles(&motion(skel.clone()));
     let expected = expect(["Pelvis", "Spine", "Chest", "Neck", "Head"], |role, side| {
@@ -882,7 +894,8 @@ fn degenerate_skeletons_give_partial_or_empty_maps_without_panicking() {
     }
     assert!(assign_roles(&motion(flat)).is_empty());
     // A chain without branches (a tail, a rope): no trunk, no roles.
-    let rope: Vec<(String, String, [f64; 3])> =
-        (0..6).map(|i| (format!("j{i}"), if i == 0 { String::new() } else { format!("j{}", i - 1) }, [0.0, 1.0, 0.0])).collect();
+    let rope: Vec<(String, String, [f64; 3])> = (0..6)
+        .map(|i| (format!("j{i}"), if i == 0 { String::new() } else { format!("j{}", i - 1) }, [0.0, 1.0, 0.0]))
+        .collect();
     assert!(assign_roles(&motion(skeleton(&rope, &[]))).is_empty());
 }

@@ -56,7 +56,11 @@ fn default_step_is_the_largest_accurate_candidate() {
     assert!(worst[chosen] < 1e-4, "default step error {:.3e} rad", worst[chosen]);
     assert!(chosen > 0, "default is the largest candidate; widen the candidates");
     for j in 0..chosen {
-        assert!(worst[j] >= 1e-4, "a larger step (1/{:.0} s) is accurate enough: {:.3e}", 1.0 / candidates[j], worst[j]);
+        assert!(
+            worst[j] >= 1e-4,
+            "a larger step (1/{:.0} s) is accurate enough: {:.3e}",
+            1.0 / candidates[j],
+            worst[j]
+        );
     }
 }
-

@@ -56,11 +56,8 @@ pub fn measure(signal: &[f64], dt: f64) -> Option<Oscillation> {
 /// Largest value of `sign * signal`, refined by the parabola through the best sample and
 /// its neighbours, so the peak of a smooth signal is found to O(dt^4) instead of O(dt^2).
 fn extremum(signal: &[f64], sign: f64) -> f64 {
-    let (i, &best) = signal
-        .iter()
-        .enumerate()
-        .max_by(|a, b| (sign * a.1).total_cmp(&(sign * b.1)))
-        .expect("non-empty window");
+    let (i, &best) =
+        signal.iter().enumerate().max_by(|a, b| (sign * a.1).total_cmp(&(sign * b.1))).expect("non-empty window");
     let best = sign * best;
     if i == 0 || i + 1 == signal.len() {
         return best;

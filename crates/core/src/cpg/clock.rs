@@ -38,11 +38,8 @@ impl Accumulator {
             });
         }
         let t = self.sum + frame_time;
-        self.compensation += if self.sum.abs() >= frame_time.abs() {
-            (self.sum - t) + frame_time
-        } else {
-            (frame_time - t) + self.sum
-        };
+        self.compensation +=
+            if self.sum.abs() >= frame_time.abs() { (self.sum - t) + frame_time } else { (frame_time - t) + self.sum };
         self.sum = t;
         let target = ((self.sum + self.compensation) / self.dt + STEP_TOLERANCE).floor() as u64;
         let due = target.saturating_sub(self.steps);

@@ -34,7 +34,9 @@ pub fn pos(u: f64) -> f64 {
 }
 
 /// Arithmetic on the values the equations use.
-pub trait Arith: Copy + std::fmt::Debug + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + AddAssign {
+pub trait Arith:
+    Copy + std::fmt::Debug + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + AddAssign
+{
     /// `[u]+` element-wise, with [`pos`]'s semantics.
     fn pos(self) -> Self;
 }
@@ -311,7 +313,8 @@ pub fn derivative<T: Lane>(
         let zero = T::splat(0.0);
         // Neuron 1 is inhibited by a positive angle, neuron 2 by a negative one.
         let feedback = T::splat_pair(c.feedback) * T::pair(theta, zero - theta).pos();
-        let drive = ctl.tonic - s.x - T::splat_pair(c.mutual) * T::swap(p) - T::splat_pair(c.beta) * s.a - inh - feedback;
+        let drive =
+            ctl.tonic - s.x - T::splat_pair(c.mutual) * T::swap(p) - T::splat_pair(c.beta) * s.a - inh - feedback;
         emit(
             i,
             Vars {
@@ -358,7 +361,8 @@ pub fn rk4_steps<T: Lane>(
     let n = state.len();
     assert!(controls.len() == n && topo.len() == n && a.len() == n && b.len() == n && sum.len() == n);
     assert!(r0.len() == n && ra.len() == n && rb.len() == n);
-    let (half, third, sixth, full) = (T::splat_pair(0.5 * h), T::splat_pair(h / 3.0), T::splat_pair(h / 6.0), T::splat_pair(h));
+    let (half, third, sixth, full) =
+        (T::splat_pair(0.5 * h), T::splat_pair(h / 3.0), T::splat_pair(h / 6.0), T::splat_pair(h));
     for ((r, s), su) in r0.iter_mut().zip(state.iter()).zip(sum.iter_mut()) {
         *r = s.x.pos();
         *su = *s;

@@ -26,7 +26,8 @@
 use super::params::{Controller, Coupling, NetworkParams, Oscillator};
 
 /// Names of the humanoid controllers, in state order.
-pub const HUMANOID_CONTROLLERS: [&str; 7] = ["hip_l", "hip_r", "knee_l", "knee_r", "pelvis", "shoulder_l", "shoulder_r"];
+pub const HUMANOID_CONTROLLERS: [&str; 7] =
+    ["hip_l", "hip_r", "knee_l", "knee_r", "pelvis", "shoulder_l", "shoulder_r"];
 
 /// Default oscillator constants.
 pub const DEFAULT_OSCILLATOR: Oscillator =
@@ -68,7 +69,11 @@ impl Controller {
 impl NetworkParams {
     /// A single default controller named `name`.
     pub fn single(name: &str, stiffness: f64) -> NetworkParams {
-        NetworkParams { controllers: vec![Controller::with_defaults(name, stiffness)], couplings: vec![], dt: DEFAULT_DT }
+        NetworkParams {
+            controllers: vec![Controller::with_defaults(name, stiffness)],
+            couplings: vec![],
+            dt: DEFAULT_DT,
+        }
     }
 
     /// The paper's humanoid: hips, knees, pelvis and shoulders, every controller at
@@ -80,7 +85,10 @@ impl NetworkParams {
         let controllers = HUMANOID_CONTROLLERS
             .iter()
             .zip(sides)
-            .map(|(name, side)| Controller { start_bias: side * START_BIAS, ..Controller::with_defaults(name, stiffness) })
+            .map(|(name, side)| Controller {
+                start_bias: side * START_BIAS,
+                ..Controller::with_defaults(name, stiffness)
+            })
             .collect();
         let idx = |name: &str| HUMANOID_CONTROLLERS.iter().position(|n| *n == name).expect("humanoid name");
         let w = HIP_COUPLING;

@@ -4,9 +4,9 @@
 
 use super::clock::Accumulator;
 use super::dynamics::{rk4_steps, Controls, Lane, Rk4Scratch, Topology, Vars, N_VARS};
-use wide::f64x4;
 use super::params::{validate_control, Control, NetworkParams};
 use crate::error::{Error, Result};
+use wide::f64x4;
 
 /// The lane type of batches: four characters per SIMD vector (one AVX register, two
 /// SSE2 or wasm SIMD ones).
@@ -96,9 +96,7 @@ impl<T: Lane> Engine<T> {
     fn new(params: &NetworkParams, n_chars: usize) -> Result<Self> {
         params.validate()?;
         if n_chars == 0 || n_chars > MAX_CHARACTERS {
-            return Err(Error::Invalid(format!(
-                "a batch needs 1 to {MAX_CHARACTERS} characters, got {n_chars}"
-            )));
+            return Err(Error::Invalid(format!("a batch needs 1 to {MAX_CHARACTERS} characters, got {n_chars}")));
         }
         let n = params.controllers.len();
         let n_blocks = n_chars.div_ceil(T::WIDTH);
@@ -158,7 +156,11 @@ impl<T: Lane> Engine<T> {
         let (r, l) = self.record(ch, ctrl);
         let (pair, second) = Self::control_half(&mut self.controls[r], control);
         let (mut a, mut b) = T::unpair(*pair);
-        if second { b.set(l, value) } else { a.set(l, value) }
+        if second {
+            b.set(l, value)
+        } else {
+            a.set(l, value)
+        }
         *pair = T::pair(a, b);
     }
 

@@ -130,9 +130,7 @@ impl Oscillator {
             return Err(Error::InvalidParameter {
                 name: format!("mutual_inhibition of controller {who}"),
                 value: w,
-                expected: format!(
-                    "the oscillation condition needs 1 + tau_x/tau_a = {lo} < w < 1 + beta = {hi}"
-                ),
+                expected: format!("the oscillation condition needs 1 + tau_x/tau_a = {lo} < w < 1 + beta = {hi}"),
             });
         }
         Ok(())
@@ -201,9 +199,7 @@ impl NetworkParams {
         }
         let n = self.controllers.len();
         if n == 0 || n > MAX_CONTROLLERS {
-            return Err(Error::Invalid(format!(
-                "a network needs 1 to {MAX_CONTROLLERS} controllers, got {n}"
-            )));
+            return Err(Error::Invalid(format!("a network needs 1 to {MAX_CONTROLLERS} controllers, got {n}")));
         }
         for (i, c) in self.controllers.iter().enumerate() {
             if c.name.is_empty() {
@@ -217,7 +213,11 @@ impl NetworkParams {
                 return Err(Error::InvalidParameter {
                     name: "dt".into(),
                     value: self.dt,
-                    expected: format!("must be at most tau_x/4 = {} s for controller {}", c.dt_limited_tau() / 4.0, c.name),
+                    expected: format!(
+                        "must be at most tau_x/4 = {} s for controller {}",
+                        c.dt_limited_tau() / 4.0,
+                        c.name
+                    ),
                 });
             }
             for control in Control::ALL {
@@ -244,7 +244,10 @@ impl NetworkParams {
                     self.controllers[cp.from].name
                 )));
             }
-            bounded(|| format!("weight of coupling {} -> {}", self.controllers[cp.from].name, self.controllers[cp.to].name), cp.weight)?;
+            bounded(
+                || format!("weight of coupling {} -> {}", self.controllers[cp.from].name, self.controllers[cp.to].name),
+                cp.weight,
+            )?;
         }
         Ok(())
     }

@@ -62,7 +62,5 @@ pub fn world_positions(motion: &Motion, frame: usize) -> Vec<[f64; 3]> {
 /// World positions of every joint in every frame, frame-major: shape
 /// (frames, n_joints) of xyz in file units.
 pub fn all_world_positions(motion: &Motion) -> Vec<[f64; 3]> {
-    (0..motion.frames())
-        .flat_map(|f| world_positions(motion, f))
-        .collect()
+    (0..motion.frames()).flat_map(|f| world_positions(motion, f)).collect()
 }

@@ -164,6 +164,10 @@ impl Motion {
     pub fn slice(&self, range: std::ops::Range<usize>) -> Motion {
         let w = self.skeleton.n_channels();
         let (a, b) = (range.start.min(self.frames()), range.end.min(self.frames()));
-        Motion { skeleton: self.skeleton.clone(), frame_time: self.frame_time, values: self.values[a * w..b.max(a) * w].to_vec() }
+        Motion {
+            skeleton: self.skeleton.clone(),
+            frame_time: self.frame_time,
+            values: self.values[a * w..b.max(a) * w].to_vec(),
+        }
     }
 }

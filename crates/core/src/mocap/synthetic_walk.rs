@@ -56,13 +56,7 @@ pub struct WalkOptions {
 
 impl Default for WalkOptions {
     fn default() -> Self {
-        WalkOptions {
-            seed: 1,
-            cycles: 6,
-            period: 1.1,
-            fps: 120.0,
-            variation: 0.04,
-        }
+        WalkOptions { seed: 1, cycles: 6, period: 1.1, fps: 120.0, variation: 0.04 }
     }
 }
 
@@ -74,11 +68,7 @@ fn within(name: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
         Ok(())
     } else {
         let expected = format!("must be within {lo} to {hi}{unit}");
-        Err(Error::InvalidParameter {
-            name: format!("synthetic walk {name}"),
-            value,
-            expected,
-        })
+        Err(Error::InvalidParameter { name: format!("synthetic walk {name}"), value, expected })
     }
 }
 
@@ -91,13 +81,7 @@ impl WalkOptions {
         within("period", self.period, 0.5, 3.0, " s")?;
         within("fps", self.fps, 10.0, 1000.0, "")?;
         within("variation", self.variation, 0.0, 0.1, "")?;
-        within(
-            "frames (cycles x period x fps)",
-            self.frames() as f64,
-            1.0,
-            MAX_FRAMES as f64,
-            "",
-        )
+        within("frames (cycles x period x fps)", self.frames() as f64, 1.0, MAX_FRAMES as f64, "")
     }
 
     /// Number of frames of the clip.
@@ -134,11 +118,8 @@ const ARM: [(&str, &str, [f64; 3]); 4] = [
     ("{S}Hand", "{S}ForeArm", [0.0, -0.26, 0.0]),
 ];
 /// End Sites: top of the head, tip of the toes, fingertips.
-const END_SITES: [(&str, [f64; 3]); 3] = [
-    ("Head", [0.0, 0.13, 0.03]),
-    ("{S}ToeBase", [0.0, -0.005, 0.055]),
-    ("{S}Hand", [0.0, -0.16, 0.0]),
-];
+const END_SITES: [(&str, [f64; 3]); 3] =
+    [("Head", [0.0, 0.13, 0.03]), ("{S}ToeBase", [0.0, -0.005, 0.055]), ("{S}Hand", [0.0, -0.16, 0.0])];
 
 /// Sole points that can touch the ground, in the frame of (foot, toe) joint: the heel
 /// under the ankle, the ball under the toe joint, the tip of the toes.
@@ -163,49 +144,22 @@ fn mirrored(v: [f64; 3], side: usize) -> [f64; 3] {
 /// The skeleton, joints in depth-first order (as the BVH writer and reader list them):
 /// Hips, the left and right legs, the spine to the head, the left and right arms.
 fn skeleton() -> Skeleton {
-    let rotations = vec![
-        Channel::Rotation(Axis::Z),
-        Channel::Rotation(Axis::Y),
-        Channel::Rotation(Axis::X),
-    ];
-    let root_channels = [Axis::X, Axis::Y, Axis::Z]
-        .map(Channel::Position)
-        .into_iter()
-        .chain(rotations.clone())
-        .collect();
+    let rotations = vec![Channel::Rotation(Axis::Z), Channel::Rotation(Axis::Y), Channel::Rotation(Axis::X)];
+    let root_channels =
+        [Axis::X, Axis::Y, Axis::Z].map(Channel::Position).into_iter().chain(rotations.clone()).collect();
     let mut rows: Vec<(String, String, [f64; 3])> = Vec::new();
     for side in 0..2 {
-        rows.extend(
-            LEG.iter()
-                .map(|(n, p, o)| (sided(n, side), sided(p, side), mirrored(*o, side))),
-        );
+        rows.extend(LEG.iter().map(|(n, p, o)| (sided(n, side), sided(p, side), mirrored(*o, side))));
     }
-    rows.extend(
-        AXIS.iter()
-            .map(|(n, p, o)| (n.to_string(), p.to_string(), *o)),
-    );
+    rows.extend(AXIS.iter().map(|(n, p, o)| (n.to_string(), p.to_string(), *o)));
     for side in 0..2 {
-        rows.extend(
-            ARM.iter()
-                .map(|(n, p, o)| (sided(n, side), sided(p, side), mirrored(*o, side))),
-        );
+        rows.extend(ARM.iter().map(|(n, p, o)| (sided(n, side), sided(p, side), mirrored(*o, side))));
     }
-    let mut joints = vec![Joint {
-        name: "Hips".into(),
-        parent: None,
-        offset: [0.0; 3],
-        channels: root_channels,
-        end_site: None,
-    }];
+    let mut joints =
+        vec![Joint { name: "Hips".into(), parent: None, offset: [0.0; 3], channels: root_channels, end_site: None }];
     for (name, parent, offset) in rows {
         let parent = joints.iter().position(|j| j.name == parent);
-        joints.push(Joint {
-            name,
-            parent,
-            offset,
-            channels: rotations.clone(),
-            end_site: None,
-        });
+        joints.push(Joint { name, parent, offset, channels: rotations.clone(), end_site: None });
     }
     for (name, end) in END_SITES {
         for side in 0..2 {
@@ -398,13 +352,7 @@ const DRIVES: [(&str, Axis, f64, &Table, Group); 25] = [
     ("{S}Foot", Axis::X, -1.0, &ANKLE_DORSIFLEXION, Group::Legs),
     ("{S}ToeBase", Axis::X, -1.0, &TOE_EXTENSION, Group::Legs),
     // The clavicle protracts a little with the arm's forward swing.
-    (
-        "{S}Shoulder",
-        Axis::Y,
-        -0.15,
-        &SHOULDER_FLEXION,
-        Group::Arms,
-    ),
+    ("{S}Shoulder", Axis::Y, -0.15, &SHOULDER_FLEXION, Group::Arms),
     ("{S}Arm", Axis::X, -1.0, &SHOULDER_FLEXION, Group::Arms),
     ("{S}Arm", Axis::Z, 1.0, &SHOULDER_ABDUCTION, Group::Arms),
     ("{S}ForeArm", Axis::X, -1.0, &ELBOW_FLEXION, Group::Arms),
@@ -433,11 +381,7 @@ impl Harmonics {
     /// The first harmonics of `table` (the discrete Fourier transform of its samples).
     fn of(table: &Table, parity: Parity) -> Harmonics {
         let n = SAMPLES as f64;
-        let mut h = Harmonics {
-            mean: table.iter().sum::<f64>() / n,
-            cos: [0.0; HARMONICS],
-            sin: [0.0; HARMONICS],
-        };
+        let mut h = Harmonics { mean: table.iter().sum::<f64>() / n, cos: [0.0; HARMONICS], sin: [0.0; HARMONICS] };
         for k in 1..=HARMONICS {
             for (i, &v) in table.iter().enumerate() {
                 let angle = TAU * (k * i) as f64 / n;
@@ -462,10 +406,7 @@ impl Harmonics {
     /// The curve's departure from its mean at phase `theta`.
     fn deviation(&self, theta: f64) -> f64 {
         (1..=HARMONICS)
-            .map(|k| {
-                self.cos[k - 1] * math::cos(k as f64 * theta)
-                    + self.sin[k - 1] * math::sin(k as f64 * theta)
-            })
+            .map(|k| self.cos[k - 1] * math::cos(k as f64 * theta) + self.sin[k - 1] * math::sin(k as f64 * theta))
             .sum()
     }
 }
@@ -504,11 +445,7 @@ impl PerCycle {
     /// `cycles + 2` values around 1 (one before the clip and one after, so every phase of
     /// the clip lies between two), each within +/- `variation`.
     fn draw(rng: &mut SplitMix64, cycles: usize, variation: f64) -> PerCycle {
-        PerCycle(
-            (0..cycles + 2)
-                .map(|_| 1.0 + variation * rng.symmetric())
-                .collect(),
-        )
+        PerCycle((0..cycles + 2).map(|_| 1.0 + variation * rng.symmetric()).collect())
     }
 
     /// The mean of [`PerCycle::at`] over the clip's phases (0 to `cycles` turns): the
@@ -524,12 +461,7 @@ impl PerCycle {
                 1.0 - TAIL * ((k == 1) as u8 + (k == n - 2) as u8) as f64
             }
         };
-        self.0
-            .iter()
-            .enumerate()
-            .map(|(k, v)| weight(k) * v)
-            .sum::<f64>()
-            / (n - 2) as f64
+        self.0.iter().enumerate().map(|(k, v)| weight(k) * v).sum::<f64>() / (n - 2) as f64
     }
 
     fn at(&self, phase: f64) -> f64 {
@@ -551,20 +483,11 @@ const NOISE_BAND: (f64, f64) = (0.1, 0.5);
 type Noise = [(f64, f64, f64); 2];
 
 fn draw_noise(rng: &mut SplitMix64, amplitude: f64) -> Noise {
-    std::array::from_fn(|_| {
-        (
-            0.5 * amplitude,
-            TAU * rng.uniform(NOISE_BAND.0, NOISE_BAND.1),
-            rng.uniform(0.0, TAU),
-        )
-    })
+    std::array::from_fn(|_| (0.5 * amplitude, TAU * rng.uniform(NOISE_BAND.0, NOISE_BAND.1), rng.uniform(0.0, TAU)))
 }
 
 fn noise_at(noise: &Noise, t: f64) -> f64 {
-    noise
-        .iter()
-        .map(|&(a, w, p)| a * math::sin(w * t + p))
-        .sum()
+    noise.iter().map(|&(a, w, p)| a * math::sin(w * t + p)).sum()
 }
 
 // ---------------------------------------------------------------------------------------
@@ -606,35 +529,21 @@ pub fn synthetic_walk(options: &WalkOptions) -> Result<Motion> {
     // Per-cycle periods, rescaled so that the clip's cycles take cycles x period exactly.
     let mut periods = PerCycle::draw(&mut rng, options.cycles, options.variation);
     let mean = periods.mean_over_clip();
-    periods
-        .0
-        .iter_mut()
-        .for_each(|p| *p *= options.period / mean);
-    let gains: [PerCycle; 3] =
-        std::array::from_fn(|_| PerCycle::draw(&mut rng, options.cycles, options.variation));
+    periods.0.iter_mut().for_each(|p| *p *= options.period / mean);
+    let gains: [PerCycle; 3] = std::array::from_fn(|_| PerCycle::draw(&mut rng, options.cycles, options.variation));
 
     let mut drives = Vec::new();
     for &(name, axis, gain, table, group) in &DRIVES {
         let sides = if name.contains("{S}") { 0..2 } else { 0..1 };
         for side in sides {
-            let j = skeleton
-                .index_of(&sided(name, side))
-                .expect("the drives name the skeleton's joints");
-            let k = skeleton.joints[j]
-                .channels
-                .iter()
-                .position(|&c| c == Channel::Rotation(axis))
-                .expect("a rotation");
+            let j = skeleton.index_of(&sided(name, side)).expect("the drives name the skeleton's joints");
+            let k = skeleton.joints[j].channels.iter().position(|&c| c == Channel::Rotation(axis)).expect("a rotation");
             let parity = match (name.contains("{S}"), axis) {
                 (true, _) => Parity::All,
                 (false, Axis::X) => Parity::Even,
                 (false, _) => Parity::Odd,
             };
-            let mirror = if side == 1 && axis != Axis::X {
-                -1.0
-            } else {
-                1.0
-            };
+            let mirror = if side == 1 && axis != Axis::X { -1.0 } else { 1.0 };
             drives.push(Drive {
                 index: starts[j] + k,
                 gain: gain * mirror,
@@ -645,11 +554,7 @@ pub fn synthetic_walk(options: &WalkOptions) -> Result<Motion> {
                 // which the per-cycle gains already vary.
                 noise: draw_noise(
                     &mut rng,
-                    if group == Group::Legs {
-                        0.0
-                    } else {
-                        NOISE_PER_VARIATION * options.variation
-                    },
+                    if group == Group::Legs { 0.0 } else { NOISE_PER_VARIATION * options.variation },
                 ),
             });
         }
@@ -668,8 +573,7 @@ pub fn synthetic_walk(options: &WalkOptions) -> Result<Motion> {
         for d in &drives {
             let h = &d.harmonics;
             let gain = g[d.group as usize];
-            row[d.index] =
-                d.gain * (h.mean + gain * h.deviation(phase + d.shift) + noise_at(&d.noise, t));
+            row[d.index] = d.gain * (h.mean + gain * h.deviation(phase + d.shift) + noise_at(&d.noise, t));
         }
         let half = phase + 0.5 * dt * TAU / periods.at(phase);
         phase += dt * TAU / periods.at(half);
@@ -683,11 +587,7 @@ pub fn synthetic_walk(options: &WalkOptions) -> Result<Motion> {
 fn world_transforms(skeleton: &Skeleton, starts: &[usize], row: &[f64]) -> Vec<(DVec3, DQuat)> {
     let mut world: Vec<(DVec3, DQuat)> = Vec::with_capacity(skeleton.joints.len());
     for (j, joint) in skeleton.joints.iter().enumerate() {
-        let (t, q) = local_transform(
-            skeleton,
-            j,
-            &row[starts[j]..starts[j] + joint.channels.len()],
-        );
+        let (t, q) = local_transform(skeleton, j, &row[starts[j]..starts[j] + joint.channels.len()]);
         world.push(match joint.parent {
             None => (t, q),
             Some(p) => (world[p].0 + world[p].1 * t, world[p].1 * q),
@@ -702,9 +602,7 @@ fn sole_points(skeleton: &Skeleton, starts: &[usize], row: &[f64]) -> Vec<DVec3>
     let mut points = Vec::with_capacity(6);
     for side in SIDES {
         let at = |joint: &str, p: [f64; 3]| {
-            let (t, q) = world[skeleton
-                .index_of(&format!("{side}{joint}"))
-                .expect("a foot joint")];
+            let (t, q) = world[skeleton.index_of(&format!("{side}{joint}")).expect("a foot joint")];
             t + q * DVec3::from_array(p)
         };
         points.extend([at("Foot", HEEL), at("ToeBase", BALL), at("ToeBase", TIP)]);
@@ -761,10 +659,7 @@ const STEP_SMOOTHING: f64 = 0.025;
 fn place_root(skeleton: &Skeleton, values: &mut [f64], phases: &[f64], fps: f64) {
     let width = skeleton.n_channels();
     let starts = skeleton.channel_starts();
-    let soles: Vec<Vec<DVec3>> = values
-        .chunks_exact(width)
-        .map(|row| sole_points(skeleton, &starts, row))
-        .collect();
+    let soles: Vec<Vec<DVec3>> = values.chunks_exact(width).map(|row| sole_points(skeleton, &starts, row)).collect();
     let frames = soles.len();
     let steps: Vec<DVec3> = (0..frames)
         .map(|f| match f {

@@ -107,10 +107,7 @@ impl Centered {
         for t in (a..b).step_by(stride) {
             values.extend(x.row(t).iter().zip(&mu).map(|(v, m)| v - m));
         }
-        Centered {
-            values,
-            width: x.width,
-        }
+        Centered { values, width: x.width }
     }
 
     fn rows(&self) -> usize {
@@ -149,22 +146,16 @@ impl Centered {
     /// Autocorrelation at each lag (in rows) of `lags` shorter than the data.
     fn autocorrelation(&self, lags: impl Iterator<Item = usize>) -> Vec<(usize, f64)> {
         let n = self.rows();
-        lags.filter(|&lag| lag < n)
-            .map(|lag| (lag, self.correlation(0, n - lag, lag)))
-            .collect()
+        lags.filter(|&lag| lag < n).map(|lag| (lag, self.correlation(0, n - lag, lag))).collect()
     }
 }
 
 /// Index of the shortest-lag peak of `r` that reaches 80% of the highest, so a multiple
 /// of the period is not taken for it; `None` when no peak is positive.
 fn first_strong_peak(r: &[(usize, f64)]) -> Option<usize> {
-    let peaks: Vec<usize> = (1..r.len().saturating_sub(1))
-        .filter(|&i| r[i].1 >= r[i - 1].1 && r[i].1 > r[i + 1].1)
-        .collect();
-    let best = peaks
-        .iter()
-        .map(|&i| r[i].1)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let peaks: Vec<usize> =
+        (1..r.len().saturating_sub(1)).filter(|&i| r[i].1 >= r[i - 1].1 && r[i].1 > r[i + 1].1).collect();
+    let best = peaks.iter().map(|&i| r[i].1).fold(f64::NEG_INFINITY, f64::max);
     if !(best > 0.0) {
         return None;
     }
@@ -176,18 +167,11 @@ fn first_strong_peak(r: &[(usize, f64)]) -> Option<usize> {
 /// and its neighbours. The peak is found on a coarse grid (every `stride`-th lag and
 /// frame, at least 12 lags per shortest period: mocap is smooth at that scale) and then
 /// at every lag near it, which makes the search about stride^2 times cheaper.
-fn period(
-    x: &Matrix<'_>,
-    a: usize,
-    b: usize,
-    lags: std::ops::RangeInclusive<usize>,
-) -> Option<(f64, f64)> {
+fn period(x: &Matrix<'_>, a: usize, b: usize, lags: std::ops::RangeInclusive<usize>) -> Option<(f64, f64)> {
     let stride = (lags.start() / 12).max(1);
-    let coarse = Centered::new(x, a, b, stride)
-        .autocorrelation(lags.clone().step_by(stride).map(|lag| lag / stride));
+    let coarse = Centered::new(x, a, b, stride).autocorrelation(lags.clone().step_by(stride).map(|lag| lag / stride));
     let centre = coarse[first_strong_peak(&coarse)?].0 * stride;
-    let near = centre.saturating_sub(2 * stride).max(*lags.start())
-        ..=(centre + 2 * stride).min(*lags.end());
+    let near = centre.saturating_sub(2 * stride).max(*lags.start())..=(centre + 2 * stride).min(*lags.end());
     let r = Centered::new(x, a, b, 1).autocorrelation(near);
     let i = (0..r.len()).max_by(|&i, &j| r[i].1.total_cmp(&r[j].1))?;
     if i == 0 || i + 1 >= r.len() {
@@ -211,10 +195,8 @@ fn steady_segment(x: &Matrix<'_>, lag: usize, threshold: f64) -> std::ops::Range
     }
     let centered = Centered::new(x, 0, n, 1);
     let hop = (lag / 8).max(1);
-    let good: Vec<(usize, bool)> = (0..n - 2 * lag)
-        .step_by(hop)
-        .map(|t| (t, centered.correlation(t, lag, lag) >= threshold))
-        .collect();
+    let good: Vec<(usize, bool)> =
+        (0..n - 2 * lag).step_by(hop).map(|t| (t, centered.correlation(t, lag, lag) >= threshold)).collect();
     // Longest run of consecutive good window starts.
     let mut best: Option<(usize, usize)> = None;
     let mut run: Option<(usize, usize)> = None;
@@ -329,11 +311,8 @@ fn mean_and_variability(
     let mut phases = 0usize;
     let mut values = vec![0.0; w * instances.len()];
     for s in 0..samples {
-        let times: Vec<f64> = instances
-            .iter()
-            .map(|&(start, len)| at(start, len, s))
-            .filter(|t| (lo..=hi).contains(t))
-            .collect();
+        let times: Vec<f64> =
+            instances.iter().map(|&(start, len)| at(start, len, s)).filter(|t| (lo..=hi).contains(t)).collect();
         if times.len() < 2 {
             continue;
         }
@@ -345,17 +324,11 @@ fn mean_and_variability(
         }
         for (c, v) in variance.iter_mut().enumerate() {
             let m = (0..times.len()).map(|k| values[k * w + c]).sum::<f64>() / n;
-            *v += (0..times.len())
-                .map(|k| (values[k * w + c] - m).powi(2))
-                .sum::<f64>()
-                / (n - 1.0);
+            *v += (0..times.len()).map(|k| (values[k * w + c] - m).powi(2)).sum::<f64>() / (n - 1.0);
         }
         phases += 1;
     }
-    let variability = variance
-        .iter()
-        .map(|v| (v / phases.max(1) as f64).sqrt())
-        .collect();
+    let variability = variance.iter().map(|v| (v / phases.max(1) as f64).sqrt()).collect();
     (mean, variability)
 }
 
@@ -373,13 +346,8 @@ pub fn analyse(
     let x = Matrix { values, width };
     let n = x.rows();
     let xr = &x;
-    let selected: Vec<f64> = (0..n)
-        .flat_map(|t| period_channels.iter().map(move |&c| xr.row(t)[c]))
-        .collect();
-    let p = Matrix {
-        values: &selected,
-        width: period_channels.len(),
-    };
+    let selected: Vec<f64> = (0..n).flat_map(|t| period_channels.iter().map(move |&c| xr.row(t)[c])).collect();
+    let p = Matrix { values: &selected, width: period_channels.len() };
     let none = |reason: String| Cycles {
         period: 0.0,
         segment: 0..0,
@@ -403,13 +371,10 @@ pub fn analyse(
             opts.min_motion.to_degrees()
         ));
     }
-    let lags = ((opts.min_period / frame_time).floor() as usize).max(2)
-        ..=((opts.max_period / frame_time).ceil() as usize);
+    let lags =
+        ((opts.min_period / frame_time).floor() as usize).max(2)..=((opts.max_period / frame_time).ceil() as usize);
     let Some((global, _)) = period(&p, 0, n, lags.clone()) else {
-        return none(format!(
-            "no period between {} and {} s",
-            opts.min_period, opts.max_period
-        ));
+        return none(format!("no period between {} and {} s", opts.min_period, opts.max_period));
     };
     let segment = steady_segment(&p, global.round() as usize, opts.min_periodicity);
     if segment.is_empty() {
@@ -420,56 +385,23 @@ pub fn analyse(
         ));
     }
     let (a, b) = (segment.start, segment.end);
-    let refined = if b - a > 2 * lags.start() {
-        period(&p, a, b, lags)
-    } else {
-        None
-    };
+    let refined = if b - a > 2 * lags.start() { period(&p, a, b, lags) } else { None };
     let (lag, periodicity) = refined.unwrap_or((global, 0.0));
     let period_s = lag * frame_time;
     let span = (b - a) as f64 / lag;
-    let energy: Vec<f64> = (0..p.width)
-        .map(|c| (a..b).map(|t| p.row(t)[c].powi(2)).sum())
-        .collect();
-    let dominant = (0..p.width)
-        .max_by(|&i, &j| energy[i].total_cmp(&energy[j]))
-        .map(|c| period_channels[c]);
+    let energy: Vec<f64> = (0..p.width).map(|c| (a..b).map(|t| p.row(t)[c].powi(2)).sum()).collect();
+    let dominant = (0..p.width).max_by(|&i, &j| energy[i].total_cmp(&energy[j])).map(|c| period_channels[c]);
     let starts = match dominant {
         Some(c) if b > a + 1 => phase_marks(&x, c, a, b, lag),
         _ => Vec::new(),
     };
-    let (mean_cycle, variability) =
-        mean_and_variability(&x, &starts, segment.clone(), opts.phase_samples);
+    let (mean_cycle, variability) = mean_and_variability(&x, &starts, segment.clone(), opts.phase_samples);
     let (cyclic, reason) = if periodicity < opts.min_periodicity {
-        (
-            false,
-            format!(
-                "periodicity {periodicity:.2} below {:.2}",
-                opts.min_periodicity
-            ),
-        )
+        (false, format!("periodicity {periodicity:.2} below {:.2}", opts.min_periodicity))
     } else if span < opts.min_cycles {
-        (
-            false,
-            format!(
-                "the steady segment spans {span:.2} periods, fewer than {:.1}",
-                opts.min_cycles
-            ),
-        )
+        (false, format!("the steady segment spans {span:.2} periods, fewer than {:.1}", opts.min_cycles))
     } else {
-        (
-            true,
-            format!("periodicity {periodicity:.2} over {span:.1} periods of {period_s:.3} s"),
-        )
+        (true, format!("periodicity {periodicity:.2} over {span:.1} periods of {period_s:.3} s"))
     };
-    Cycles {
-        period: period_s,
-        segment,
-        starts,
-        periodicity,
-        cyclic,
-        reason,
-        mean_cycle,
-        variability,
-    }
+    Cycles { period: period_s, segment, starts, periodicity, cyclic, reason, mean_cycle, variability }
 }

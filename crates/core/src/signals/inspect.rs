@@ -50,34 +50,16 @@ pub struct Analysis {
 /// Signals and cycles of `motion`, with the default options.
 pub fn analyse_motion(motion: &Motion) -> Analysis {
     let signals = Signals::of(motion);
-    let names: Vec<String> = motion
-        .skeleton
-        .joints
-        .iter()
-        .map(|j| j.name.clone())
-        .collect();
+    let names: Vec<String> = motion.skeleton.joints.iter().map(|j| j.name.clone()).collect();
     let (channel_names, values) = signals.channels(&names);
     let period_channels = signals.period_channels(MAX_PERIOD_CHANNEL_STEP);
-    let cycles = analyse(
-        &values,
-        channel_names.len(),
-        &period_channels,
-        motion.frame_time,
-        &CycleOptions::default(),
-    );
-    Analysis {
-        signals,
-        channel_names,
-        values,
-        cycles,
-    }
+    let cycles = analyse(&values, channel_names.len(), &period_channels, motion.frame_time, &CycleOptions::default());
+    Analysis { signals, channel_names, values, cycles }
 }
 
 /// The summary of `motion`.
 pub fn inspect(motion: &Motion) -> Inspection {
-    let Analysis {
-        signals, cycles: c, ..
-    } = analyse_motion(motion);
+    let Analysis { signals, cycles: c, .. } = analyse_motion(motion);
     let offset = signals.frames.start;
     let time = |f: usize| (f + offset) as f64 * motion.frame_time;
     Inspection {

@@ -121,15 +121,9 @@ impl Signals {
         let mut out = Vec::new();
         for j in 0..n_joints {
             for axis in 0..3 {
-                let col: Vec<f64> = self
-                    .rotations
-                    .iter()
-                    .map(|f| f[j].to_array()[axis])
-                    .collect();
+                let col: Vec<f64> = self.rotations.iter().map(|f| f[j].to_array()[axis]).collect();
                 let mean = col.iter().sum::<f64>() / col.len().max(1) as f64;
-                let sd = (col.iter().map(|v| (v - mean).powi(2)).sum::<f64>()
-                    / col.len().max(1) as f64)
-                    .sqrt();
+                let sd = (col.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / col.len().max(1) as f64).sqrt();
                 let jumps = col.windows(2).any(|w| (w[1] - w[0]).abs() > max_step);
                 if sd > 0.5f64.to_radians() && !jumps {
                     out.push(3 * j + axis);
@@ -143,31 +137,16 @@ impl Signals {
     /// height, sway, forward speed and heading rate. Shape (frames, channels), frame-major,
     /// with the channel names.
     pub fn channels(&self, joint_names: &[String]) -> (Vec<String>, Vec<f64>) {
-        let mut names: Vec<String> = joint_names
-            .iter()
-            .flat_map(|j| ["x", "y", "z"].map(|a| format!("{j}.r{a}")))
-            .collect();
-        names.extend(
-            [
-                "root.height",
-                "root.sway",
-                "root.forward_speed",
-                "root.heading_rate",
-            ]
-            .map(String::from),
-        );
+        let mut names: Vec<String> =
+            joint_names.iter().flat_map(|j| ["x", "y", "z"].map(|a| format!("{j}.r{a}"))).collect();
+        names.extend(["root.height", "root.sway", "root.forward_speed", "root.heading_rate"].map(String::from));
         let mut values = Vec::with_capacity(self.len() * names.len());
         for (f, joints) in self.rotations.iter().enumerate() {
             for r in joints {
                 values.extend(r.to_array());
             }
             let root = &self.root;
-            values.extend([
-                root.height[f],
-                root.sway[f],
-                root.forward_speed[f],
-                root.heading_rate[f],
-            ]);
+            values.extend([root.height[f], root.sway[f], root.forward_speed[f], root.heading_rate[f]]);
         }
         (names, values)
     }

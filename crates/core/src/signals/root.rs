@@ -42,10 +42,8 @@ fn derivative(x: &[f64], dt: f64) -> Vec<f64> {
 pub fn root_signals(motion: &Motion, frames: std::ops::Range<usize>) -> RootSignals {
     let skeleton = &motion.skeleton;
     let n = skeleton.joints[0].channels.len();
-    let (positions, rotations): (Vec<DVec3>, Vec<_>) = frames
-        .clone()
-        .map(|f| local_transform(skeleton, 0, &motion.frame(f)[..n]))
-        .unzip();
+    let (positions, rotations): (Vec<DVec3>, Vec<_>) =
+        frames.clone().map(|f| local_transform(skeleton, 0, &motion.frame(f)[..n])).unzip();
     // Heading: the root's most horizontal body axis, projected on the ground, unwrapped.
     let axes = [DVec3::X, DVec3::Z, DVec3::Y];
     let axis = axes
@@ -71,11 +69,7 @@ pub fn root_signals(motion: &Motion, frames: std::ops::Range<usize>) -> RootSign
         fx += c * x - s * z;
         fz += s * x + c * z;
     }
-    let offset = if fx.hypot(fz) > 1e-9 {
-        math::atan2(fx, fz)
-    } else {
-        0.0
-    };
+    let offset = if fx.hypot(fz) > 1e-9 { math::atan2(fx, fz) } else { 0.0 };
     let mut forward_speed = Vec::with_capacity(heading.len());
     let mut lateral = Vec::with_capacity(heading.len());
     for ((&h, &x), &z) in heading.iter().zip(&vx).zip(&vz) {

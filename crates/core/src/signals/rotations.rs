@@ -43,10 +43,7 @@ pub fn mean_rotation(qs: &[DQuat]) -> DQuat {
     });
     let mut mean = DQuat::from_vec4(sum).normalize();
     for _ in 0..4 {
-        let step = qs
-            .iter()
-            .fold(DVec3::ZERO, |acc, &q| acc + log(mean.inverse() * q))
-            / qs.len() as f64;
+        let step = qs.iter().fold(DVec3::ZERO, |acc, &q| acc + log(mean.inverse() * q)) / qs.len() as f64;
         mean = (mean * exp(step)).normalize();
         // Converged far below any visible angle (the mean only centres the signals).
         if step.length() < 1e-10 {
@@ -96,17 +93,9 @@ pub fn relative_rotation_vectors(mut rotations: Vec<Vec<DQuat>>) -> (Vec<Vec<DVe
         }
     }
     let n_joints = rotations.first().map_or(0, Vec::len);
-    let means: Vec<DQuat> = (0..n_joints)
-        .map(|j| mean_rotation(&rotations.iter().map(|f| f[j]).collect::<Vec<_>>()))
-        .collect();
-    let vectors = rotations
-        .iter()
-        .map(|f| {
-            f.iter()
-                .zip(&means)
-                .map(|(&q, m)| log(m.inverse() * q))
-                .collect()
-        })
-        .collect();
+    let means: Vec<DQuat> =
+        (0..n_joints).map(|j| mean_rotation(&rotations.iter().map(|f| f[j]).collect::<Vec<_>>())).collect();
+    let vectors =
+        rotations.iter().map(|f| f.iter().zip(&means).map(|(&q, m)| log(m.inverse() * q)).collect()).collect();
     (vectors, means)
 }

@@ -1,10 +1,10 @@
 //! The AMC file: frames of dof values, converted per bone.
 
+use super::asf::*;
+use super::skeleton::*;
 use super::*;
 use crate::error::Result;
 use std::collections::HashMap;
-use super::asf::*;
-use super::skeleton::*;
 
 // ---------------------------------------------------------------------------------------
 // The AMC file
@@ -91,10 +91,16 @@ impl<'s> AmcReader<'s> {
 
     /// A frame-number line: numbers must count up by one (a gap means lost or garbled data).
     pub(super) fn start_frame(&mut self, line: usize, word: &str) -> Result<()> {
-        let Ok(number) = word.parse::<u64>() else { return err(File::Amc, line, format!("frame number {} is too large", shown(word))) };
+        let Ok(number) = word.parse::<u64>() else {
+            return err(File::Amc, line, format!("frame number {} is too large", shown(word)));
+        };
         if let Some(prev) = self.last_number {
             if Some(number) != prev.checked_add(1) {
-                return err(File::Amc, line, format!("frame number {number} follows {prev}, expected {}", prev.saturating_add(1)));
+                return err(
+                    File::Amc,
+                    line,
+                    format!("frame number {number} follows {prev}, expected {}", prev.saturating_add(1)),
+                );
             }
         }
         if self.frames >= self.limits.max_frames {
@@ -115,12 +121,20 @@ impl<'s> AmcReader<'s> {
             return err(File::Amc, line, format!("unknown bone {} (not in the ASF)", shown(words[0])));
         };
         if let Some(first) = self.seen[s] {
-            return err(File::Amc, line, format!("frame {number} lists {} twice (first at line {first})", shown(words[0])));
+            return err(
+                File::Amc,
+                line,
+                format!("frame {number} lists {} twice (first at line {first})", shown(words[0])),
+            );
         }
         let seg = &self.segments[s];
         if words.len() - 1 != seg.dofs.len() {
             let (found, expected) = (words.len() - 1, seg.dofs.len());
-            return err(File::Amc, line, format!("frame {number} has {found} values for {}, expected {expected}", seg.name));
+            return err(
+                File::Amc,
+                line,
+                format!("frame {number} has {found} values for {}, expected {expected}", seg.name),
+            );
         }
         for (k, (w, d)) in words[1..].iter().zip(&seg.dofs).enumerate() {
             let v = number_of(line, w, d, &seg.name)?;
@@ -139,7 +153,8 @@ impl<'s> AmcReader<'s> {
     pub(super) fn finish_frame(&mut self) -> Result<()> {
         let Some((number, line)) = self.frame.take() else { return Ok(()) };
         self.last_number = Some(number);
-        if let Some(s) = (0..self.segments.len()).find(|&s| self.seen[s].is_none() && !self.segments[s].dofs.is_empty()) {
+        if let Some(s) = (0..self.segments.len()).find(|&s| self.seen[s].is_none() && !self.segments[s].dofs.is_empty())
+        {
             return err(File::Amc, line, format!("frame {number} has no line for {}", self.segments[s].name));
         }
         for &s in &self.tree.order {
@@ -160,4 +175,3 @@ pub(super) fn number_of(line: usize, word: &str, d: &Dof, bone: &str) -> Result<
     };
     number(File::Amc, line, word, &what)
 }
-

@@ -167,7 +167,13 @@ impl<'a, 'l> AsfParser<'a, 'l> {
         if !self.bones.is_empty() && self.hierarchy == HierarchyState::Absent {
             return err(File::Asf, end, "no :hierarchy section (the bones are not connected)");
         }
-        Ok(AsfDef { radians: self.radians, root, bones: self.bones, links: self.links, hierarchy_line: self.hierarchy_line })
+        Ok(AsfDef {
+            radians: self.radians,
+            root,
+            bones: self.bones,
+            links: self.links,
+            hierarchy_line: self.hierarchy_line,
+        })
     }
 
     /// Refuses to leave a section with a block still open (a truncated or garbled file).
@@ -177,7 +183,9 @@ impl<'a, 'l> AsfParser<'a, 'l> {
         }
         match self.hierarchy {
             HierarchyState::BeforeBegin(at) => err(File::Asf, line, format!(":hierarchy at line {at} has no 'begin'")),
-            HierarchyState::Open(at) => err(File::Asf, line, format!("the :hierarchy block that begins at line {at} has no 'end'")),
+            HierarchyState::Open(at) => {
+                err(File::Asf, line, format!("the :hierarchy block that begins at line {at} has no 'end'"))
+            }
             _ => Ok(()),
         }
     }
@@ -264,7 +272,9 @@ impl<'a, 'l> AsfParser<'a, 'l> {
         let key = words[0].to_ascii_lowercase();
         match (key.as_str(), self.open.take()) {
             ("begin", None) if words.len() == 1 => self.begin_bone(line),
-            ("begin", Some(open)) => err(File::Asf, line, format!("'begin' inside the bone block that begins at line {}", open.line)),
+            ("begin", Some(open)) => {
+                err(File::Asf, line, format!("'begin' inside the bone block that begins at line {}", open.line))
+            }
             ("end", Some(bone)) if words.len() == 1 => self.end_bone(line, bone),
             (_, None) => err(File::Asf, line, format!("expected 'begin' of a bone block, found {}", shown(words[0]))),
             (_, Some(mut bone)) => {
@@ -295,7 +305,8 @@ impl<'a, 'l> AsfParser<'a, 'l> {
 
     /// Closes a bone block: the name, direction and length are required.
     pub(super) fn end_bone(&mut self, line: usize, bone: BoneDef) -> Result<()> {
-        let missing = [("name", bone.name.is_none()), ("direction", bone.direction.is_none()), ("length", bone.length.is_none())];
+        let missing =
+            [("name", bone.name.is_none()), ("direction", bone.direction.is_none()), ("length", bone.length.is_none())];
         if let Some((field, _)) = missing.iter().find(|(_, absent)| *absent) {
             return err(File::Asf, line, format!("the bone block that begins at line {} has no {field}", bone.line));
         }
@@ -306,13 +317,19 @@ impl<'a, 'l> AsfParser<'a, 'l> {
     pub(super) fn hierarchy_entry(&mut self, line: usize, words: &[&'a str]) -> Result<()> {
         let key = words[0].to_ascii_lowercase();
         match (self.hierarchy, key.as_str()) {
-            (HierarchyState::BeforeBegin(_), "begin") if words.len() == 1 => self.hierarchy = HierarchyState::Open(line),
+            (HierarchyState::BeforeBegin(_), "begin") if words.len() == 1 => {
+                self.hierarchy = HierarchyState::Open(line)
+            }
             (HierarchyState::Open(_), "end") if words.len() == 1 => self.hierarchy = HierarchyState::Closed,
             (HierarchyState::Open(_), _) if words.len() >= 2 => {
                 self.links.push(Link { line, parent: words[0], children: words[1..].to_vec() })
             }
             (HierarchyState::Open(_), _) => {
-                return err(File::Asf, line, format!("hierarchy line names a parent ({}) but no children", shown(words[0])))
+                return err(
+                    File::Asf,
+                    line,
+                    format!("hierarchy line names a parent ({}) but no children", shown(words[0])),
+                )
             }
             _ => return err(File::Asf, line, format!("unexpected {} in :hierarchy", shown(words[0]))),
         }
@@ -409,4 +426,3 @@ pub(super) fn bone_dofs(line: usize, words: &[&str]) -> Result<Vec<Axis>> {
     }
     Ok(axes)
 }
-

@@ -57,17 +57,16 @@
 //! starts with `asf:` or `amc:`; it never panics. Sizes are bounded by [`Limits`] and
 //! nothing is allocated from a count the files merely claim.
 
-
 mod amc;
 mod asf;
 mod rotations;
 mod skeleton;
 
+use crate::error::{positive, Error, Result};
+use crate::mocap::motion::{Axis, Motion};
 use amc::*;
 use asf::*;
 use skeleton::*;
-use crate::error::{positive, Error, Result};
-use crate::mocap::motion::{Axis, Motion};
 
 /// Seconds per AMC frame in the CMU database (captured at 120 Hz); AMC files do not say.
 pub const CMU_FRAME_TIME: f64 = 1.0 / 120.0;
@@ -143,8 +142,10 @@ pub(super) fn last_line(text: &str) -> usize {
 pub(super) fn numbered(text: &str) -> impl Iterator<Item = (usize, Vec<&str>)> {
     text.split('\n').enumerate().filter_map(|(i, line)| {
         let line = line.split('#').next().unwrap_or("");
-        let words: Vec<&str> =
-            line.split(|c: char| c.is_ascii_whitespace() || matches!(c, ',' | '(' | ')')).filter(|w| !w.is_empty()).collect();
+        let words: Vec<&str> = line
+            .split(|c: char| c.is_ascii_whitespace() || matches!(c, ',' | '(' | ')'))
+            .filter(|w| !w.is_empty())
+            .collect();
         (!words.is_empty()).then_some((i + 1, words))
     })
 }
@@ -162,7 +163,11 @@ pub(super) fn triple(line: usize, words: &[&str], what: &str) -> Result<[f64; 3]
     if words.len() != 4 {
         return err(File::Asf, line, format!("{what} needs 3 numbers, found {}", words.len() - 1));
     }
-    Ok([number(File::Asf, line, words[1], what)?, number(File::Asf, line, words[2], what)?, number(File::Asf, line, words[3], what)?])
+    Ok([
+        number(File::Asf, line, words[1], what)?,
+        number(File::Asf, line, words[2], what)?,
+        number(File::Asf, line, words[3], what)?,
+    ])
 }
 
 /// Exactly one number after a keyword.

@@ -1,11 +1,11 @@
 //! Rotations: the continuous ZYX decomposition of each bone's local rotation.
 
+use super::asf::*;
+use super::skeleton::*;
 use crate::math;
 use crate::mocap::kinematics::axis_rotation;
 use glam::{DMat3, DQuat};
 use std::f64::consts::{PI, TAU};
-use super::skeleton::*;
-use super::asf::*;
 
 // ---------------------------------------------------------------------------------------
 // Rotations
@@ -52,7 +52,8 @@ impl Segment {
                 out.push(self.position[a.index()] + v);
             }
         }
-        let rotations = || self.dofs.iter().zip(raw).filter_map(|(d, &v)| if let Dof::R(a) = d { Some((*a, v)) } else { None });
+        let rotations =
+            || self.dofs.iter().zip(raw).filter_map(|(d, &v)| if let Dof::R(a) = d { Some((*a, v)) } else { None });
         if self.exact {
             let start = out.len();
             out.extend(rotations().map(|(_, v)| v));
@@ -77,7 +78,9 @@ mod tests {
     use std::f64::consts::PI;
 
     fn zyx(e: [f64; 3]) -> DQuat {
-        axis_rotation(Axis::Z, e[0].to_degrees()) * axis_rotation(Axis::Y, e[1].to_degrees()) * axis_rotation(Axis::X, e[2].to_degrees())
+        axis_rotation(Axis::Z, e[0].to_degrees())
+            * axis_rotation(Axis::Y, e[1].to_degrees())
+            * axis_rotation(Axis::X, e[2].to_degrees())
     }
 
     fn same_rotation(p: DQuat, q: DQuat) -> bool {
@@ -86,7 +89,9 @@ mod tests {
 
     #[test]
     fn euler_zyx_gives_back_the_rotation_even_at_gimbal_lock() {
-        for e in [[0.3, -0.2, 1.1], [-2.9, 1.2, 3.0], [0.5, PI / 2.0, -0.4], [1.0, -PI / 2.0 + 1e-9, 2.0], [0.0, 0.0, 0.0]] {
+        for e in
+            [[0.3, -0.2, 1.1], [-2.9, 1.2, 3.0], [0.5, PI / 2.0, -0.4], [1.0, -PI / 2.0 + 1e-9, 2.0], [0.0, 0.0, 0.0]]
+        {
             let q = zyx(e);
             let back = euler_zyx(q);
             assert!(same_rotation(zyx(back), q), "{e:?} -> {back:?}");
@@ -108,4 +113,3 @@ mod tests {
         assert!((0..3).all(|i| (t[i] - twin_prev[i]).abs() < 1e-12), "{t:?}");
     }
 }
-

@@ -1,11 +1,11 @@
 //! From the ASF definition to joints: segments, the bone tree, the skeleton.
 
+use super::asf::*;
 use super::*;
 use crate::error::Result;
 use crate::mocap::motion::{Axis, Channel, Joint, Skeleton};
 use glam::{DQuat, DVec3};
 use std::collections::HashMap;
-use super::asf::*;
 
 // ---------------------------------------------------------------------------------------
 // From the definition to joints
@@ -50,7 +50,8 @@ pub(super) fn build(def: &AsfDef<'_>, limits: &Limits, end_line: usize) -> Resul
 
 pub(super) fn root_segment(root: &RootDef, radians: bool) -> Result<Segment> {
     let Some(order) = root.order.clone() else { return err(File::Asf, root.line, ":root has no order line") };
-    let orientation = Angles { values: root.orientation.unwrap_or([0.0; 3]), order: root.axis.unwrap_or(Angles::ZERO.order) };
+    let orientation =
+        Angles { values: root.orientation.unwrap_or([0.0; 3]), order: root.axis.unwrap_or(Angles::ZERO.order) };
     Ok(segment("root".into(), order, orientation, radians, root.position.unwrap_or([0.0; 3]), [0.0; 3]))
 }
 
@@ -76,7 +77,14 @@ pub(super) fn bone_vector(line: usize, direction: [f64; 3], length: f64) -> Resu
     Ok(v.to_array())
 }
 
-pub(super) fn segment(name: String, dofs: Vec<Dof>, axis: Angles, radians: bool, position: [f64; 3], end: [f64; 3]) -> Segment {
+pub(super) fn segment(
+    name: String,
+    dofs: Vec<Dof>,
+    axis: Angles,
+    radians: bool,
+    position: [f64; 3],
+    end: [f64; 3],
+) -> Segment {
     let exact = axis.is_zero();
     let mut channels: Vec<Channel> =
         dofs.iter().filter_map(|d| if let Dof::T(a) = d { Some(Channel::Position(*a)) } else { None }).collect();
@@ -100,7 +108,10 @@ pub(super) fn tree(def: &AsfDef<'_>, segments: &[Segment], limits: &Limits, end_
         }
     }
     let lookup = |line: usize, name: &str| {
-        index.get(name).copied().ok_or_else(|| parse_error(File::Asf, line, format!("hierarchy names an unknown bone {}", shown(name))))
+        index
+            .get(name)
+            .copied()
+            .ok_or_else(|| parse_error(File::Asf, line, format!("hierarchy names an unknown bone {}", shown(name))))
     };
     let mut parent: Vec<Option<usize>> = vec![None; n];
     let mut attached_at = vec![0usize; n];
@@ -110,10 +121,18 @@ pub(super) fn tree(def: &AsfDef<'_>, segments: &[Segment], limits: &Limits, end_
         for &child in &link.children {
             let c = lookup(link.line, child)?;
             if c == 0 || c == p {
-                return err(File::Asf, link.line, format!("{} cannot be a child of {}", shown(child), shown(link.parent)));
+                return err(
+                    File::Asf,
+                    link.line,
+                    format!("{} cannot be a child of {}", shown(child), shown(link.parent)),
+                );
             }
             if parent[c].is_some() {
-                return err(File::Asf, link.line, format!("bone {} has a second parent (first at line {})", shown(child), attached_at[c]));
+                return err(
+                    File::Asf,
+                    link.line,
+                    format!("bone {} has a second parent (first at line {})", shown(child), attached_at[c]),
+                );
             }
             parent[c] = Some(p);
             attached_at[c] = link.line;
@@ -167,4 +186,3 @@ pub(super) fn skeleton(segments: &[Segment], tree: &Tree) -> Skeleton {
     }
     Skeleton { joints }
 }
-

@@ -156,7 +156,10 @@ fn motion_header<'a>(
     let value = labelled_value(t_line, &line, "frame time")?;
     let frame_time = number(Token { line: t_line, text: value }, "Frame Time")?;
     if !(MIN_FRAME_TIME..=MAX_FRAME_TIME).contains(&frame_time) {
-        return err(t_line, format!("Frame Time must be within {MIN_FRAME_TIME} to {MAX_FRAME_TIME} s, got {frame_time}"));
+        return err(
+            t_line,
+            format!("Frame Time must be within {MIN_FRAME_TIME} to {MAX_FRAME_TIME} s, got {frame_time}"),
+        );
     }
     Ok((frames, frame_time, t_line))
 }
@@ -239,7 +242,11 @@ fn hierarchy(tokens: &[Token<'_>], limits: &Limits) -> Result<Skeleton> {
                 stack.push(Open::EndSite(p));
             }
             "OFFSET" => {
-                let offset = [number_after(&mut it, t, "OFFSET x")?, number_after(&mut it, t, "OFFSET y")?, number_after(&mut it, t, "OFFSET z")?];
+                let offset = [
+                    number_after(&mut it, t, "OFFSET x")?,
+                    number_after(&mut it, t, "OFFSET y")?,
+                    number_after(&mut it, t, "OFFSET z")?,
+                ];
                 match stack.last() {
                     Some(Open::Joint(j)) => joints[*j].offset = offset,
                     Some(Open::EndSite(p)) => joints[*p].end_site = Some(offset),
@@ -263,8 +270,10 @@ fn hierarchy(tokens: &[Token<'_>], limits: &Limits) -> Result<Skeleton> {
                 };
                 for _ in 0..count {
                     let Some(c) = it.next() else { return err(t.line, "file ends inside CHANNELS") };
-                    let channel = Channel::parse_bvh(c.text)
-                        .ok_or_else(|| Error::Parse { line: c.line, message: format!("unknown channel {}", quote(c.text)) })?;
+                    let channel = Channel::parse_bvh(c.text).ok_or_else(|| Error::Parse {
+                        line: c.line,
+                        message: format!("unknown channel {}", quote(c.text)),
+                    })?;
                     if joints[j].channels.contains(&channel) {
                         return err(c.line, format!("channel {} appears twice", quote(c.text)));
                     }

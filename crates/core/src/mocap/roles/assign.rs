@@ -53,7 +53,8 @@ fn rest_pose(skeleton: &Skeleton) -> Option<(Vec<DVec3>, Ends)> {
         let base = joint.parent.map_or(DVec3::ZERO, |p| pos[p]);
         pos.push(base + DVec3::from_array(joint.offset));
     }
-    let ends = skeleton.joints.iter().zip(&pos).map(|(joint, &p)| joint.end_site.map(|e| p + DVec3::from_array(e))).collect();
+    let ends =
+        skeleton.joints.iter().zip(&pos).map(|(joint, &p)| joint.end_site.map(|e| p + DVec3::from_array(e))).collect();
     Some((pos, ends))
 }
 
@@ -69,7 +70,8 @@ fn carries_data(motion: &Motion) -> Vec<bool> {
         .zip(starts)
         .map(|(joint, start)| {
             joint.channels.iter().enumerate().any(|(k, c)| {
-                matches!(c, Channel::Rotation(_)) && (frames == 0 || (0..frames).any(|f| motion.frame(f)[start + k] != 0.0))
+                matches!(c, Channel::Rotation(_))
+                    && (frames == 0 || (0..frames).any(|f| motion.frame(f)[start + k] != 0.0))
             })
         })
         .collect()
@@ -205,7 +207,9 @@ impl<'a> Body<'a> {
         // The spine cannot twist half a turn, so the shoulders' left is the hips' left,
         // which holds even when the chest faces elsewhere than the feet.
         let hip_line = match (map.get(Role::HipL), map.get(Role::HipR)) {
-            (Some(l), Some(r)) => Some(self.pos[l] - self.pos[r]).filter(|d| d.length() > self.eps).map(DVec3::normalize),
+            (Some(l), Some(r)) => {
+                Some(self.pos[l] - self.pos[r]).filter(|d| d.length() > self.eps).map(DVec3::normalize)
+            }
             _ => None,
         };
         if let Some(arms) = arms {
@@ -250,7 +254,9 @@ impl<'a> Body<'a> {
                 Trunk { pelvis, legs: Some((j, legs)), arms }
             }
             // No legs below: an upper-body skeleton whose first branching is the chest.
-            None => Trunk { pelvis: self.named_pelvis(j).or(Some(0)), legs: None, arms: self.arms_at(j, &majors, None) },
+            None => {
+                Trunk { pelvis: self.named_pelvis(j).or(Some(0)), legs: None, arms: self.arms_at(j, &majors, None) }
+            }
         }
     }
 
@@ -264,8 +270,9 @@ impl<'a> Body<'a> {
         }
         let spine = *majors.iter().max_by_key(|&&c| (self.size[c], std::cmp::Reverse(c)))?;
         let up = (self.centroid(spine) - self.pos[hub]).normalize_or_zero();
-        let lowest =
-            |c: usize| self.subtree(c).into_iter().map(|j| (self.pos[j] - self.pos[hub]).dot(up)).fold(f64::INFINITY, f64::min);
+        let lowest = |c: usize| {
+            self.subtree(c).into_iter().map(|j| (self.pos[j] - self.pos[hub]).dot(up)).fold(f64::INFINITY, f64::min)
+        };
         let mut others: Vec<(f64, usize)> = majors.iter().filter(|&&c| c != spine).map(|&c| (lowest(c), c)).collect();
         others.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let (a, b) = (others[0].1, others[1].1);
@@ -293,8 +300,10 @@ impl<'a> Body<'a> {
     /// chain is the one pointing most upwards (from `leg_hub`, else +Y); with two, both are
     /// arms and the head is the deepest other child.
     fn arms_at(&self, hub: usize, majors: &[usize], leg_hub: Option<usize>) -> Option<ArmHub> {
-        let up =
-            leg_hub.map(|l| (self.pos[hub] - self.pos[l]).normalize_or_zero()).filter(|u| *u != DVec3::ZERO).unwrap_or(DVec3::Y);
+        let up = leg_hub
+            .map(|l| (self.pos[hub] - self.pos[l]).normalize_or_zero())
+            .filter(|u| *u != DVec3::ZERO)
+            .unwrap_or(DVec3::Y);
         let upness = |c: usize| (self.centroid(c) - self.pos[hub]).normalize_or_zero().dot(up);
         let head = match majors.len() {
             0 | 1 => return None,
@@ -372,7 +381,8 @@ impl<'a> Body<'a> {
         // Indices of the points that hold joints (the first may hold only the hub).
         let filled: Vec<usize> = (0..points.len()).filter(|&i| !points[i].members.is_empty()).collect();
         let branched = || (limb == Limb::Arm).then(|| self.branch_anchor(&points, &filled)).flatten();
-        let Some(a) = self.name_anchor(&points, &filled, limb).or_else(branched).or_else(|| length_anchor(&points, &filled))
+        let Some(a) =
+            self.name_anchor(&points, &filled, limb).or_else(branched).or_else(|| length_anchor(&points, &filled))
         else {
             return [None; 4];
         };
@@ -472,7 +482,11 @@ impl<'a> Body<'a> {
     fn knee_bend(&self, leg: &LimbJoints) -> Option<DVec3> {
         let (hip, knee, ankle) = (self.pos[leg[0]?], self.pos[leg[1]?], self.pos[leg[2]?]);
         let line = ankle - hip;
-        let t = if line.length_squared() > 0.0 { ((knee - hip).dot(line) / line.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+        let t = if line.length_squared() > 0.0 {
+            ((knee - hip).dot(line) / line.length_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let thigh = knee.distance(hip);
         (thigh > self.eps).then(|| (knee - (hip + t * line)) / thigh)
     }
@@ -492,7 +506,8 @@ impl<'a> Body<'a> {
 
     /// Geometry first (which limb lies further along `left`), then the names, then x.
     fn first_is_left(&self, limb: Limb, pair: &[LimbJoints; 2], left: Option<DVec3>) -> bool {
-        let offsets = || limb.side_order().into_iter().filter_map(|k| Some(self.pos[pair[0][k]?] - self.pos[pair[1][k]?]));
+        let offsets =
+            || limb.side_order().into_iter().filter_map(|k| Some(self.pos[pair[0][k]?] - self.pos[pair[1][k]?]));
         if let Some(left) = left {
             if let Some(d) = offsets().map(|d| d.dot(left)).find(|d| d.abs() > self.eps) {
                 return d > 0.0;
@@ -590,4 +605,3 @@ fn length_anchor(points: &[Point], filled: &[usize]) -> Option<usize> {
     let anchor = filled.iter().position(|&i| i == last_long + 1)?;
     Some(anchor.max(2))
 }
-

@@ -118,7 +118,8 @@ pub(super) fn flush(words: &mut Vec<String>, word: &mut String) {
 /// Drops `mixamorig`, `Bip01`, ... and the digits that follow them.
 pub(super) fn drop_prefix_words(words: &mut Vec<String>) {
     let mut n = 0;
-    while n < words.len() && (PREFIX_WORDS.contains(&words[n].as_str()) || n > 0 && words[n].bytes().all(|b| b.is_ascii_digit()))
+    while n < words.len()
+        && (PREFIX_WORDS.contains(&words[n].as_str()) || n > 0 && words[n].bytes().all(|b| b.is_ascii_digit()))
     {
         n += 1;
     }
@@ -171,4 +172,3 @@ pub(super) fn fits(role: Role, kind: Kind) -> bool {
     };
     kinds.contains(&kind)
 }
-

@@ -38,11 +38,12 @@ pub fn roles_from_toml(text: &str, skeleton: &Skeleton) -> Result<Vec<Override>>
     let mut overrides: Vec<Override> = Vec::with_capacity(entries.len());
     for (key, value) in entries {
         let line = line_at(text, key.span().start);
-        let role =
-            Role::parse(key.get_ref()).ok_or_else(|| Error::Parse { line, message: unknown_role_message(key.get_ref()) })?;
+        let role = Role::parse(key.get_ref())
+            .ok_or_else(|| Error::Parse { line, message: unknown_role_message(key.get_ref()) })?;
         let joint = joint_by_name(skeleton, value.get_ref(), role, line)?;
         if let Some(other) = overrides.iter().find(|o| joint.is_some() && o.joint == joint) {
-            let message = format!("joint `{}` given to both {} and {}", value.get_ref().escape_debug(), other.role, role);
+            let message =
+                format!("joint `{}` given to both {} and {}", value.get_ref().escape_debug(), other.role, role);
             return Err(Error::Parse { line, message });
         }
         overrides.push(Override { role, joint });
@@ -79,4 +80,3 @@ fn line_at(text: &str, offset: usize) -> usize {
     let end = offset.min(text.len());
     1 + text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count()
 }
-
