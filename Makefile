@@ -16,7 +16,7 @@ endif
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name 'Cargo.toml') Cargo.toml Cargo.lock
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
 
-.PHONY: setup demo test test-rust test-wasm test-python bench bench-rust bench-python clean
+.PHONY: setup demo test test-rust test-wasm test-python bench bench-rust bench-python optimisers clean
 
 setup: $(STAMPS)/native
 
@@ -59,10 +59,14 @@ test-python: setup $(STAMPS)/wasm-target $(STAMPS)/web
 bench: bench-rust bench-python
 
 bench-rust:
-	cargo bench --locked -p cpgmotion-core --bench engine
+	cargo bench --locked -p cpgmotion-core --bench engine --bench bvh --bench fit
 
 bench-python: setup
 	$(BIN)/cpgmotion bench --json
+
+# The paper's optimiser comparison, written into docs/optimisers.md (about a minute).
+optimisers: setup
+	$(BIN)/cpgmotion compare-optimisers ../shared/mocap/walk/cmu_02_01_walk.bvh --out docs/optimisers.md
 
 clean:
 	rm -rf $(STAMPS) out target

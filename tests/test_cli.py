@@ -105,11 +105,11 @@ def test_unknown_figure_exits_2(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_bench_json_reports_both_speeds():
+def test_bench_json_reports_both_speeds_and_the_fit_times():
     result = cli("bench", "--json")
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
-    for key in ("ns_per_controller_step_single", "ns_per_controller_step_batch"):
+    for key in ("ns_per_controller_step_single", "ns_per_controller_step_batch", "fit_ms_auto", "fit_ms_paper"):
         assert isinstance(report[key], float) and report[key] > 0, key
     assert report["n_controllers"] == 7 and report["n_characters"] == 1000
 

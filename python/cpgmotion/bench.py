@@ -7,6 +7,7 @@ best of ``repeats`` calls is kept.
 
 from __future__ import annotations
 
+import math
 import os
 import platform
 import time
@@ -15,7 +16,7 @@ from typing import Callable
 
 import numpy as np
 
-from ._native import Network, NetworkBatch, NetworkSpec
+from ._native import Network, NetworkBatch, NetworkSpec, fit_motion, synthetic_walk
 
 #: Characters in the batched measurement.
 N_CHARACTERS = 1000
@@ -86,6 +87,24 @@ def engine_benchmark(target_seconds: float = 0.5, repeats: int = 3) -> dict[str,
         "cpu_count": os.cpu_count() or 1,
         "platform": platform.platform(),
     }
+
+
+def fit_benchmark(repeats: int = 5) -> dict[str, float]:
+    """Fit time of the embedded clip (the synthetic walk, seed 1), best of ``repeats``.
+
+    Returns ``fit_ms_auto`` (full body, auto harmonics) and ``fit_ms_paper`` (the paper's
+    seven hinge joints, two modes), ms, from the read clip to the model.
+    """
+    motion = synthetic_walk()
+    out = {}
+    for key, paper in (("fit_ms_auto", False), ("fit_ms_paper", True)):
+        best = math.inf
+        for _ in range(repeats):
+            start = time.perf_counter()
+            fit_motion(motion, "auto", paper)
+            best = min(best, time.perf_counter() - start)
+        out[key] = best * 1e3
+    return out
 
 
 def provenance() -> str:

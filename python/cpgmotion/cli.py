@@ -96,10 +96,11 @@ def figure_command(
 def bench_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
-    """Measure the engine's speed in ns per controller-step (single character and batch)."""
-    from .bench import engine_benchmark
+    """Measure the engine's speed in ns per controller-step (single character and batch)
+    and the fit time of the embedded clip in ms."""
+    from .bench import engine_benchmark, fit_benchmark
 
-    result = engine_benchmark()
+    result = {**engine_benchmark(), **fit_benchmark()}
     if as_json:
         print(json.dumps(result, indent=2))
         return

@@ -162,6 +162,17 @@ NAMES = {"ga": "genetic algorithm (differential_evolution)", "simplex": "simplex
 def comparison_markdown(rows: Sequence[Row], clip: str, seeds: int, harmonics: int, provenance: str) -> str:
     """The comparison as a Markdown table with how it was made."""
     lines = [
+        "# The paper's optimiser comparison",
+        "",
+        "The paper (section 3.3) fitted each joint's conversion with a genetic algorithm, the simplex",
+        "method and simulated annealing, found that only the genetic algorithm stably finds good",
+        "solutions, and reports 200 to 400 s per joint on a Pentium III 650 MHz. Here scipy's",
+        "`differential_evolution`, `minimize(method=\"Nelder-Mead\")` and `dual_annealing` minimise the",
+        "same objective as cpgmotion's variable projection (the mean squared error of the conversion",
+        "against the clip's mean cycle, evaluated by the core), on the hip and knee flexion channels.",
+        "Regenerate with `make optimisers`",
+        "(`cpgmotion compare-optimisers CLIP --out docs/optimisers.md`).",
+        "",
         f"Clip `{clip}`, N_h = {harmonics}, {seeds} seeds per method and channel; a run succeeds when its",
         "cost is within 5% of the best cost found by any run of any method on that channel.",
         provenance,

@@ -36,3 +36,15 @@ pub fn acos(x: f64) -> f64 {
 pub fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)
 }
+
+/// Natural logarithm.
+#[inline]
+pub fn ln(x: f64) -> f64 {
+    libm::log(x)
+}
+
+/// e^x.
+#[inline]
+pub fn exp(x: f64) -> f64 {
+    libm::exp(x)
+}

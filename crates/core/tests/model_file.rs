@@ -75,6 +75,7 @@ fn malformed_model_files_give_clear_errors() {
             "missing field `network`",
         ),
         (Box::new(|v| v["extra"] = 1.into()), "unknown field `extra`"),
+        (Box::new(|v| v["ex\rtra\n"] = 1.into()), "unknown field `ex\\rtra\\n`"),
         (Box::new(|v| v["network"]["dt"] = (-1.0).into()), "invalid model: network: invalid dt"),
         (Box::new(|v| v["network"]["controllers"][0]["stiffness"] = 0.0.into()), "stiffness"),
         (

@@ -136,15 +136,31 @@ impl Qr {
 
 /// x <- (I - tau v v^T) x, with v[0] = 1.
 fn apply(v: &[f64], tau: f64, x: &mut [f64]) {
-    let d: f64 = v.iter().zip(x.iter()).map(|(a, b)| a * b).sum();
-    let s = tau * d;
+    let s = tau * dot(v, x);
     for (xi, vi) in x.iter_mut().zip(v) {
         *xi -= s * vi;
     }
 }
 
 fn norm(x: &[f64]) -> f64 {
-    x.iter().map(|v| v * v).sum::<f64>().sqrt()
+    dot(x, x).sqrt()
+}
+
+/// The dot product over the shorter length, in four interleaved partial sums: the CPU
+/// overlaps them (a single running sum is one long dependency chain), and the order is
+/// fixed, so every platform rounds the same way.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 4];
+    let (ac, bc) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ac.remainder().iter().zip(bc.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ac.zip(bc) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Solves the small symmetric positive definite system `a x = b` (n x n, row-major) by

@@ -35,6 +35,9 @@ use std::f64::consts::TAU;
 const AUTO_MIN_GAIN: f64 = 0.1;
 /// ...and by this fraction of the channel's peak-to-peak range over the cycle.
 const AUTO_MIN_GAIN_OF_RANGE: f64 = 0.002;
+/// ...and, for angles and the heading rate, by 0.02 degree (or degree per second): finer
+/// detail is invisible.
+const AUTO_MIN_GAIN_OF_ANGLE: f64 = 0.02 * std::f64::consts::PI / 180.0;
 
 /// How far above the Fourier series' error a fit must be to get the harder search.
 const HARDER_SEARCH_ABOVE_FOURIER: f64 = 1.03;
@@ -48,7 +51,8 @@ pub enum Harmonics {
     Fixed(usize),
     /// Per channel, the fewest modes N (up to 8) such that neither N + 1 nor N + 2 modes
     /// would pay for themselves: lower the RMS error against the mean cycle by at least
-    /// 10% and by at least 0.2% of the channel's peak-to-peak range. Every mode adds motion
+    /// 10%, by at least 0.2% of the channel's peak-to-peak range and, for angles, by at
+    /// least 0.02 degree. Every mode adds motion
     /// at a higher multiple of the stride frequency (the vibration the paper warns of),
     /// so a mode that buys little accuracy is not worth its high-frequency content.
     Auto,
@@ -308,11 +312,15 @@ impl Problem {
             }
             Harmonics::Auto => {
                 // Keep adding modes while one of the next two pays: lowers the error by
-                // at least a tenth and by 0.2% of the channel's range (a gait's knee
-                // needs its third harmonic though its second buys little).
+                // at least a tenth, by 0.2% of the channel's range and by 0.02 degree (a
+                // gait's knee needs its third harmonic though its second buys little).
                 let (lo, hi) =
                     target.cycle.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
-                let floor = AUTO_MIN_GAIN_OF_RANGE * (hi - lo);
+                let visible = match target.unit {
+                    Unit::Angle | Unit::AngularSpeed => AUTO_MIN_GAIN_OF_ANGLE,
+                    Unit::Length | Unit::Speed => 0.0,
+                };
+                let floor = (AUTO_MIN_GAIN_OF_RANGE * (hi - lo)).max(visible);
                 let pays = |from: f64, to: f64| from - to >= (AUTO_MIN_GAIN * from).max(floor);
                 let mut errors: Vec<f64> = Vec::with_capacity(MAX_HARMONICS);
                 let fits = projection.fit_increasing(self.drive(c), &target.cycle, MAX_HARMONICS, |f| {

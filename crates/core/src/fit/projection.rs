@@ -10,7 +10,7 @@
 //! the projected residual with Kaufman's Jacobian.
 
 use super::fourier;
-use super::least_squares::{solve_spd, Qr};
+use super::least_squares::{dot, solve_spd, Qr};
 use crate::conversion::{chebyshev, chebyshev_derivative, mode};
 use crate::math;
 use std::f64::consts::PI;
@@ -98,7 +98,7 @@ impl Projection {
         self.residual.extend_from_slice(target);
         self.coefficients.resize(phases.len() + 1, 0.0);
         self.qr.solve(&mut self.residual, &mut self.coefficients);
-        self.residual.iter().map(|r| r * r).sum()
+        dot(&self.residual, &self.residual)
     }
 
     /// Kaufman's Jacobian of the projected residual with respect to the phases, at the
@@ -118,7 +118,7 @@ impl Projection {
                 let dm = -drive.u[k] * s + drive.v[k] * c;
                 *out = a * chebyshev_derivative(m, h) * dm;
             }
-            gradient[i] = row.iter().zip(&self.residual).map(|(d, r)| d * r).sum();
+            gradient[i] = dot(row, &self.residual);
             // J_h = -P_perp d_h; its dot products are those of Q^T d_h without the
             // components along the columns.
             self.qr.rotate_out(row);
@@ -142,7 +142,7 @@ impl Projection {
                 let ja = &self.jacobian[a * p..(a + 1) * p];
                 for b in 0..=a {
                     let jb = &self.jacobian[b * p..(b + 1) * p];
-                    let v: f64 = ja.iter().zip(jb).map(|(x, y)| x * y).sum();
+                    let v = dot(ja, jb);
                     jtj[a * n + b] = v;
                     jtj[b * n + a] = v;
                 }

@@ -60,6 +60,8 @@ pub struct Model {
     pub network_period: f64,
     /// Each joint's mean local rotation (the root's without heading), shape (n_joints,).
     pub mean_rotations: Vec<DQuat>,
+    /// Where the clip's root starts and which way it travels.
+    pub root_frame: crate::signals::RootFrame,
     /// Controller angles over one steady cycle, shape (P, n_controllers), rad.
     pub cycle_theta: Vec<f64>,
     /// Controller velocities over one steady cycle, shape (P, n_controllers), rad/s.
@@ -105,6 +107,7 @@ impl Model {
             period: a.cycles.period,
             network_period: problem.calibration.period,
             mean_rotations: a.signals.mean_rotations.clone(),
+            root_frame: a.signals.root_frame,
             cycle_theta: problem.cycle.theta.clone(),
             cycle_dtheta: problem.cycle.dtheta.clone(),
             channels,

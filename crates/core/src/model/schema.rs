@@ -34,6 +34,7 @@ struct File {
     network: NetworkRecord,
     cycle: CycleRecord,
     mean_rotations: Vec<[f64; 4]>,
+    root: RootRecord,
     channels: Vec<ChannelRecord>,
     report: ReportRecord,
 }
@@ -106,6 +107,14 @@ struct CycleRecord {
     /// Per controller, the angle over the cycle.
     theta: Vec<Vec<f64>>,
     dtheta: Vec<Vec<f64>>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RootRecord {
+    start_yaw: f64,
+    travel_yaw: f64,
+    start: [f64; 3],
 }
 
 #[derive(Serialize, Deserialize)]
@@ -277,6 +286,11 @@ pub fn to_json(model: &Model) -> String {
             dtheta: (0..n).map(|i| column(&model.cycle_dtheta, i)).collect(),
         },
         mean_rotations: model.mean_rotations.iter().map(|q| q.to_array()).collect(),
+        root: RootRecord {
+            start_yaw: model.root_frame.start_yaw,
+            travel_yaw: model.root_frame.travel_yaw,
+            start: model.root_frame.start,
+        },
         channels: model
             .channels
             .iter()
@@ -300,7 +314,10 @@ pub fn to_json(model: &Model) -> String {
 fn parse_error(e: serde_json::Error) -> Error {
     // serde_json's message ends with " at line L column C"; the line goes in front.
     let message = e.to_string();
-    let message = message.split(" at line ").next().unwrap_or(&message).to_string();
+    let message = message.rsplit_once(" at line ").map_or(message.as_str(), |(m, _)| m);
+    // The message quotes the file's own text (an unknown field's name): keep it one line.
+    let message: String =
+        message.chars().flat_map(|c| if c.is_control() { c.escape_debug().collect::<Vec<_>>() } else { vec![c] }).collect();
     Error::Parse { line: e.line().max(1), message: format!("{message} (column {})", e.column()) }
 }
 
@@ -496,6 +513,7 @@ fn from_file(f: File) -> Result<Model> {
         period: f.cycle.period,
         network_period: f.cycle.network_period,
         mean_rotations: f.mean_rotations.iter().map(|&q| DQuat::from_array(q)).collect(),
+        root_frame: crate::signals::RootFrame { start_yaw: f.root.start_yaw, travel_yaw: f.root.travel_yaw, start: f.root.start },
         cycle_theta,
         cycle_dtheta,
         channels,
@@ -548,6 +566,8 @@ pub fn validate(m: &Model) -> Result<()> {
             return Err(invalid(&field, format!("not a unit quaternion (length {})", q.length())));
         }
     }
+    let r = &m.root_frame;
+    [r.start_yaw, r.travel_yaw].into_iter().chain(r.start).try_for_each(|v| finite("root", v))?;
     let p = m.phase_samples();
     for (field, values) in [("cycle.theta", &m.cycle_theta), ("cycle.dtheta", &m.cycle_dtheta)] {
         if values.len() != p * n || p == 0 {

@@ -9,7 +9,7 @@ pub mod rotations;
 
 use crate::mocap::Motion;
 use glam::DVec3;
-pub use root::RootSignals;
+pub use root::{RootFrame, RootSignals};
 
 /// The continuous signals of a clip, over `frames` of the motion.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,6 +27,8 @@ pub struct Signals {
     pub mean_rotations: Vec<glam::DQuat>,
     /// The root's signals.
     pub root: RootSignals,
+    /// Where the root starts and which way it travels.
+    pub root_frame: RootFrame,
 }
 
 /// Largest joint rotation between consecutive frames, rad, for frames `a` and `a + 1`.
@@ -96,6 +98,7 @@ impl Signals {
             rotations,
             mean_rotations,
             root: root::root_signals(motion, frames.clone()),
+            root_frame: root::root_frame(motion, frames.clone()),
             frames,
             frame_time: motion.frame_time,
             dropped_t_pose,

@@ -94,6 +94,43 @@ pub fn root_signals(motion: &Motion, frames: std::ops::Range<usize>) -> RootSign
     }
 }
 
+/// Where the root starts and which way it travels, so a player can put a take where the
+/// clip was and move it the way the clip moved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootFrame {
+    /// Yaw of the root's twist about the up axis (Y) in the first frame, rad (0 faces +Z).
+    pub start_yaw: f64,
+    /// Mean direction of travel relative to the twist, rad (speed-weighted circular mean).
+    pub travel_yaw: f64,
+    /// The root's position in the first frame, file units.
+    pub start: [f64; 3],
+}
+
+/// Yaw of the twist of `q` about Y, rad.
+pub fn twist_yaw(q: glam::DQuat) -> f64 {
+    2.0 * math::atan2(q.y, q.w)
+}
+
+/// The root frame of `motion` over `frames`.
+pub fn root_frame(motion: &Motion, frames: std::ops::Range<usize>) -> RootFrame {
+    let skeleton = &motion.skeleton;
+    let n = skeleton.joints[0].channels.len();
+    let poses: Vec<(DVec3, glam::DQuat)> = frames.map(|f| local_transform(skeleton, 0, &motion.frame(f)[..n])).collect();
+    let Some(&(start, first)) = poses.first() else {
+        return RootFrame { start_yaw: 0.0, travel_yaw: 0.0, start: [0.0; 3] };
+    };
+    let (mut s, mut c) = (0.0, 0.0);
+    for w in poses.windows(2) {
+        let (d, q) = (w[1].0 - w[0].0, w[0].1);
+        let travel = math::atan2(d.x, d.z) - twist_yaw(q);
+        let weight = horizontal(d);
+        s += weight * math::sin(travel);
+        c += weight * math::cos(travel);
+    }
+    let travel_yaw = if s.hypot(c) > 1e-12 { math::atan2(s, c) } else { 0.0 };
+    RootFrame { start_yaw: twist_yaw(first), travel_yaw, start: start.to_array() }
+}
+
 fn horizontal(v: DVec3) -> f64 {
     v.x.hypot(v.z)
 }
