@@ -14,6 +14,7 @@ pub mod fit;
 pub mod math;
 pub mod mocap;
 pub mod model;
+pub mod player;
 pub mod signals;
 
 pub use error::{Error, Result};

@@ -17,6 +17,8 @@ const MAX_EVALUATIONS: usize = 12;
 /// Cycles to settle from the start state, and after each change of stiffness.
 const FIRST_SETTLE_CYCLES: f64 = 8.0;
 const SETTLE_CYCLES: f64 = 2.0;
+/// Cycles run at the calibrated stiffness before the cycle is recorded.
+const RECORD_SETTLE_CYCLES: f64 = 8.0;
 /// Cycles over which the frequency is measured.
 const MEASURE_CYCLES: f64 = 3.0;
 
@@ -138,6 +140,9 @@ pub fn record_cycle(cal: &Calibration, reference: usize, target_phase: f64, samp
     let (dt, period, n) = (params.dt, cal.period, params.controllers.len());
     let mut net = Network::new(params)?;
     net.set_states(&cal.state)?;
+    // The amplitude settles more slowly than the frequency (time constant 2 / b): let it,
+    // so the recorded cycle is the limit cycle the model will play.
+    net.step((RECORD_SETTLE_CYCLES * period / dt).ceil() as u64);
     let steps = (2.6 * period / dt).ceil() as usize;
     let mut states: Vec<Vec<ControllerState>> = Vec::with_capacity(steps + 1);
     for step in 0..=steps {

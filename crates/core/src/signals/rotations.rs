@@ -26,7 +26,7 @@ pub fn exp(r: DVec3) -> DQuat {
     if angle < 1e-12 {
         return DQuat::from_xyzw(0.5 * r.x, 0.5 * r.y, 0.5 * r.z, 1.0).normalize();
     }
-    let (s, c) = (math::sin(0.5 * angle), math::cos(0.5 * angle));
+    let (s, c) = math::sin_cos(0.5 * angle);
     let v = r * (s / angle);
     DQuat::from_xyzw(v.x, v.y, v.z, c)
 }

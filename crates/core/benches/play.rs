@@ -1,0 +1,34 @@
+//! The player's speed (issue 5's goals): a full-body pose per character-frame (step,
+//! every channel's conversion, every joint's quaternion, the root) in at most 2 us, and
+//! at least 10,000 characters in real time at 60 fps on one core (a frame in at most
+//! 16.7 ms). Needs ../shared/mocap (the model is fitted from a real walk); without it the
+//! bench says so and measures nothing.
+
+use cpgmotion_core::fit::{fit, FitOptions, Silent};
+use cpgmotion_core::mocap::{bvh, roles::assign_roles};
+use cpgmotion_core::player::Player;
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use std::path::Path;
+
+fn play(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/mocap/walk/cmu_05_01_walk.bvh");
+    let Ok(bytes) = std::fs::read(&path) else {
+        eprintln!("skipped: {} not found (the bench needs ../shared/mocap)", path.display());
+        return;
+    };
+    let motion = bvh::read(&bytes).unwrap();
+    let model = fit(&motion, assign_roles(&motion), &FitOptions::default(), &mut Silent).unwrap();
+    let mut g = c.benchmark_group("player");
+    for n in [1usize, 10_000] {
+        let mut player = Player::new(&model, None, n, 0).unwrap();
+        g.throughput(Throughput::Elements(n as u64));
+        g.sample_size(if n > 1 { 10 } else { 100 });
+        g.bench_function(format!("{n} characters, one 60 fps frame"), |b| {
+            b.iter(|| player.advance(1.0 / 60.0).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, play);
+criterion_main!(benches);

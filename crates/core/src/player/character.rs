@@ -1,0 +1,222 @@
+//! One character's controls: what the user asked for (targets, ramps), their smoothed
+//! values, its natural variation (seeded noise) and where its root has got to.
+//!
+//! Every control reaches the network through a third-order filter ([`Smoothed`], stage
+//! time constant [`CONTROL_TIME_CONSTANT`]), updated on a fixed grid of control ticks, so a change made
+//! in one frame never makes the stiffness or the tonic jump (which would make the
+//! motion's jerk spike), and the motion does not depend on the caller's frame rate.
+
+use crate::math;
+
+/// Time constant of each of the three stages of the filter every control passes through,
+/// s (a step settles to 95% in about 6.3 of them: 1.1 s).
+pub const CONTROL_TIME_CONSTANT: f64 = 0.18;
+
+/// Shortest time constant of a blend (its three stages together), s: a style switch
+/// asked to be faster still takes this long, so the motion's jerk stays that of walking.
+pub const MIN_BLEND_TIME_CONSTANT: f64 = 0.5;
+
+/// Stiffness and tonic fluctuation at noise scale 1: relative standard deviation.
+pub const NOISE_STIFFNESS: f64 = 0.04;
+/// See [`NOISE_STIFFNESS`].
+pub const NOISE_TONIC: f64 = 0.04;
+
+/// A value moving linearly from `from` to `to` between `start` and `end` (s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ramp {
+    from: f64,
+    to: f64,
+    start: f64,
+    end: f64,
+}
+
+impl Ramp {
+    /// Constant `value`.
+    pub fn constant(value: f64) -> Ramp {
+        Ramp { from: value, to: value, start: 0.0, end: 0.0 }
+    }
+
+    /// The value at time `t`.
+    pub fn at(&self, t: f64) -> f64 {
+        if t >= self.end {
+            self.to
+        } else if t <= self.start {
+            self.from
+        } else {
+            self.from + (self.to - self.from) * (t - self.start) / (self.end - self.start)
+        }
+    }
+
+    /// From its value at `now` to `to` over `duration` s.
+    pub fn retarget(&mut self, now: f64, to: f64, duration: f64) {
+        *self = Ramp { from: self.at(now), to, start: now, end: now + duration.max(0.0) };
+    }
+}
+
+/// A critically damped third-order filter (three equal first-order stages): after a step
+/// of its input, its output's first and second derivatives start from zero, so a control
+/// that steps (or a style that switches) makes neither the motion nor its jerk jump.
+/// `.0` is the output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Smoothed(pub f64, f64, f64);
+
+impl Smoothed {
+    /// At rest at `value`.
+    pub fn at(value: f64) -> Smoothed {
+        Smoothed(value, value, value)
+    }
+
+    /// One tick toward `target`; `alpha` = 1 - exp(-tick / stage time constant). Snaps to
+    /// the target once within a 1e-13 relative so a settled control stops changing.
+    /// Returns whether the output changed.
+    pub fn follow(&mut self, target: f64, alpha: f64) -> bool {
+        if self.0 == target && self.1 == target && self.2 == target {
+            return false;
+        }
+        self.2 += (target - self.2) * alpha;
+        self.1 += (self.2 - self.1) * alpha;
+        let next = self.0 + (self.1 - self.0) * alpha;
+        let close = |x: f64| (x - target).abs() <= 1e-13 * target.abs().max(1e-300);
+        if close(next) && close(self.1) && close(self.2) {
+            *self = Smoothed::at(target);
+        } else {
+            self.0 = next;
+        }
+        true
+    }
+}
+
+/// The splitmix64 sequence: the same numbers on every platform.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Random(u64);
+
+impl Random {
+    /// The sequence of `seed` for character `character`.
+    pub fn new(seed: u64, character: usize) -> Random {
+        Random(seed ^ (character as u64).wrapping_mul(0xD1B5_4A32_D192_ED03))
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in (0, 1].
+    fn unit(&mut self) -> f64 {
+        ((self.next_u64() >> 11) + 1) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A standard normal number (Box-Muller).
+    pub fn normal(&mut self) -> f64 {
+        let (u, v) = (self.unit(), self.unit());
+        (-2.0 * math::ln(u)).sqrt() * math::cos(std::f64::consts::TAU * v)
+    }
+}
+
+/// Per controller, an Ornstein-Uhlenbeck process (unit variance) for its stiffness and
+/// one for its tonic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variation {
+    /// Relative size (0 off, 1 the default [`NOISE_STIFFNESS`] and [`NOISE_TONIC`]).
+    pub scale: f64,
+    /// (stiffness, tonic) process of each controller.
+    pub state: Vec<[f64; 2]>,
+    random: Random,
+}
+
+impl Variation {
+    /// Off, for `n` controllers, seeded.
+    pub fn new(n: usize, seed: u64, character: usize) -> Variation {
+        Variation { scale: 0.0, state: vec![[0.0; 2]; n], random: Random::new(seed, character) }
+    }
+
+    /// One tick of `tick` s with correlation time `tau` s (exact discretisation).
+    pub fn step(&mut self, tick: f64, tau: f64) {
+        if self.scale == 0.0 {
+            return;
+        }
+        let a = math::exp(-tick / tau);
+        let b = (1.0 - a * a).sqrt();
+        for s in &mut self.state {
+            for x in s.iter_mut() {
+                *x = a * *x + b * self.random.normal();
+            }
+        }
+    }
+
+    /// Factors (stiffness, tonic) of controller `i` now.
+    pub fn factors(&self, i: usize) -> (f64, f64) {
+        let [k, c] = self.state[i];
+        ((1.0 + self.scale * NOISE_STIFFNESS * k).max(0.5), (1.0 + self.scale * NOISE_TONIC * c).max(0.5))
+    }
+}
+
+/// What one character is asked to do and where it is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Character {
+    /// Speed factor requested.
+    pub speed: Ramp,
+    /// Tonic (c1, c2) requested per controller.
+    pub tonic: Vec<[Ramp; 2]>,
+    /// Blend weight toward the second model requested, and its time constant, s.
+    pub blend: (f64, f64),
+    /// Smoothed speed factor.
+    pub speed_now: Smoothed,
+    /// Smoothed tonic per controller.
+    pub tonic_now: Vec<[Smoothed; 2]>,
+    /// Smoothed blend weight.
+    pub blend_now: Smoothed,
+    /// Natural variation.
+    pub variation: Variation,
+    /// Heading: yaw of the root's twist, rad.
+    pub yaw: f64,
+    /// The root's path on the ground (x, z) at the last tick, file units.
+    pub path: [f64; 2],
+    /// (forward speed, heading rate) at the last tick.
+    pub velocity: (f64, f64),
+    /// Each controller's amplitude at the current speed over the fitted one (after the
+    /// tonic compensation), which the conversions divide out, shape (n_controllers,).
+    pub gains: Vec<f64>,
+    /// The network's controls still need writing (noise just turned off).
+    pub dirty: bool,
+}
+
+impl Character {
+    /// At rest with tonic `tonic` per controller, speed 1, no blend, no variation.
+    pub fn new(tonic: &[[f64; 2]], yaw: f64, start: [f64; 2], seed: u64, index: usize) -> Character {
+        Character {
+            speed: Ramp::constant(1.0),
+            tonic: tonic.iter().map(|&[a, b]| [Ramp::constant(a), Ramp::constant(b)]).collect(),
+            blend: (0.0, CONTROL_TIME_CONSTANT),
+            speed_now: Smoothed::at(1.0),
+            tonic_now: tonic.iter().map(|&[a, b]| [Smoothed::at(a), Smoothed::at(b)]).collect(),
+            blend_now: Smoothed::at(0.0),
+            variation: Variation::new(tonic.len(), seed, index),
+            yaw,
+            path: start,
+            velocity: (0.0, 0.0),
+            gains: vec![1.0; tonic.len()],
+            dirty: false,
+        }
+    }
+
+    /// Moves the smoothed controls one tick toward what is asked at time `t`; returns
+    /// whether any changed (a settled character's network controls need no writing).
+    pub fn follow(&mut self, t: f64, alpha: f64, tick: f64) -> bool {
+        let mut changed = self.speed_now.follow(self.speed.at(t), alpha);
+        for (now, asked) in self.tonic_now.iter_mut().zip(&self.tonic) {
+            changed |= now[0].follow(asked[0].at(t), alpha);
+            changed |= now[1].follow(asked[1].at(t), alpha);
+        }
+        let (weight, tc) = self.blend;
+        if self.blend_now.0 != weight || self.blend_now.1 != weight {
+            // The blend's time constant is the whole filter's: a third per stage.
+            let tc = tc.max(MIN_BLEND_TIME_CONSTANT);
+            changed |= self.blend_now.follow(weight, 1.0 - math::exp(-3.0 * tick / tc));
+        }
+        changed || self.variation.scale != 0.0 || self.dirty
+    }
+}

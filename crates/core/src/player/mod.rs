@@ -1,0 +1,524 @@
+//! The player (DESIGN section 4): a fitted model played in real time by many characters,
+//! each with its own controls, and the export of controlled takes.
+//!
+//! Time runs on three grids: the network's fixed step (`dt`), control ticks every
+//! [`CONTROL_TICK`] s (controls filtered and written to the network, noise advanced, the
+//! root integrated), and the caller's frames (any frame time: whole steps through the
+//! accumulator; the pose is computed at the end). Only the first two shape the motion, so
+//! the same controls give the same motion at 30, 60 or 144 fps.
+//!
+//! Controls (each smoothed, see [`character`]):
+//! - speed s: the stiffness calibrated to give s times the frequency (about s^2 k; the
+//!   damping keeps its ratio), Omega = s Omega_0, and every tonic scaled by the factor that
+//!   keeps the hip's amplitude (exact by the network's homogeneity); what that leaves of
+//!   the other controllers' amplitudes the conversions divide out ([`rig::Rig::speed_factors`]);
+//! - tonic (c1, c2) per controller or group;
+//! - a blend toward a second model of the same skeleton: stiffness, damping, Omega,
+//!   compensation, conversions and mean rotations all move with the blend weight;
+//! - natural variation: stiffness and tonic fluctuate (Ornstein-Uhlenbeck, seeded);
+//! - a push: an impulse on a controller's angle and velocity.
+//!
+//! Root motion: forward progress is the forward-speed channel times s (so the stride
+//! length stays the captured one), the heading the integral of the heading-rate channel
+//! times s; height and sway come from their channels.
+
+pub mod character;
+pub mod euler;
+pub mod rig;
+pub mod script;
+pub mod take;
+
+use crate::cpg::{Control, ControllerState, NetworkBatch};
+use crate::error::{Error, Result};
+use crate::math;
+use crate::model::Model;
+use crate::signals::rotations;
+use character::{Character, CONTROL_TIME_CONSTANT};
+use glam::{DQuat, DVec3};
+use rig::{root_channels, Rig, MAX_CONTROLLERS};
+use script::{Action, Noise, Target};
+
+/// Interval between control ticks, s (a whole number of steps of the default dt).
+pub const CONTROL_TICK: f64 = 1.0 / 60.0;
+
+/// Largest noise scale the calibration may choose.
+pub const MAX_CALIBRATED_NOISE: f64 = 10.0;
+
+/// Most characters one player may hold.
+pub const MAX_CHARACTERS: usize = 1_000_000;
+
+/// Many characters playing one model (and optionally blending toward a second).
+#[derive(Debug, Clone)]
+pub struct Player {
+    rigs: Vec<Rig>,
+    network: NetworkBatch,
+    characters: Vec<Character>,
+    tick_steps: u64,
+    /// Frame times turned into whole steps (the remainder carries over).
+    clock: crate::cpg::Accumulator,
+    /// Steps taken since the last tick.
+    since_tick: u64,
+    /// Steps taken in all.
+    steps: u64,
+    alpha: f64,
+    /// Per character, every channel's output at the current step.
+    outputs: Vec<f64>,
+    /// Per character, the second model's outputs (blends only).
+    other: Vec<f64>,
+    /// Per character, every joint's local rotation.
+    rotations: Vec<DQuat>,
+    /// Per character, the root's position.
+    root_positions: Vec<DVec3>,
+    /// Noise scale that reproduces the captured variability (computed when first asked).
+    calibrated_noise: Option<f64>,
+    seed: u64,
+}
+
+/// Checks that two models can blend: the same skeleton and the same controllers.
+fn check_same_rig(a: &Model, b: &Model) -> Result<()> {
+    let names = |m: &Model| m.skeleton.joints.iter().map(|j| j.name.clone()).collect::<Vec<_>>();
+    if names(a) != names(b) {
+        return Err(Error::Invalid("the two models have different skeletons: a blend needs the same joints".into()));
+    }
+    let controllers = |m: &Model| m.network.controllers.iter().map(|c| c.name.clone()).collect::<Vec<_>>();
+    if controllers(a) != controllers(b) || a.network.dt != b.network.dt {
+        return Err(Error::Invalid(
+            "the two models have different networks: a blend needs the same controllers".into(),
+        ));
+    }
+    Ok(())
+}
+
+impl Player {
+    /// `n_characters` characters playing `model`, and able to blend toward `blend_to`.
+    /// Every character starts on the model's limit cycle at phase 0, where the clip's root
+    /// started. `seed` seeds the natural variation (each character its own sequence).
+    pub fn new(model: &Model, blend_to: Option<&Model>, n_characters: usize, seed: u64) -> Result<Player> {
+        if n_characters == 0 || n_characters > MAX_CHARACTERS {
+            return Err(Error::Invalid(format!("{n_characters} characters (expected 1 to {MAX_CHARACTERS})")));
+        }
+        let mut rigs = vec![Rig::new(model)?];
+        if let Some(b) = blend_to {
+            check_same_rig(model, b)?;
+            rigs.push(Rig::new(b)?);
+        }
+        let mut network = NetworkBatch::new(&model.network, n_characters)?;
+        for ch in 0..n_characters {
+            for (i, s) in model.start_state.iter().enumerate() {
+                network.set_state(ch, i, *s)?;
+            }
+        }
+        let tonic: Vec<[f64; 2]> = model.network.controllers.iter().map(|c| c.tonic).collect();
+        let r = &model.root_frame;
+        let characters =
+            (0..n_characters).map(|i| Character::new(&tonic, r.start_yaw, [r.start[0], r.start[2]], seed, i)).collect();
+        let tick_steps = ((CONTROL_TICK / model.network.dt).round() as u64).max(1);
+        let tick = tick_steps as f64 * model.network.dt;
+        let n_joints = model.skeleton.joints.len();
+        let n_channels = model.channels.len();
+        let mut player = Player {
+            network,
+            characters,
+            tick_steps,
+            clock: crate::cpg::Accumulator::new(model.network.dt),
+            since_tick: 0,
+            steps: 0,
+            alpha: 1.0 - math::exp(-tick / CONTROL_TIME_CONSTANT),
+            outputs: vec![0.0; n_characters * n_channels],
+            other: if rigs.len() > 1 { vec![0.0; n_characters * n_channels] } else { Vec::new() },
+            rotations: vec![DQuat::IDENTITY; n_characters * n_joints],
+            root_positions: vec![DVec3::ZERO; n_characters],
+            calibrated_noise: None,
+            seed,
+            rigs,
+        };
+        for ch in 0..n_characters {
+            player.characters[ch].velocity = player.root_velocity(ch)?;
+            player.pose_character(ch)?;
+        }
+        Ok(player)
+    }
+
+    /// Number of characters.
+    pub fn n_characters(&self) -> usize {
+        self.characters.len()
+    }
+
+    /// The model played (the first one).
+    pub fn model(&self) -> &Model {
+        &self.rigs[0].model
+    }
+
+    /// Time since the start, s.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.model().network.dt
+    }
+
+    fn tick_length(&self) -> f64 {
+        self.tick_steps as f64 * self.model().network.dt
+    }
+
+    fn check_character(&self, ch: usize) -> Result<()> {
+        if ch < self.characters.len() {
+            Ok(())
+        } else {
+            Err(Error::Invalid(format!("character {ch} out of range (the player has {})", self.characters.len())))
+        }
+    }
+
+    /// Controllers named by `target`.
+    fn controllers(&self, target: &Target) -> Result<Vec<usize>> {
+        let net = &self.model().network;
+        match target {
+            Target::Controller(name) => Ok(vec![net.index_of(name)?]),
+            Target::Group(g) => g.controllers().iter().map(|name| net.index_of(name)).collect(),
+        }
+    }
+
+    /// Carries out `action` for character `ch` from now.
+    pub fn apply(&mut self, ch: usize, action: &Action) -> Result<()> {
+        self.check_character(ch)?;
+        let now = self.time();
+        match action {
+            Action::Speed { factor, ramp } => {
+                script::check_speed(*factor)?;
+                script::check_ramp(*ramp)?;
+                self.characters[ch].speed.retarget(now, *factor, *ramp);
+            }
+            Action::Tonic { target, c1, c2, ramp } => {
+                script::check_tonic(*c1, *c2)?;
+                script::check_ramp(*ramp)?;
+                for i in self.controllers(target)? {
+                    let t = &mut self.characters[ch].tonic[i];
+                    t[0].retarget(now, *c1, *ramp);
+                    t[1].retarget(now, *c2, *ramp);
+                }
+            }
+            Action::Push { controller, theta, dtheta } => {
+                script::check_push(*theta, *dtheta)?;
+                let i = self.model().network.index_of(controller)?;
+                let amplitude = self.rigs[0].amplitude[i];
+                let omega = self.omega(ch);
+                let mut s: ControllerState = self.network.state(ch, i)?;
+                s.theta += theta * amplitude;
+                s.dtheta += dtheta * amplitude * omega;
+                self.network.set_state(ch, i, s)?;
+            }
+            Action::Blend { weight, time_constant } => {
+                script::check_blend(*weight, *time_constant)?;
+                if self.rigs.len() < 2 {
+                    return Err(Error::Invalid("a blend needs a second model (--blend-with)".into()));
+                }
+                self.characters[ch].blend = (*weight, *time_constant);
+            }
+            Action::Noise(noise) => {
+                script::check_noise(*noise)?;
+                let scale = match noise {
+                    Noise::Off => 0.0,
+                    Noise::Scale(s) => *s,
+                    Noise::Calibrated => self.calibrated_noise()?,
+                };
+                let c = &mut self.characters[ch];
+                // Turning noise off leaves the controls where the noise put them: write once more.
+                c.dirty = c.variation.scale != 0.0 && scale == 0.0;
+                c.variation.scale = scale;
+            }
+        }
+        Ok(())
+    }
+
+    /// The noise scale whose generated cycle-to-cycle variability matches the clip's
+    /// (see [`calibrate_noise`]), computed once.
+    fn calibrated_noise(&mut self) -> Result<f64> {
+        if let Some(s) = self.calibrated_noise {
+            return Ok(s);
+        }
+        let s = calibrate_noise(self.model(), self.seed)?;
+        self.calibrated_noise = Some(s);
+        Ok(s)
+    }
+
+    /// Angular frequency the conversions of character `ch` use now, rad/s.
+    fn omega(&self, ch: usize) -> f64 {
+        let c = &self.characters[ch];
+        let w = c.blend_now.0;
+        let base = match self.rigs.get(1) {
+            Some(b) => (1.0 - w) * self.rigs[0].omega + w * b.omega,
+            None => self.rigs[0].omega,
+        };
+        c.speed_now.0 * base
+    }
+
+    /// Advances every character by `frame_time` s and computes their poses.
+    pub fn advance(&mut self, frame_time: f64) -> Result<()> {
+        let mut due = self.clock.advance(frame_time)?;
+        while due > 0 {
+            let chunk = due.min(self.tick_steps - self.since_tick);
+            self.network.step(chunk);
+            self.steps += chunk;
+            self.since_tick += chunk;
+            due -= chunk;
+            if self.since_tick == self.tick_steps {
+                self.since_tick = 0;
+                self.tick()?;
+            }
+        }
+        for ch in 0..self.characters.len() {
+            self.pose_character(ch)?;
+        }
+        Ok(())
+    }
+
+    /// A control tick: integrate the root over the tick, then filter the controls and
+    /// write them to the network.
+    fn tick(&mut self) -> Result<()> {
+        let (t, tick, alpha) = (self.time(), self.tick_length(), self.alpha);
+        let tau = self.model().network_period;
+        let travel_yaw = self.rigs[0].model.root_frame.travel_yaw;
+        for ch in 0..self.characters.len() {
+            let velocity = self.root_velocity(ch)?;
+            let c = &mut self.characters[ch];
+            integrate_root(c, velocity, tick, travel_yaw);
+            c.velocity = velocity;
+            let changed = c.follow(t, alpha, tick);
+            c.variation.step(tick, tau);
+            if changed {
+                c.dirty = false;
+                self.write_controls(ch)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes character `ch`'s smoothed controls into the network, and keeps the gains
+    /// its conversions divide out.
+    fn write_controls(&mut self, ch: usize) -> Result<()> {
+        let (s, w) = (self.characters[ch].speed_now.0, self.characters[ch].blend_now.0);
+        let a = &self.rigs[0];
+        let mut gains = std::mem::take(&mut self.characters[ch].gains);
+        let (stiffness, compensation) = {
+            let fa = a.speed_factors(s, &mut gains);
+            match self.rigs.get(1).filter(|_| w > 0.0) {
+                Some(b) => {
+                    let mut other = [1.0; MAX_CONTROLLERS];
+                    let fb = b.speed_factors(s, &mut other[..gains.len()]);
+                    for (g, o) in gains.iter_mut().zip(other) {
+                        *g = (1.0 - w) * *g + w * o;
+                    }
+                    ((1.0 - w) * fa.0 + w * fb.0, (1.0 - w) * fa.1 + w * fb.1)
+                }
+                None => fa,
+            }
+        };
+        self.characters[ch].gains = gains;
+        let c = &self.characters[ch];
+        for i in 0..a.model.network.controllers.len() {
+            let ca = &a.model.network.controllers[i];
+            let (mut k, mut b) = (ca.stiffness, ca.damping);
+            if let Some(rb) = self.rigs.get(1) {
+                let cb = &rb.model.network.controllers[i];
+                k = (1.0 - w) * k + w * cb.stiffness;
+                b = (1.0 - w) * b + w * cb.damping;
+            }
+            let (nk, nc) = c.variation.factors(i);
+            let scale = stiffness * nk;
+            let tonic = c.tonic_now[i];
+            let values = [k * scale, b * scale, tonic[0].0 * compensation * nc, tonic[1].0 * compensation * nc];
+            for (control, value) in Control::ALL.into_iter().zip(values) {
+                if self.network.control(ch, i, control)? != value {
+                    self.network.set_control(ch, i, control, value)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// (forward speed, heading rate) of character `ch` now: the root channels times s.
+    fn root_velocity(&self, ch: usize) -> Result<(f64, f64)> {
+        let first = root_channels(self.model().skeleton.joints.len());
+        let s = self.characters[ch].speed_now.0;
+        Ok((s * self.channel_output(ch, first + 2)?, s * self.channel_output(ch, first + 3)?))
+    }
+
+    /// Output of channel `c` of character `ch` at the current state (blended).
+    fn channel_output(&self, ch: usize, c: usize) -> Result<f64> {
+        let omega = self.omega(ch);
+        let w = self.characters[ch].blend_now.0;
+        let gains = &self.characters[ch].gains;
+        let conv = &self.rigs[0].conversions[c];
+        let st = self.network.state(ch, conv.controller)?;
+        let mut q = conv.apply(st.theta, st.dtheta, omega, gains[conv.controller]);
+        if let Some(b) = self.rigs.get(1).filter(|_| w > 0.0) {
+            let conv = &b.conversions[c];
+            let st = self.network.state(ch, conv.controller)?;
+            q = (1.0 - w) * q + w * conv.apply(st.theta, st.dtheta, omega, gains[conv.controller]);
+        }
+        Ok(q)
+    }
+
+    /// Every output, rotation and the root position of character `ch` now.
+    fn pose_character(&mut self, ch: usize) -> Result<()> {
+        let n_channels = self.model().channels.len();
+        let n_joints = self.model().skeleton.joints.len();
+        let n = self.model().network.controllers.len();
+        let omega = self.omega(ch);
+        let w = self.characters[ch].blend_now.0;
+        // Each controller's normalised state (u, v) for each model: its amplitude change
+        // divided out, and its fitted scale (one per controller).
+        let mut states = [(0.0, 0.0); MAX_CONTROLLERS];
+        let mut states_b = [(0.0, 0.0); MAX_CONTROLLERS];
+        let blending = self.rigs.len() > 1 && w > 0.0;
+        for i in 0..n {
+            let st = self.network.state(ch, i)?;
+            let g = 1.0 / self.characters[ch].gains[i];
+            let (theta, velocity) = (st.theta * g, st.dtheta * g / omega);
+            let k = self.rigs[0].inverse_scale[i];
+            states[i] = (theta * k, velocity * k);
+            if blending {
+                let k = self.rigs[1].inverse_scale[i];
+                states_b[i] = (theta * k, velocity * k);
+            }
+        }
+        let outputs = &mut self.outputs[ch * n_channels..(ch + 1) * n_channels];
+        let rotations = &mut self.rotations[ch * n_joints..(ch + 1) * n_joints];
+        let a = &self.rigs[0];
+        for (out, conv) in outputs.iter_mut().zip(&a.conversions) {
+            let (u, v) = states[conv.controller];
+            *out = conv.apply_normalised(u, v);
+        }
+        let joint = |rig: &Rig, outputs: &[f64], j: usize| {
+            let r = DVec3::new(outputs[3 * j], outputs[3 * j + 1], outputs[3 * j + 2]);
+            rig.mean_rotations[j] * rotations::exp(r)
+        };
+        match self.rigs.get(1).filter(|_| w > 0.0) {
+            None => {
+                for (j, q) in rotations.iter_mut().enumerate() {
+                    *q = joint(a, outputs, j);
+                }
+            }
+            Some(b) => {
+                let other = &mut self.other[ch * n_channels..(ch + 1) * n_channels];
+                for (out, conv) in other.iter_mut().zip(&b.conversions) {
+                    let (u, v) = states_b[conv.controller];
+                    *out = conv.apply_normalised(u, v);
+                }
+                // Between two models a joint may be nearly half a turn apart (a clip's foot
+                // near gimbal lock): of the two ways round, keep the one the previous frame
+                // took, so the blend never flips over.
+                let unyaw = yaw_rotation(-self.characters[ch].yaw);
+                for (j, q) in rotations.iter_mut().enumerate() {
+                    let (qa, qb) = (joint(a, outputs, j), joint(b, other, j));
+                    let previous = if j == 0 { unyaw * *q } else { *q };
+                    let near = (qa * (1.0 - w) + qb * w).normalize();
+                    let far = (qa * (1.0 - w) - qb * w).normalize();
+                    *q = if near.dot(previous).abs() >= far.dot(previous).abs() { near } else { far };
+                }
+                for (o, x) in outputs.iter_mut().zip(other.iter()) {
+                    *o = (1.0 - w) * *o + w * x;
+                }
+            }
+        }
+        // The root: its path integrated to the last tick, the part of a tick since, sway
+        // across and height up; its rotation turned by the heading.
+        let first = root_channels(n_joints);
+        let (height, sway) = (outputs[first], outputs[first + 1]);
+        let s = self.characters[ch].speed_now.0;
+        let velocity = (s * outputs[first + 2], s * outputs[first + 3]);
+        let c = &self.characters[ch];
+        let (mut yaw, mut path) = (c.yaw, c.path);
+        let partial = self.since_tick as f64 * a.model.network.dt;
+        let travel_yaw = a.model.root_frame.travel_yaw;
+        advance_root(&mut yaw, &mut path, c.velocity, velocity, partial, travel_yaw);
+        let travel = yaw + travel_yaw;
+        let (sin, cos) = (math::sin(travel), math::cos(travel));
+        self.root_positions[ch] = DVec3::new(path[0] + sway * cos, height, path[1] - sway * sin);
+        rotations[0] = yaw_rotation(yaw) * rotations[0];
+        Ok(())
+    }
+
+    /// Every joint's local rotation of character `ch`, shape (n_joints,).
+    pub fn rotations(&self, ch: usize) -> &[DQuat] {
+        let n = self.model().skeleton.joints.len();
+        &self.rotations[ch * n..(ch + 1) * n]
+    }
+
+    /// The root position of character `ch`, file units.
+    pub fn root_position(&self, ch: usize) -> DVec3 {
+        self.root_positions[ch]
+    }
+
+    /// Every channel's output of character `ch` (model units), shape (channels,).
+    pub fn outputs(&self, ch: usize) -> &[f64] {
+        let n = self.model().channels.len();
+        &self.outputs[ch * n..(ch + 1) * n]
+    }
+
+    /// The state of controller `i` of character `ch`.
+    pub fn state(&self, ch: usize, i: usize) -> Result<ControllerState> {
+        self.network.state(ch, i)
+    }
+}
+
+/// Rotation by `yaw` rad about the up axis (Y).
+fn yaw_rotation(yaw: f64) -> DQuat {
+    let (s, c) = (math::sin(0.5 * yaw), math::cos(0.5 * yaw));
+    DQuat::from_xyzw(0.0, s, 0.0, c)
+}
+
+/// Moves a heading `yaw` and a ground `path` (x, z) on by `duration` s, trapezoidally
+/// between the velocities (forward speed, heading rate) `from` and `to`.
+fn advance_root(yaw: &mut f64, path: &mut [f64; 2], from: (f64, f64), to: (f64, f64), duration: f64, travel_yaw: f64) {
+    let start = *yaw;
+    *yaw += 0.5 * (from.1 + to.1) * duration;
+    let travel = 0.5 * (start + *yaw) + travel_yaw;
+    let distance = 0.5 * (from.0 + to.0) * duration;
+    path[0] += distance * math::sin(travel);
+    path[1] += distance * math::cos(travel);
+}
+
+/// Integrates character `c`'s root over a tick of `duration` s ending at `velocity`.
+fn integrate_root(c: &mut Character, velocity: (f64, f64), duration: f64, travel_yaw: f64) {
+    advance_root(&mut c.yaw, &mut c.path, c.velocity, velocity, duration, travel_yaw);
+}
+
+/// The noise scale at which a played take's cycle-to-cycle variability of the hip and
+/// knee flexion channels matches the clip's (summed), from seeded trial takes of 24
+/// cycles: bisection on log scale (the variability grows with the noise, not linearly:
+/// once the period jitters, whole cycles misalign).
+pub fn calibrate_noise(model: &Model, seed: u64) -> Result<f64> {
+    use crate::mocap::roles::Role;
+    let channels: Vec<usize> =
+        [Role::HipL, Role::HipR, Role::KneeL, Role::KneeR].iter().filter_map(|&r| model.role_channel(r)).collect();
+    if channels.is_empty() {
+        return Ok(1.0);
+    }
+    let captured: f64 = channels.iter().map(|&c| model.channels[c].variability).sum::<f64>();
+    let (mut lo, mut hi) = (1e-3f64.ln(), MAX_CALIBRATED_NOISE.ln());
+    for _ in 0..8 {
+        let mid = 0.5 * (lo + hi);
+        let generated = played_variability(model, &channels, math::exp(mid), seed)?;
+        if generated > captured {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(math::exp(0.5 * (lo + hi)))
+}
+
+/// Summed cycle-to-cycle variability of `channels` in a take of `model` at noise `scale`.
+fn played_variability(model: &Model, channels: &[usize], scale: f64, seed: u64) -> Result<f64> {
+    use crate::signals::cycles::{analyse, CycleOptions};
+    let mut player = Player::new(model, None, 1, seed)?;
+    player.characters[0].variation.scale = scale;
+    let frame = 1.0 / 120.0;
+    let frames = (24.0 * model.period / frame) as usize;
+    let mut values = Vec::with_capacity(frames * channels.len());
+    for _ in 0..frames {
+        player.advance(frame)?;
+        values.extend(channels.iter().map(|&c| player.outputs(0)[c]));
+    }
+    let all: Vec<usize> = (0..channels.len()).collect();
+    let cycles = analyse(&values, channels.len(), &all, frame, &CycleOptions::default());
+    Ok(cycles.variability.iter().sum())
+}
