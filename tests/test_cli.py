@@ -101,7 +101,7 @@ def test_figure_2_writes_two_pngs(tmp_path):
 def test_unknown_figure_exits_2(tmp_path):
     result = cli("figure", "7", "--out", str(tmp_path))
     assert result.returncode == 2
-    assert result.stderr.strip().splitlines() == ["error: no figure 7 (available: 2, 3)"]
+    assert result.stderr.strip().splitlines() == ["error: no figure 7 (available: 2, 3, 5)"]
     assert list(tmp_path.iterdir()) == []
 
 
@@ -119,8 +119,9 @@ def test_demo_writes_outputs_and_prints_the_summary(tmp_path):
     result = cli("demo", "--out", str(out))
     assert result.returncode == 0, result.stderr
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["demo_walk.bvh", "demo_walk.model.json", "demo_walk.report.json", "figure2a.png",
-                     "figure2b.png", "figure3_demo_walk.png", "humanoid.csv", "summary.txt"]
+    assert names == ["demo_script.toml", "demo_take.bvh", "demo_walk.bvh", "demo_walk.model.json",
+                     "demo_walk.report.json", "figure2a.png", "figure2b.png", "figure3_demo_walk.png", "figure5a.png",
+                     "figure5b.png", "humanoid.csv", "summary.txt"]
     summary = (out / "summary.txt").read_text()
     assert result.stdout.startswith(summary)
     rows = [line.split() for line in summary.splitlines()]

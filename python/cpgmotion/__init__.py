@@ -2,7 +2,8 @@
 
 The engine is the Rust core (``cpgmotion._native``); this package gives it a typed
 Python face (:func:`simulate` returning a :class:`Trace`, :func:`fit` returning a
-:class:`Model`), a CLI, figures and benchmarks. Units: time in s, stiffness in 1/s^2, damping in 1/s, angles in rad.
+:class:`Model`, :class:`Player` playing it under controls, :func:`synth_take` recording a
+controlled take), a CLI, figures and benchmarks. Units: time in s, stiffness in 1/s^2, damping in 1/s, angles in rad.
 """
 
 from importlib.metadata import version
@@ -19,10 +20,13 @@ from ._native import (
     Network,
     NetworkBatch,
     NetworkSpec,
+    Player,
     measure_oscillation,
+    parse_script,
     phase_lag,
     read_asf_amc,
     read_bvh,
+    synth_take,
 )
 from .engine import Change, Trace, simulate
 from .fitting import METHODS, fit, load_model, read_clip, save_model, save_report
@@ -50,9 +54,12 @@ __all__ = [
     "Network",
     "NetworkBatch",
     "NetworkSpec",
+    "Player",
     "Trace",
     "__version__",
     "measure_oscillation",
+    "parse_script",
     "phase_lag",
     "simulate",
+    "synth_take",
 ]

@@ -271,3 +271,73 @@ class FitProblem:
         times: list[float | None],
         fit_time: float | None,
     ) -> Model: ...
+
+class Player:
+    """Many characters playing a fitted model, each with its own controls (DESIGN section
+    4), stepped together by any frame time (fixed internal step of the model's network).
+    Every character starts on the model's limit cycle at phase 0, where the clip's root
+    started. ``blend_with``: a second model of the same skeleton to blend toward;
+    ``seed`` seeds the natural variation (each character its own sequence). Controls
+    take effect from the current time and are smoothed by the player. Bad values
+    (NaN, out of range, an unknown controller or group, a character index out of range)
+    raise CpgmotionError with a one-line message."""
+
+    def __init__(self, model: Model, blend_with: Model | None = None, n_characters: int = 1, seed: int = 0) -> None: ...
+    @property
+    def time(self) -> float:
+        """Time since the start, s (whole fixed steps)."""
+    @property
+    def n_characters(self) -> int: ...
+    @property
+    def channel_names(self) -> list[str]:
+        """The model's channels (columns of ``outputs()``)."""
+    @property
+    def joint_names(self) -> list[str]:
+        """The skeleton's joints (rows of ``rotations()``)."""
+    def advance(self, frame_time: float) -> None:
+        """Advances every character by ``frame_time`` s (0 to 3600) and computes their
+        poses; the GIL is released."""
+    def set_speed(self, character: int, factor: float, ramp: float = 0.0) -> None:
+        """Speed factor 0.5 to 2 (1 plays as captured), reached linearly over ``ramp`` s."""
+    def set_tonic(self, character: int, target: str, c1: float, c2: float, ramp: float = 0.0) -> None:
+        """Tonic inputs (each > 0 and <= 10) of a controller (``hip_l`` ...) or a group
+        (``hips``, ``knees``, ``arms``, ``pelvis``, ``all``), reached over ``ramp`` s."""
+    def push(self, character: int, controller: str, theta: float, dtheta: float = 0.0) -> None:
+        """An impulse on one controller's state: ``theta`` in units of its amplitude,
+        ``dtheta`` in units of amplitude x angular frequency (each |.| <= 5, not both 0)."""
+    def set_blend(self, character: int, weight: float, time_constant: float) -> None:
+        """Moves toward ``weight`` (0: the model, 1: ``blend_with``), first order with
+        ``time_constant`` s (> 0, <= 60); needs ``blend_with``."""
+    def set_noise(self, character: int, noise: str | float) -> None:
+        """Natural variation of stiffness and tonic: ``"off"``, ``"calibrated"`` (sized to
+        the clip's cycle-to-cycle variability) or a relative size from 0 to 1."""
+    def rotations(self) -> FloatArray:
+        """Every joint's local rotation, shape (n_characters, n_joints, 4), unit
+        quaternions x y z w (the root's includes the heading)."""
+    def root_positions(self) -> FloatArray:
+        """Shape (n_characters, 3), file units (x, y up, z)."""
+    def outputs(self) -> FloatArray:
+        """Every channel's output, shape (n_characters, channels), model units: rad for
+        the joints' rotation-vector components ``J.rx ry rz`` (relative to the joint's mean
+        rotation), then root.height and root.sway (file units), root.forward_speed
+        (units/s), root.heading_rate (rad/s)."""
+
+def synth_take(
+    model: Model,
+    duration: float = 10.0,
+    fps: float = 60.0,
+    script: str | None = None,
+    script_path: str = "script.toml",
+    blend_with: Model | None = None,
+    seed: int = 0,
+    speed: float | None = None,
+) -> Motion:
+    """A controlled take: one character played ``duration`` s at ``fps`` under the control
+    script ``script`` (TOML text, docs/control-script.md; each event applied at the first
+    frame at or after its time), ``speed`` applied at t = 0 before the script. A Motion
+    on the model's skeleton with round(duration * fps) frames. Script errors raise
+    CpgmotionError 'SCRIPT_PATH:LINE: problem'."""
+
+def parse_script(text: str, path: str = "script.toml") -> list[tuple[float, str, str, int]]:
+    """The events of a control script: (time s, action name, description, line) each, in
+    time order; errors raise CpgmotionError 'PATH:LINE: problem'."""

@@ -29,9 +29,11 @@ app = typer.Typer(
 )
 
 #: Figures this CLI can draw, by number: the name of their function in ``figures``.
-FIGURES = {2: "figure2", 3: "figure3"}
+FIGURES = {2: "figure2", 3: "figure3", 5: "figure5"}
 #: Figures drawn from clips named on the command line.
 CLIP_FIGURES = {3}
+#: Figures drawn from one model file named on the command line.
+MODEL_FIGURES = {5}
 
 
 class OptionError(ValueError):
@@ -72,22 +74,34 @@ def simulate_command(
 
 @app.command("figure")
 def figure_command(
-    number: Annotated[int, typer.Argument(help="Figure number of the paper (2 or 3).")],
-    clips: Annotated[Optional[list[Path]], typer.Argument(help="Clips to fit (figure 3: a walk and a march).")] = None,
+    number: Annotated[int, typer.Argument(help="Figure number of the paper (2, 3 or 5).")],
+    inputs: Annotated[Optional[list[Path]], typer.Argument(
+        metavar="CLIPS|MODEL.json",
+        help="Figure 3: clips to fit (e.g. a walk and a march); figure 5: one fitted model (MODEL.json).")] = None,
     out: Annotated[Path, typer.Option(help="Folder for the PNG files.")] = Path("out"),
 ) -> None:
     """Draw one of the paper's figures as PNG files, and print what was measured."""
     if number not in FIGURES:
         raise OptionError(f"no figure {number} (available: {', '.join(map(str, FIGURES))})")
-    if number in CLIP_FIGURES and not clips:
+    if number in CLIP_FIGURES and not inputs:
         raise OptionError(f"figure {number} needs one or more clips (e.g. a walk and a march)")
-    if number not in CLIP_FIGURES and clips:
+    if number in MODEL_FIGURES and len(inputs or []) != 1:
+        raise OptionError(f"figure {number} needs one model file (MODEL.json from cpgmotion fit), "
+                          f"got {len(inputs or [])} arguments")
+    if number not in CLIP_FIGURES | MODEL_FIGURES and inputs:
         raise OptionError(f"figure {number} takes no clips")
     from . import figures  # matplotlib loads only for the commands that draw
 
-    result = getattr(figures, FIGURES[number])(*([clips] if clips else []), out)
+    if number in MODEL_FIGURES:
+        (model,) = inputs
+        refuse_overwrite([out / f"figure{number}{key}.png" for key in "ab"], [model])
+        result = getattr(figures, FIGURES[number])(model, out, model.name)
+    else:
+        result = getattr(figures, FIGURES[number])(*([inputs] if inputs else []), out)
     for panel in result.panels:
         print(panel.describe())
+    if getattr(result, "note", None):
+        print(result.note)
     for path in result.paths:
         print(f"wrote {path}")
 
@@ -199,6 +213,25 @@ def summarise_fit(model) -> str:
             lines.append(f"  {role:7s} {ch['name']:18s} {ch['rms_error']:.3f} deg (Fourier {ch['fourier_rms_error']:.3f}, "
                          f"variability {ch['variability']:.3f}, {ch['harmonics']} harmonics)")
     return "\n".join(lines)
+
+
+@app.command("synth")
+def synth_command(
+    model: Annotated[Path, typer.Argument(help="A fitted model (MODEL.json from cpgmotion fit).")],
+    out: Annotated[Path, typer.Option("-o", "--out", help="The take to write (BVH, on the clip's skeleton).")],
+    duration: Annotated[float, typer.Option(help="Length of the take, s.")] = 10.0,
+    fps: Annotated[float, typer.Option(help="Frames per second of the take.")] = 60.0,
+    speed: Annotated[Optional[float], typer.Option(help="Speed factor from t = 0 (0.5 to 2).")] = None,
+    script: Annotated[Optional[Path], typer.Option(help="Control script (TOML, docs/control-script.md).")] = None,
+    blend_with: Annotated[Optional[Path], typer.Option(help="Second model (same skeleton) to blend to.")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the natural variation.")] = 0,
+) -> None:
+    """Play a model under a control script and write the take as BVH."""
+    from .synth import synth
+
+    refuse_overwrite([out], [model, script, blend_with])
+    take = synth(model, out, duration, fps, speed, script, blend_with, seed)
+    print(take.describe())
 
 
 @app.command("compare-optimisers")

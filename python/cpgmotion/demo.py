@@ -1,6 +1,7 @@
 """What ``make demo`` runs: the engine (the humanoid network, measured, and figure 2)
 and the main job on the embedded clip: the project's own synthetic walk, inspected,
-fitted, with its report and figure 3."""
+fitted, with its report and figure 3; then played under a control script (a BVH take)
+and figure 5 (tonic changes while a paper-mode fit plays)."""
 
 from __future__ import annotations
 
@@ -11,9 +12,10 @@ from pathlib import Path
 
 from ._native import NetworkSpec, measure_oscillation, phase_lag, synthetic_walk
 from .engine import Trace, simulate
-from .figures import figure2, figure3
+from .figures import figure2, figure3, figure5
 from .files import atomic_write, write_theta_csv
 from .fitting import fit, save_model, save_report
+from .synth import synth
 
 #: Simulated time, s.
 DURATION = 30.0
@@ -23,6 +25,30 @@ SETTLE = 10.0
 PHASE_REFERENCE = "hip_l"
 #: Seed of the embedded clip.
 CLIP_SEED = 1
+#: The demo's control script: steady for 3 s, faster, a wider hip swing and back, a push.
+DEMO_SCRIPT = """\
+# cpgmotion control script of `make demo` (format: docs/control-script.md)
+version = 1
+
+[[event]]
+time = 3.0
+speed = 1.5
+ramp = 1.0
+
+[[event]]
+time = 7.0
+tonic = { group = "hips", c1 = 1.2, c2 = 0.8 }
+
+[[event]]
+time = 10.0
+tonic = { group = "hips", c1 = 1.0, c2 = 1.0 }
+
+[[event]]
+time = 12.0
+push = { controller = "hip_l", theta = 0.5 }
+"""
+#: Length (s) and frame rate of the demo's take.
+TAKE_DURATION, TAKE_FPS = 16.0, 60.0
 
 
 @dataclass(frozen=True)
@@ -80,10 +106,28 @@ def fit_embedded_clip(out_dir: Path) -> tuple[list[Path], list[str]]:
     return [clip, model_path, report_path, *figure.paths], lines
 
 
+def controlled_take(out_dir: Path, model_path: Path) -> tuple[list[Path], list[str]]:
+    """Writes ``demo_script.toml`` (:data:`DEMO_SCRIPT`) and the take of the model of
+    ``model_path`` played under it, ``demo_take.bvh`` (``cpgmotion synth``); then figure 5
+    of a paper-mode fit of the embedded clip (the paper's figure is of a two-mode model).
+    Returns the paths and the summary lines."""
+    script = out_dir / "demo_script.toml"
+    with atomic_write(script) as fh:
+        fh.write(DEMO_SCRIPT)
+    take = synth(model_path, out_dir / "demo_take.bvh", TAKE_DURATION, TAKE_FPS, script=script)
+    paper = fit(synthetic_walk(seed=CLIP_SEED), paper=True)
+    figure = figure5(paper, out_dir, "demo_walk.bvh, paper mode")
+    lines = [f"controlled take of {model_path.name} under {script.name}:", take.describe(),
+             "figure 5 of a paper-mode fit of the embedded clip (7 hinge joints, 2 modes):",
+             *(panel.describe() for panel in figure.panels)]
+    return [script, take.path, *figure.paths], lines
+
+
 def run_demo(out_dir: Path) -> Demo:
     """Writes ``humanoid.csv`` (see ``cpgmotion simulate``), the figure-2 PNGs, the
-    embedded clip's fit (see :func:`fit_embedded_clip`) and ``summary.txt`` into
-    ``out_dir`` (created if missing)."""
+    embedded clip's fit (see :func:`fit_embedded_clip`), a controlled take and figure 5
+    (see :func:`controlled_take`) and ``summary.txt`` into ``out_dir`` (created if
+    missing)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     spec = NetworkSpec.humanoid()
@@ -93,6 +137,7 @@ def run_demo(out_dir: Path) -> Demo:
         write_theta_csv(trace, fh)
     figure = figure2(out_dir)
     fit_paths, fit_lines = fit_embedded_clip(out_dir)
+    take_paths, take_lines = controlled_take(out_dir, out_dir / "demo_walk.model.json")
     stiffness = spec.controllers()[0]["stiffness"]
     lines = [
         f"humanoid network, {DURATION:g} s at dt = {trace.dt:.6g} s, stiffness {stiffness:.4g} 1/s^2",
@@ -102,9 +147,11 @@ def run_demo(out_dir: Path) -> Demo:
         *(panel.describe() for panel in figure.panels),
         "",
         *fit_lines,
+        "",
+        *take_lines,
     ]
     summary = "\n".join(lines) + "\n"
     summary_path = out_dir / "summary.txt"
     with atomic_write(summary_path) as fh:
         fh.write(summary)
-    return Demo((csv_path, *figure.paths, *fit_paths, summary_path), summary)
+    return Demo((csv_path, *figure.paths, *fit_paths, *take_paths, summary_path), summary)

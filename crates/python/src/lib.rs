@@ -15,6 +15,7 @@ use pyo3::types::{PyDict, PyTuple};
 
 mod fit;
 mod mocap;
+mod player;
 
 create_exception!(
     _native,
@@ -455,5 +456,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(mocap::read_asf_amc, m)?)?;
     m.add_function(wrap_pyfunction!(mocap::synthetic_walk, m)?)?;
     fit::register(m)?;
+    player::register(m)?;
     Ok(())
 }

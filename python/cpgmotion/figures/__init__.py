@@ -1,4 +1,5 @@
-"""The paper's figures, reproduced: figure 2 (the engine) and figure 3 (the fit).
+"""The paper's figures, reproduced: figure 2 (the engine), figure 3 (the fit) and figure 5
+(a tonic change while the model plays).
 
 Each ``figureN`` function computes what it shows, writes PNG files atomically and
 returns the measured figures with the paths written.
@@ -6,5 +7,6 @@ returns the measured figures with the paths written.
 
 from .figure2 import TRANSIENT, Figure2, figure2
 from .figure3 import Figure3, figure3
+from .figure5 import Figure5, figure5
 
-__all__ = ["TRANSIENT", "Figure2", "Figure3", "figure2", "figure3"]
+__all__ = ["TRANSIENT", "Figure2", "Figure3", "Figure5", "figure2", "figure3", "figure5"]

@@ -1,0 +1,327 @@
+//! The player: `Player` (many characters playing a fitted model, each with its own
+//! controls) and `synth_take` (a controlled take as a `Motion`), and `parse_script`.
+//! Every check is the core's; this layer converts Python values and indices.
+
+use crate::fit::Model;
+use crate::mocap::{file_err, Motion};
+use crate::{invalid, py_err};
+use cpgmotion_core::cpg::HUMANOID_CONTROLLERS;
+use cpgmotion_core::player::script::{Action, Group, Noise, Script, Target, GROUPS};
+use cpgmotion_core::player::{self, take};
+use cpgmotion_core::Error;
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray2, PyArray3};
+use pyo3::exceptions::PyOverflowError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyString};
+
+/// A whole number given from Python (any int, also beyond 64 bits, or a numpy integer),
+/// with its text for messages; a bool or a non-integer is refused, naming `what`.
+fn whole(value: &Bound<'_, PyAny>, what: &str) -> PyResult<(Option<i128>, String)> {
+    let text = value.str().map(|s| s.to_string()).unwrap_or_default();
+    let shown: String = text.chars().take(40).collect();
+    if value.is_instance_of::<PyBool>() {
+        return Err(invalid(format!("invalid {what}: a boolean (must be a whole number)")));
+    }
+    match value.extract::<i128>() {
+        Ok(v) => Ok((Some(v), shown)),
+        Err(e) if e.is_instance_of::<PyOverflowError>(value.py()) => Ok((None, shown)),
+        Err(_) => {
+            let kind = value.get_type().name().map(|n| n.to_string()).unwrap_or_default();
+            Err(invalid(format!("invalid {what}: a {kind} (must be a whole number)")))
+        }
+    }
+}
+
+/// A seed given from Python: any whole number from 0 to 2^64 - 1 (None: 0).
+fn seed_value(seed: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
+    let Some(seed) = seed else { return Ok(0) };
+    let (value, text) = whole(seed, "seed")?;
+    value
+        .and_then(|v| u64::try_from(v).ok())
+        .ok_or_else(|| invalid(format!("invalid seed: {text} (must be a whole number from 0 to 2^64 - 1)")))
+}
+
+/// A tonic target: a group name (hips, knees, arms, pelvis, all) or a controller name.
+fn target(name: &str) -> PyResult<Target> {
+    if let Some(g) = Group::parse(name) {
+        return Ok(Target::Group(g));
+    }
+    if HUMANOID_CONTROLLERS.contains(&name) {
+        return Target::controller(name).map_err(py_err);
+    }
+    let groups: Vec<&str> = GROUPS.iter().map(|g| g.name()).collect();
+    let shown: String = name.chars().take(40).collect::<String>().escape_debug().to_string();
+    Err(invalid(format!(
+        "unknown controller or group `{shown}` (controllers: {}; groups: {})",
+        HUMANOID_CONTROLLERS.join(", "),
+        groups.join(", ")
+    )))
+}
+
+/// `"off"`, `"calibrated"` or a number from 0 (off) to 1.
+fn noise(value: &Bound<'_, PyAny>) -> PyResult<Noise> {
+    if let Ok(s) = value.cast::<PyString>() {
+        return match s.to_str()? {
+            "off" => Ok(Noise::Off),
+            "calibrated" => Ok(Noise::Calibrated),
+            other => {
+                let shown: String = other.chars().take(40).collect::<String>().escape_debug().to_string();
+                Err(invalid(format!(
+                    "invalid noise `{shown}` (must be \"off\", \"calibrated\" or a number from 0 to 1)"
+                )))
+            }
+        };
+    }
+    if value.is_instance_of::<PyBool>() {
+        return Err(invalid(
+            "invalid noise: a boolean (must be \"off\", \"calibrated\" or a number from 0 to 1)".into(),
+        ));
+    }
+    let scale: f64 = value
+        .extract()
+        .map_err(|_| invalid("invalid noise (must be \"off\", \"calibrated\" or a number from 0 to 1)".into()))?;
+    Ok(if scale == 0.0 { Noise::Off } else { Noise::Scale(scale) })
+}
+
+/// One line on an action, as the CLI prints it (`speed 1.5 over 1 s`).
+fn describe(action: &Action) -> String {
+    let over = |ramp: f64| if ramp > 0.0 { format!(" over {ramp} s") } else { String::new() };
+    match action {
+        Action::Speed { factor, ramp } => format!("speed {factor}{}", over(*ramp)),
+        Action::Tonic { target, c1, c2, ramp } => {
+            let name = match target {
+                Target::Controller(c) => c.clone(),
+                Target::Group(g) => g.name().to_string(),
+            };
+            format!("tonic {name} {c1}/{c2}{}", over(*ramp))
+        }
+        Action::Push { controller, theta, dtheta } => format!("push {controller} theta {theta} dtheta {dtheta}"),
+        Action::Blend { weight, time_constant } => {
+            format!("blend to weight {weight} (time constant {time_constant} s)")
+        }
+        Action::Noise(Noise::Off) => "noise off".into(),
+        Action::Noise(Noise::Scale(s)) => format!("noise {s}"),
+        Action::Noise(Noise::Calibrated) => "noise calibrated".into(),
+    }
+}
+
+/// Many characters playing a fitted model (and able to blend toward a second model of
+/// the same skeleton), stepped together by any frame time (fixed internal step).
+#[pyclass(module = "cpgmotion._native")]
+pub struct Player {
+    inner: player::Player,
+}
+
+impl Player {
+    /// Character index `character` checked against the player (negative included).
+    fn character(&self, character: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let n = self.inner.n_characters();
+        let (value, text) = whole(character, "character")?;
+        match value.and_then(|v| usize::try_from(v).ok()) {
+            Some(c) if c < n => Ok(c),
+            _ => Err(invalid(format!("character {text} out of range (the player has {n})"))),
+        }
+    }
+
+    /// Applies `action` to `character` now (GIL released: a first calibrated noise
+    /// runs the calibration).
+    fn apply(&mut self, py: Python<'_>, character: &Bound<'_, PyAny>, action: Action) -> PyResult<()> {
+        let ch = self.character(character)?;
+        py.detach(|| self.inner.apply(ch, &action)).map_err(py_err)
+    }
+}
+
+#[pymethods]
+impl Player {
+    #[new]
+    #[pyo3(signature = (model, blend_with = None, n_characters = None, seed = None),
+           text_signature = "(model, blend_with=None, n_characters=1, seed=0)")]
+    fn new(
+        py: Python<'_>,
+        model: &Model,
+        blend_with: Option<PyRef<'_, Model>>,
+        n_characters: Option<&Bound<'_, PyAny>>,
+        seed: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let seed = seed_value(seed)?;
+        let (value, text) = match n_characters {
+            Some(n) => whole(n, "number of characters")?,
+            None => (Some(1), "1".into()),
+        };
+        let n = value
+            .and_then(|v| usize::try_from(v).ok())
+            .ok_or_else(|| invalid(format!("{text} characters (expected 1 to {})", player::MAX_CHARACTERS)))?;
+        let other = blend_with.as_ref().map(|m| &m.inner);
+        let inner = py.detach(|| player::Player::new(&model.inner, other, n, seed)).map_err(py_err)?;
+        Ok(Player { inner })
+    }
+
+    /// Time since the start, s (whole fixed steps).
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+
+    #[getter]
+    fn n_characters(&self) -> usize {
+        self.inner.n_characters()
+    }
+
+    /// The model's channel names (columns of `outputs()`).
+    #[getter]
+    fn channel_names(&self) -> Vec<String> {
+        self.inner.model().channels.iter().map(|c| c.name.clone()).collect()
+    }
+
+    /// The skeleton's joint names (rows of `rotations()`).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.inner.model().skeleton.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// Advances every character by `frame_time` s and computes their poses (GIL released).
+    fn advance(&mut self, py: Python<'_>, frame_time: f64) -> PyResult<()> {
+        py.detach(|| self.inner.advance(frame_time)).map_err(py_err)
+    }
+
+    /// Speed factor (0.5 to 2) of `character`, reached linearly over `ramp` s.
+    #[pyo3(signature = (character, factor, ramp = 0.0))]
+    fn set_speed(&mut self, py: Python<'_>, character: &Bound<'_, PyAny>, factor: f64, ramp: f64) -> PyResult<()> {
+        self.apply(py, character, Action::Speed { factor, ramp })
+    }
+
+    /// Tonic inputs (c1, c2) of a controller or group (hips, knees, arms, pelvis, all).
+    #[pyo3(signature = (character, target, c1, c2, ramp = 0.0))]
+    fn set_tonic(
+        &mut self,
+        py: Python<'_>,
+        character: &Bound<'_, PyAny>,
+        target: &str,
+        c1: f64,
+        c2: f64,
+        ramp: f64,
+    ) -> PyResult<()> {
+        let target = self::target(target)?;
+        self.apply(py, character, Action::Tonic { target, c1, c2, ramp })
+    }
+
+    /// An impulse on `controller`: theta in units of its amplitude, dtheta in units of
+    /// amplitude x angular frequency.
+    #[pyo3(signature = (character, controller, theta, dtheta = 0.0))]
+    fn push(
+        &mut self,
+        py: Python<'_>,
+        character: &Bound<'_, PyAny>,
+        controller: &str,
+        theta: f64,
+        dtheta: f64,
+    ) -> PyResult<()> {
+        cpgmotion_core::player::script::check_controller(controller).map_err(py_err)?;
+        self.apply(py, character, Action::Push { controller: controller.to_string(), theta, dtheta })
+    }
+
+    /// Moves toward the blend `weight` (0: the model, 1: `blend_with`), first order with
+    /// `time_constant` s.
+    fn set_blend(
+        &mut self,
+        py: Python<'_>,
+        character: &Bound<'_, PyAny>,
+        weight: f64,
+        time_constant: f64,
+    ) -> PyResult<()> {
+        self.apply(py, character, Action::Blend { weight, time_constant })
+    }
+
+    /// Natural variation: `"off"`, `"calibrated"` or a relative size from 0 to 1. The
+    /// first `"calibrated"` runs the calibration (a fraction of a second).
+    fn set_noise(&mut self, py: Python<'_>, character: &Bound<'_, PyAny>, noise: &Bound<'_, PyAny>) -> PyResult<()> {
+        let noise = self::noise(noise)?;
+        self.apply(py, character, Action::Noise(noise))
+    }
+
+    /// Every joint's local rotation, shape (n_characters, n_joints, 4), quaternions x y z w.
+    fn rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        let (n, j) = (self.inner.n_characters(), self.inner.model().skeleton.joints.len());
+        let flat: Vec<f64> = (0..n).flat_map(|ch| self.inner.rotations(ch).iter().flat_map(|q| q.to_array())).collect();
+        Array3::from_shape_vec((n, j, 4), flat).expect("shape").into_pyarray(py)
+    }
+
+    /// Every character's root position, shape (n_characters, 3), file units.
+    fn root_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let n = self.inner.n_characters();
+        let flat: Vec<f64> = (0..n).flat_map(|ch| self.inner.root_position(ch).to_array()).collect();
+        Array2::from_shape_vec((n, 3), flat).expect("shape").into_pyarray(py)
+    }
+
+    /// Every channel's output, shape (n_characters, channels), model units (rad for the
+    /// joints' rotation-vector components; root height, sway in file units, forward speed
+    /// in units/s, heading rate in rad/s).
+    fn outputs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let (n, c) = (self.inner.n_characters(), self.inner.model().channels.len());
+        let flat: Vec<f64> = (0..n).flat_map(|ch| self.inner.outputs(ch).iter().copied()).collect();
+        Array2::from_shape_vec((n, c), flat).expect("shape").into_pyarray(py)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Player({} characters, t = {:.4} s)", self.inner.n_characters(), self.inner.time())
+    }
+}
+
+/// A controlled take of `model`: `duration` s at `fps` under the control `script` (TOML
+/// text, named `script_path` in errors), optionally blending toward `blend_with`, with
+/// `speed` applied at t = 0 before the script. Returns a Motion on the model's skeleton.
+#[pyfunction]
+#[pyo3(
+    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None),
+    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None)"
+)]
+#[allow(clippy::too_many_arguments)]
+fn synth_take(
+    py: Python<'_>,
+    model: &Model,
+    duration: f64,
+    fps: f64,
+    script: Option<&str>,
+    script_path: &str,
+    blend_with: Option<PyRef<'_, Model>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    speed: Option<f64>,
+) -> PyResult<Motion> {
+    let seed = seed_value(seed)?;
+    let script = match script {
+        Some(text) => py.detach(|| Script::parse(text)).map_err(|e| file_err(script_path, e))?,
+        None => Script::default(),
+    };
+    let other = blend_with.as_ref().map(|m| &m.inner);
+    let inner = py
+        .detach(|| {
+            let mut p = player::Player::new(&model.inner, other, 1, seed)?;
+            if let Some(factor) = speed {
+                p.apply(0, &Action::Speed { factor, ramp: 0.0 })?;
+            }
+            take::record_take(&mut p, &script, duration, fps)
+        })
+        .map_err(|e| match e {
+            // Only the script's events carry lines.
+            e @ Error::Parse { .. } => file_err(script_path, e),
+            other => py_err(other),
+        })?;
+    Ok(Motion { inner })
+}
+
+/// The events of a control script (TOML text, named `path` in errors): (time s, action
+/// name, description, line) each, in time order.
+#[pyfunction]
+#[pyo3(signature = (text, path = "script.toml"))]
+fn parse_script(text: &str, path: &str) -> PyResult<Vec<(f64, &'static str, String, usize)>> {
+    let script = Script::parse(text).map_err(|e| file_err(path, e))?;
+    Ok(script.events.iter().map(|e| (e.time, e.action.name(), describe(&e.action), e.line)).collect())
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Player>()?;
+    m.add_function(wrap_pyfunction!(synth_take, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_script, m)?)?;
+    Ok(())
+}

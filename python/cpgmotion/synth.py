@@ -1,0 +1,112 @@
+"""Controlled takes: a fitted model played under a control script (``docs/control-script.md``)
+and written as BVH on the fitted clip's own skeleton (``cpgmotion synth``).
+
+The player and the script's rules are the core's (``synth_take``, ``parse_script``); this
+module reads the files, writes the take atomically and says what it did.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+from ._native import CpgmotionError, Motion, parse_script, synth_take
+from .files import atomic_write
+from .fitting import load_model
+
+#: Tolerance of "at or after" when an event's time is compared with a frame's, s (the core's).
+EVENT_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class Event:
+    """One event of the script: ``time`` s, ``action`` (speed, tonic, push, blend, noise),
+    a one-line ``description``, and its ``line`` in the script."""
+
+    time: float
+    action: str
+    description: str
+    line: int
+
+
+@dataclass(frozen=True)
+class Take:
+    """A take written, and what it contains.
+
+    Attributes
+    ----------
+    path : Path
+        The BVH file written.
+    motion : Motion
+        The take (frames x channels on the model's skeleton).
+    duration, fps : float
+        As asked, s and frames per second; ``motion.frames == round(duration * fps)``.
+    speed : float or None
+        The speed factor applied at t = 0 (before the script), if any.
+    applied : tuple of Event
+        The script's events applied (each at the first frame at or after its time).
+    unreached : tuple of Event
+        Events after the last frame (at most at the end of the take): accepted, no effect.
+    """
+
+    path: Path
+    motion: Motion
+    duration: float
+    fps: float
+    speed: Optional[float]
+    applied: tuple[Event, ...]
+    unreached: tuple[Event, ...]
+
+    def describe(self) -> str:
+        """A few lines: frames, duration, fps, the speed and every event applied."""
+        head = (f"wrote {self.path}: {self.motion.frames} frames, {self.duration:g} s at {self.fps:g} fps, "
+                f"{len(self.motion.joint_names)} joints")
+        if self.speed is not None:
+            head += f", speed {self.speed:g} from t = 0"
+        lines = [head + f"; {len(self.applied)} event{'s' if len(self.applied) != 1 else ''} applied"
+                 + (":" if self.applied else "")]
+        lines += [f"  {e.time:g} s: {e.description} (line {e.line})" for e in self.applied]
+        lines += [f"  {e.time:g} s: {e.description} (line {e.line}): after the last frame, no effect"
+                  for e in self.unreached]
+        return "\n".join(lines)
+
+
+def read_script(path: Path) -> str:
+    """The text of a control script; a file that is not UTF-8 raises CpgmotionError."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise CpgmotionError(f"{path}: not a control script: not UTF-8 text ({exc.reason})") from None
+
+
+def synth(
+    model_path: Path,
+    out: Path,
+    duration: float = 10.0,
+    fps: float = 60.0,
+    speed: Optional[float] = None,
+    script: Optional[Path] = None,
+    blend_with: Optional[Path] = None,
+    seed: int = 0,
+) -> Take:
+    """Plays the model of ``model_path`` for ``duration`` s at ``fps`` under ``script``
+    (a control script file), optionally blending toward the model of ``blend_with``, and
+    writes the take to ``out`` as BVH (atomically: nothing is written on an error).
+
+    ``speed`` is applied at t = 0, before the script's events. Every error (a malformed
+    model, ``SCRIPT:LINE: problem``, an invalid speed, an event after the end) raises
+    CpgmotionError with a one-line message; the caller makes sure ``out`` is no input.
+    """
+    model = load_model(Path(model_path))
+    other = None if blend_with is None else load_model(Path(blend_with))
+    text = None if script is None else read_script(script)
+    script_name = str(script) if script is not None else "script.toml"
+    events = [] if text is None else [Event(*e) for e in parse_script(text, script_name)]
+    motion = synth_take(model, duration, fps, text, script_name, other, seed, speed)
+    last_frame = (motion.frames - 1) / fps
+    applied = tuple(e for e in events if e.time <= last_frame + EVENT_TOLERANCE)
+    unreached = tuple(e for e in events if e.time > last_frame + EVENT_TOLERANCE)
+    with atomic_write(Path(out)) as fh:
+        fh.write(motion.to_bvh())
+    return Take(Path(out), motion, duration, fps, speed, applied, unreached)
