@@ -316,8 +316,10 @@ fn parse_error(e: serde_json::Error) -> Error {
     let message = e.to_string();
     let message = message.rsplit_once(" at line ").map_or(message.as_str(), |(m, _)| m);
     // The message quotes the file's own text (an unknown field's name): keep it one line.
-    let message: String =
-        message.chars().flat_map(|c| if c.is_control() { c.escape_debug().collect::<Vec<_>>() } else { vec![c] }).collect();
+    let message: String = message
+        .chars()
+        .flat_map(|c| if c.is_control() { c.escape_debug().collect::<Vec<_>>() } else { vec![c] })
+        .collect();
     Error::Parse { line: e.line().max(1), message: format!("{message} (column {})", e.column()) }
 }
 
@@ -513,7 +515,11 @@ fn from_file(f: File) -> Result<Model> {
         period: f.cycle.period,
         network_period: f.cycle.network_period,
         mean_rotations: f.mean_rotations.iter().map(|&q| DQuat::from_array(q)).collect(),
-        root_frame: crate::signals::RootFrame { start_yaw: f.root.start_yaw, travel_yaw: f.root.travel_yaw, start: f.root.start },
+        root_frame: crate::signals::RootFrame {
+            start_yaw: f.root.start_yaw,
+            travel_yaw: f.root.travel_yaw,
+            start: f.root.start,
+        },
         cycle_theta,
         cycle_dtheta,
         channels,

@@ -115,7 +115,8 @@ pub fn twist_yaw(q: glam::DQuat) -> f64 {
 pub fn root_frame(motion: &Motion, frames: std::ops::Range<usize>) -> RootFrame {
     let skeleton = &motion.skeleton;
     let n = skeleton.joints[0].channels.len();
-    let poses: Vec<(DVec3, glam::DQuat)> = frames.map(|f| local_transform(skeleton, 0, &motion.frame(f)[..n])).collect();
+    let poses: Vec<(DVec3, glam::DQuat)> =
+        frames.map(|f| local_transform(skeleton, 0, &motion.frame(f)[..n])).collect();
     let Some(&(start, first)) = poses.first() else {
         return RootFrame { start_yaw: 0.0, travel_yaw: 0.0, start: [0.0; 3] };
     };
