@@ -15,6 +15,7 @@ pub mod math;
 pub mod mocap;
 pub mod model;
 pub mod player;
+pub mod random;
 pub mod signals;
 
 pub use error::{Error, Result};

@@ -208,10 +208,10 @@ impl Projection {
         if n == 0 {
             return fit;
         }
-        let mut state = seed;
+        let mut random = crate::random::SplitMix64(seed);
         let mut best = (f64::INFINITY, Vec::new());
         for _ in 0..starts {
-            let mut phases: Vec<f64> = (0..n).map(|_| 2.0 * PI * unit_random(&mut state)).collect();
+            let mut phases: Vec<f64> = (0..n).map(|_| 2.0 * PI * random.unit()).collect();
             let rss = self.refine(drive, target, &mut phases, CANDIDATE_STEPS);
             if rss < best.0 {
                 best = (rss, phases);
@@ -280,17 +280,6 @@ impl Projection {
         }
         fits
     }
-}
-
-/// A number in [0, 1) from the splitmix64 sequence at `state` (advanced): the same on
-/// every platform.
-fn unit_random(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 #[cfg(test)]

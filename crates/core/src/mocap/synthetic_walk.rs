@@ -30,6 +30,7 @@ use crate::error::{Error, Result};
 use crate::math;
 use crate::mocap::kinematics::local_transform;
 use crate::mocap::motion::{Axis, Channel, Joint, Motion, Skeleton};
+use crate::random::SplitMix64;
 use glam::{DQuat, DVec3};
 use std::f64::consts::{PI, TAU};
 
@@ -413,29 +414,6 @@ impl Harmonics {
 
 // ---------------------------------------------------------------------------------------
 // Variation
-
-/// splitmix64 (Steele, Lea & Flood 2014): tiny, and the same numbers on every target.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [-1, 1).
-    fn symmetric(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-
-    /// Uniform in [lo, hi).
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * 0.5 * (self.symmetric() + 1.0)
-    }
-}
 
 /// One value per cycle, blended smoothly between the cycles' middles (smoothstep), as a
 /// function of the phase.

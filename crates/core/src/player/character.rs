@@ -7,6 +7,7 @@
 //! motion's jerk spike), and the motion does not depend on the caller's frame rate.
 
 use crate::math;
+use crate::random::SplitMix64;
 
 /// Time constant of each of the three stages of the filter every control passes through,
 /// s (a step settles to 95% in about 6.3 of them: 1.1 s).
@@ -86,34 +87,9 @@ impl Smoothed {
     }
 }
 
-/// The splitmix64 sequence: the same numbers on every platform.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Random(u64);
-
-impl Random {
-    /// The sequence of `seed` for character `character`.
-    pub fn new(seed: u64, character: usize) -> Random {
-        Random(seed ^ (character as u64).wrapping_mul(0xD1B5_4A32_D192_ED03))
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in (0, 1].
-    fn unit(&mut self) -> f64 {
-        ((self.next_u64() >> 11) + 1) as f64 / (1u64 << 53) as f64
-    }
-
-    /// A standard normal number (Box-Muller).
-    pub fn normal(&mut self) -> f64 {
-        let (u, v) = (self.unit(), self.unit());
-        (-2.0 * math::ln(u)).sqrt() * math::cos(std::f64::consts::TAU * v)
-    }
+/// The random sequence of character `character` of a player seeded with `seed`.
+fn character_random(seed: u64, character: usize) -> SplitMix64 {
+    SplitMix64(seed ^ (character as u64).wrapping_mul(0xD1B5_4A32_D192_ED03))
 }
 
 /// Per controller, an Ornstein-Uhlenbeck process (unit variance) for its stiffness and
@@ -124,13 +100,13 @@ pub struct Variation {
     pub scale: f64,
     /// (stiffness, tonic) process of each controller.
     pub state: Vec<[f64; 2]>,
-    random: Random,
+    random: SplitMix64,
 }
 
 impl Variation {
     /// Off, for `n` controllers, seeded.
     pub fn new(n: usize, seed: u64, character: usize) -> Variation {
-        Variation { scale: 0.0, state: vec![[0.0; 2]; n], random: Random::new(seed, character) }
+        Variation { scale: 0.0, state: vec![[0.0; 2]; n], random: character_random(seed, character) }
     }
 
     /// One tick of `tick` s with correlation time `tau` s (exact discretisation).
