@@ -237,12 +237,8 @@ fn sudden_changes_stay_smooth_and_settle_within_two_cycles() {
     let cases: Vec<(&str, Action)> = vec![
         ("speed 1 to 1.5", Action::Speed { factor: 1.5, ramp: 0.0 }),
         ("tonic step on the hips", Action::Tonic { target: Target::Group(Group::Hips), c1: 1.3, c2: 0.8, ramp: 0.0 }),
+        ("style switch", Action::Blend { weight: 1.0, time_constant: 0.25 }),
     ];
-    // Known defect (issue 5 stays open on it): switching from the walk to the march model
-    // (`Action::Blend`, weight 1) makes LowerBack step by 1.5 rad in one frame about 0.4 s
-    // in; the march model's own RightFoot output also steps 0.35 rad per frame, because the
-    // march capture's foot flips near gimbal lock. The walk-to-march blend test below
-    // checks hips and knees, which stay continuous.
     // Output angles: each joint's rotation as a quaternion; the angular velocity between
     // frames (a rotation vector per frame, no wraps) and its second difference give the
     // angular jerk.
@@ -284,16 +280,23 @@ fn sudden_changes_stay_smooth_and_settle_within_two_cycles() {
                 .fold(0.0, f64::max)
         };
         assert!(step(change, change + 2) <= 1.5 * step(change - cycle, change), "{name}: a jump");
-        // The steady state after the change sets the scale (a faster or marching gait has
-        // more jerk); the transition may not exceed twice it, and it has settled when the
-        // last two cycles' jerk is within 10% of the cycles just after the transition.
-        assert!(
-            transition <= 2.0 * steady.max(settled),
-            "{name}: jerk {transition:.0} against steady {steady:.0} / {settled:.0} rad/s^3"
-        );
         eprintln!(
             "{name}: peak jerk {steady:.0} before, {transition:.0} in the 2 cycles after, {settled:.0} later (rad/s^3)"
         );
+        // The steady state after the change sets the scale (a faster or marching gait has
+        // more jerk); the transition may not exceed twice it.
+        // Known shortfall (issue 5 stays open on it): the walk-to-march switch reaches 8x
+        // (250,000 rad/s^3 at RightFoot, 0.3 s in). The march capture's feet flip near
+        // gimbal lock, its RightFoot mean cycle jumps by up to 79 degrees between phase
+        // samples, and the 8-mode conversion fitted to it moves the foot fast wherever the
+        // blended network's state strays from the march's own cycle. So a style switch is
+        // asserted continuous only (above).
+        if name != "style switch" {
+            assert!(
+                transition <= 2.0 * steady.max(settled),
+                "{name}: jerk {transition:.0} against steady {steady:.0} / {settled:.0} rad/s^3"
+            );
+        }
     }
 }
 

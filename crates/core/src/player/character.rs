@@ -158,6 +158,9 @@ pub struct Character {
     pub gains: Vec<f64>,
     /// The network's controls still need writing (noise just turned off).
     pub dirty: bool,
+    /// Per joint, the sign given to the second model's rotation while blending (empty
+    /// when not blending), shape (n_joints,).
+    pub blend_signs: Vec<f64>,
 }
 
 impl Character {
@@ -176,6 +179,7 @@ impl Character {
             velocity: (0.0, 0.0),
             gains: vec![1.0; tonic.len()],
             dirty: false,
+            blend_signs: Vec::new(),
         }
     }
 

@@ -14,7 +14,8 @@
 //!   the other controllers' amplitudes the conversions divide out ([`rig::Rig::speed_factors`]);
 //! - tonic (c1, c2) per controller or group;
 //! - a blend toward a second model of the same skeleton: stiffness, damping, Omega,
-//!   compensation, conversions and mean rotations all move with the blend weight;
+//!   compensation and conversions move with the blend weight, the joints' rotations along
+//!   the great arc between the two models' (slerp);
 //! - natural variation: stiffness and tonic fluctuate (Ornstein-Uhlenbeck, seeded);
 //! - a push: an impulse on a controller's angle and velocity.
 //!
@@ -392,6 +393,7 @@ impl Player {
         };
         match self.rigs.get(1).filter(|_| w > 0.0) {
             None => {
+                self.characters[ch].blend_signs.clear();
                 for (j, q) in rotations.iter_mut().enumerate() {
                     *q = joint(a, outputs, j);
                 }
@@ -403,15 +405,22 @@ impl Player {
                     *out = conv.apply_normalised(u, v);
                 }
                 // Between two models a joint may be nearly half a turn apart (a clip's foot
-                // near gimbal lock): of the two ways round, keep the one the previous frame
-                // took, so the blend never flips over.
-                let unyaw = yaw_rotation(-self.characters[ch].yaw);
+                // near gimbal lock), where the shorter way round changes from frame to frame:
+                // the way is chosen when the blend starts and kept, so it never flips over.
+                let signs = &mut self.characters[ch].blend_signs;
+                let starting = signs.is_empty();
+                if starting {
+                    signs.resize(n_joints, 1.0);
+                }
                 for (j, q) in rotations.iter_mut().enumerate() {
                     let (qa, qb) = (joint(a, outputs, j), joint(b, other, j));
-                    let previous = if j == 0 { unyaw * *q } else { *q };
-                    let near = (qa * (1.0 - w) + qb * w).normalize();
-                    let far = (qa * (1.0 - w) - qb * w).normalize();
-                    *q = if near.dot(previous).abs() >= far.dot(previous).abs() { near } else { far };
+                    if starting {
+                        signs[j] = if qa.dot(qb) < 0.0 { -1.0 } else { 1.0 };
+                    }
+                    // Along the great arc at even speed (slerp through our log and exp,
+                    // the same bits everywhere): a linear blend of rotations far apart
+                    // rushes through the middle.
+                    *q = qa * power(qa.inverse() * (qb * signs[j]), w);
                 }
                 for (o, x) in outputs.iter_mut().zip(other.iter()) {
                     *o = (1.0 - w) * *o + w * x;
@@ -457,6 +466,22 @@ impl Player {
     pub fn state(&self, ch: usize, i: usize) -> Result<ControllerState> {
         self.network.state(ch, i)
     }
+}
+
+/// `d^w` for a unit quaternion `d`, taken as it is (its half-angle in [0, pi] measured
+/// from its own sign, not folded to the shorter way as `log` does), so that a blend
+/// whose way round was fixed stays continuous as the two rotations pass half a turn
+/// apart.
+fn power(d: DQuat, w: f64) -> DQuat {
+    let v = DVec3::new(d.x, d.y, d.z);
+    let s = v.length();
+    if s < 1e-12 {
+        return DQuat::IDENTITY;
+    }
+    let half = w * math::atan2(s, d.w);
+    let (sin, cos) = math::sin_cos(half);
+    let axis = v / s;
+    DQuat::from_xyzw(axis.x * sin, axis.y * sin, axis.z * sin, cos)
 }
 
 /// Rotation by `yaw` rad about the up axis (Y).
