@@ -388,8 +388,10 @@ impl Player {
             *out = conv.apply_normalised(u, v);
         }
         let joint = |rig: &Rig, outputs: &[f64], j: usize| {
-            let r = DVec3::new(outputs[3 * j], outputs[3 * j + 1], outputs[3 * j + 2]);
-            rig.mean_rotations[j] * rotations::exp(r)
+            rig.constant_rotations[j].unwrap_or_else(|| {
+                let r = DVec3::new(outputs[3 * j], outputs[3 * j + 1], outputs[3 * j + 2]);
+                rig.mean_rotations[j] * rotations::exp(r)
+            })
         };
         match self.rigs.get(1).filter(|_| w > 0.0) {
             None => {
@@ -446,17 +448,26 @@ impl Player {
     }
 
     /// Every joint's local rotation of character `ch`, shape (n_joints,).
+    ///
+    /// # Panics
+    /// If `ch` is not below [`n_characters`](Self::n_characters) (as slice indexing does).
     pub fn rotations(&self, ch: usize) -> &[DQuat] {
         let n = self.model().skeleton.joints.len();
         &self.rotations[ch * n..(ch + 1) * n]
     }
 
     /// The root position of character `ch`, file units.
+    ///
+    /// # Panics
+    /// If `ch` is not below [`n_characters`](Self::n_characters).
     pub fn root_position(&self, ch: usize) -> DVec3 {
         self.root_positions[ch]
     }
 
     /// Every channel's output of character `ch` (model units), shape (channels,).
+    ///
+    /// # Panics
+    /// If `ch` is not below [`n_characters`](Self::n_characters).
     pub fn outputs(&self, ch: usize) -> &[f64] {
         let n = self.model().channels.len();
         &self.outputs[ch * n..(ch + 1) * n]

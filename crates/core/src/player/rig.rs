@@ -131,6 +131,9 @@ pub struct Rig {
     pub amplitude: Vec<f64>,
     /// Per controller, 1 / the scale its conversions normalise by (1 if it drives none).
     pub inverse_scale: Vec<f64>,
+    /// Per joint, its rotation if none of its three channels moves (helper joints,
+    /// fingers the capture never moved): computed once instead of every frame.
+    pub constant_rotations: Vec<Option<DQuat>>,
 }
 
 /// Index of the first root channel (after three per joint).
@@ -196,9 +199,23 @@ impl Rig {
         for c in &model.channels {
             inverse_scale[c.conversion.controller] = 1.0 / c.conversion.scale;
         }
+        let constant_rotations = (0..model.skeleton.joints.len())
+            .map(|j| {
+                let chans = &model.channels[3 * j..3 * j + 3];
+                chans.iter().all(|c| c.conversion.phases.is_empty()).then(|| {
+                    let r = glam::DVec3::new(
+                        chans[0].conversion.coefficients[0],
+                        chans[1].conversion.coefficients[0],
+                        chans[2].conversion.coefficients[0],
+                    );
+                    model.mean_rotations[j] * crate::signals::rotations::exp(r)
+                })
+            })
+            .collect();
         Ok(Rig {
             amplitude,
             inverse_scale,
+            constant_rotations,
             compensation: measure_compensation(&model.network, &model.start_state, model.network_period)?,
             conversions,
             omega,
