@@ -3,7 +3,7 @@
 //! deterministic per seed, refused options named, and a BVH round trip.
 
 use cpgmotion_core::error::Error;
-use cpgmotion_core::mocap::kinematics::local_transform;
+use cpgmotion_core::mocap::kinematics;
 use cpgmotion_core::mocap::roles::{assign_roles, Role};
 use cpgmotion_core::mocap::synthetic_walk::{synthetic_walk, WalkOptions};
 use cpgmotion_core::mocap::{bvh, world_positions, Motion};
@@ -20,16 +20,7 @@ fn joint(m: &Motion, name: &str) -> usize {
 
 /// World position and rotation of every joint in frame `f`.
 fn world_transforms(m: &Motion, f: usize) -> Vec<(DVec3, DQuat)> {
-    let (skeleton, starts, row) = (&m.skeleton, m.skeleton.channel_starts(), m.frame(f));
-    let mut world: Vec<(DVec3, DQuat)> = Vec::new();
-    for (j, joint) in skeleton.joints.iter().enumerate() {
-        let (t, q) = local_transform(skeleton, j, &row[starts[j]..starts[j] + joint.channels.len()]);
-        world.push(match joint.parent {
-            None => (t, q),
-            Some(p) => (world[p].0 + world[p].1 * t, world[p].1 * q),
-        });
-    }
-    world
+    kinematics::world_transforms(&m.skeleton, &m.skeleton.channel_starts(), m.frame(f))
 }
 
 /// The sole of each foot in frame `f`, world positions: the heel (8 cm below the ankle,

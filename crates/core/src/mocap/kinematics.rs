@@ -37,25 +37,26 @@ pub fn local_transform(skeleton: &Skeleton, j: usize, values: &[f64]) -> (DVec3,
     (DVec3::from_array(t), q)
 }
 
+/// World position and rotation of every joint for one frame's channel values `row`
+/// (shape (n_channels,)), given the skeleton's [`channel_starts`](Skeleton::channel_starts);
+/// shape (n_joints,), file units.
+pub fn world_transforms(skeleton: &Skeleton, starts: &[usize], row: &[f64]) -> Vec<(DVec3, DQuat)> {
+    let mut world: Vec<(DVec3, DQuat)> = Vec::with_capacity(skeleton.joints.len());
+    for (j, joint) in skeleton.joints.iter().enumerate() {
+        let (t, q) = local_transform(skeleton, j, &row[starts[j]..starts[j] + joint.channels.len()]);
+        world.push(match joint.parent {
+            None => (t, q),
+            Some(p) => (world[p].0 + world[p].1 * t, world[p].1 * q),
+        });
+    }
+    world
+}
+
 /// World positions of every joint in frame `frame`, shape (n_joints,) of xyz in file
 /// units.
 pub fn world_positions(motion: &Motion, frame: usize) -> Vec<[f64; 3]> {
     let skeleton = &motion.skeleton;
-    let values = motion.frame(frame);
-    let starts = skeleton.channel_starts();
-    let mut world: Vec<(DVec3, DQuat)> = Vec::with_capacity(skeleton.joints.len());
-    for (j, joint) in skeleton.joints.iter().enumerate() {
-        let n = joint.channels.len();
-        let (t, q) = local_transform(skeleton, j, &values[starts[j]..starts[j] + n]);
-        let global = match joint.parent {
-            None => (t, q),
-            Some(p) => {
-                let (pt, pq) = world[p];
-                (pt + pq * t, pq * q)
-            }
-        };
-        world.push(global);
-    }
+    let world = world_transforms(skeleton, &skeleton.channel_starts(), motion.frame(frame));
     world.into_iter().map(|(t, _)| t.to_array()).collect()
 }
 

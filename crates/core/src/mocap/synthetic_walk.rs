@@ -28,10 +28,10 @@
 
 use crate::error::{Error, Result};
 use crate::math;
-use crate::mocap::kinematics::local_transform;
+use crate::mocap::kinematics::world_transforms;
 use crate::mocap::motion::{Axis, Channel, Joint, Motion, Skeleton};
 use crate::random::SplitMix64;
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 use std::f64::consts::{PI, TAU};
 
 // ---------------------------------------------------------------------------------------
@@ -559,19 +559,6 @@ pub fn synthetic_walk(options: &WalkOptions) -> Result<Motion> {
 
     place_root(&skeleton, &mut values, &phases, options.fps);
     Motion::new(skeleton, dt, values)
-}
-
-/// World position and rotation of every joint for one frame's values.
-fn world_transforms(skeleton: &Skeleton, starts: &[usize], row: &[f64]) -> Vec<(DVec3, DQuat)> {
-    let mut world: Vec<(DVec3, DQuat)> = Vec::with_capacity(skeleton.joints.len());
-    for (j, joint) in skeleton.joints.iter().enumerate() {
-        let (t, q) = local_transform(skeleton, j, &row[starts[j]..starts[j] + joint.channels.len()]);
-        world.push(match joint.parent {
-            None => (t, q),
-            Some(p) => (world[p].0 + world[p].1 * t, world[p].1 * q),
-        });
-    }
-    world
 }
 
 /// The six sole points (heel, ball, tip of each foot) with the root at the origin.
