@@ -7,8 +7,6 @@ use cpgmotion_core::mocap::kinematics::{axis_rotation, local_transform};
 use cpgmotion_core::mocap::{Axis, Channel, Joint, Skeleton};
 use cpgmotion_core::player::euler::bvh_angles;
 use glam::{DQuat, DVec3, EulerRot};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
 use Axis::{X, Y, Z};
 
@@ -462,41 +460,4 @@ fn consecutive_repeats_and_extra_channels() {
     // No rotation channel: nothing.
     let mut none: [f64; 0] = [];
     bvh_angles(q, &[], None, &mut none);
-}
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-#[test]
-fn bvh_angles_does_not_allocate() {
-    let mut rng = Rng(37);
-    let qs: Vec<DQuat> = (0..100).map(|_| rng.rotation()).collect();
-    let orders: [&[Axis]; 6] = [&[Z, X, Y], &[Z, X, Z], &[X, Y], &[Y], &[], &[X, X, Y]];
-    let mut out = [0.0; 3];
-    let mut previous = [0.0; 3];
-    let before = ALLOCATIONS.with(|c| c.get());
-    for axes in orders {
-        let n = axes.len();
-        for &q in &qs {
-            bvh_angles(q, axes, Some(&previous[..n]), &mut out[..n]);
-            previous = out;
-        }
-    }
-    assert_eq!(ALLOCATIONS.with(|c| c.get()) - before, 0);
 }

@@ -1,6 +1,10 @@
 //! Stepping allocates nothing: a counting global allocator watches the hot paths.
 
 use cpgmotion_core::cpg::{Network, NetworkBatch, NetworkParams, DEFAULT_STIFFNESS};
+use cpgmotion_core::mocap::Axis;
+use cpgmotion_core::mocap::Axis::{X, Y, Z};
+use cpgmotion_core::player::euler::bvh_angles;
+use glam::{DQuat, EulerRot};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -43,4 +47,26 @@ fn stepping_single_and_batched_networks_does_not_allocate() {
     let after = allocations();
     assert_eq!(after - before, 0, "allocations while stepping");
     assert!(batch.time() > 1.0);
+}
+
+#[test]
+fn bvh_angles_does_not_allocate() {
+    let qs: Vec<DQuat> = (0..100)
+        .map(|i| {
+            let t = i as f64;
+            DQuat::from_euler(EulerRot::ZXY, 0.37 * t, 1.3 * (0.11 * t).sin(), -0.23 * t)
+        })
+        .collect();
+    let orders: [&[Axis]; 6] = [&[Z, X, Y], &[Z, X, Z], &[X, Y], &[Y], &[], &[X, X, Y]];
+    let mut out = [0.0; 3];
+    let mut previous = [0.0; 3];
+    let before = allocations();
+    for axes in orders {
+        let n = axes.len();
+        for &q in &qs {
+            bvh_angles(q, axes, Some(&previous[..n]), &mut out[..n]);
+            previous = out;
+        }
+    }
+    assert_eq!(allocations() - before, 0);
 }

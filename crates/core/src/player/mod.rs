@@ -103,6 +103,13 @@ impl Player {
             check_same_rig(model, b)?;
             rigs.push(Rig::new(b)?);
         }
+        Player::with_rigs(rigs, n_characters, seed)
+    }
+
+    /// `n_characters` characters playing compiled `rigs` (the first, blending toward the
+    /// second if there is one): the rest of [`new`](Self::new), without compiling again.
+    fn with_rigs(rigs: Vec<Rig>, n_characters: usize, seed: u64) -> Result<Player> {
+        let model = &rigs[0].model;
         let mut network = NetworkBatch::new(&model.network, n_characters)?;
         for ch in 0..n_characters {
             for (i, s) in model.start_state.iter().enumerate() {
@@ -131,8 +138,9 @@ impl Player {
             root_positions: vec![DVec3::ZERO; n_characters],
             calibrated_noise: None,
             seed,
-            rigs,
+            rigs: Vec::new(),
         };
+        player.rigs = rigs;
         for ch in 0..n_characters {
             player.characters[ch].velocity = player.root_velocity(ch)?;
             player.pose_character(ch)?;
@@ -234,7 +242,7 @@ impl Player {
         if let Some(s) = self.calibrated_noise {
             return Ok(s);
         }
-        let s = calibrate_noise(self.model(), self.seed)?;
+        let s = calibrate_noise(&self.rigs[0], self.seed)?;
         self.calibrated_noise = Some(s);
         Ok(s)
     }
@@ -521,8 +529,9 @@ fn integrate_root(c: &mut Character, velocity: (f64, f64), duration: f64, travel
 /// knee flexion channels matches the clip's (summed), from seeded trial takes of 24
 /// cycles: bisection on log scale (the variability grows with the noise, not linearly:
 /// once the period jitters, whole cycles misalign).
-pub fn calibrate_noise(model: &Model, seed: u64) -> Result<f64> {
+pub fn calibrate_noise(rig: &Rig, seed: u64) -> Result<f64> {
     use crate::mocap::roles::Role;
+    let model = &rig.model;
     let channels: Vec<usize> =
         [Role::HipL, Role::HipR, Role::KneeL, Role::KneeR].iter().filter_map(|&r| model.role_channel(r)).collect();
     if channels.is_empty() {
@@ -532,7 +541,7 @@ pub fn calibrate_noise(model: &Model, seed: u64) -> Result<f64> {
     let (mut lo, mut hi) = (1e-3f64.ln(), MAX_CALIBRATED_NOISE.ln());
     for _ in 0..8 {
         let mid = 0.5 * (lo + hi);
-        let generated = played_variability(model, &channels, math::exp(mid), seed)?;
+        let generated = played_variability(rig, &channels, math::exp(mid), seed)?;
         if generated > captured {
             hi = mid;
         } else {
@@ -542,10 +551,12 @@ pub fn calibrate_noise(model: &Model, seed: u64) -> Result<f64> {
     Ok(math::exp(0.5 * (lo + hi)))
 }
 
-/// Summed cycle-to-cycle variability of `channels` in a take of `model` at noise `scale`.
-fn played_variability(model: &Model, channels: &[usize], scale: f64, seed: u64) -> Result<f64> {
+/// Summed cycle-to-cycle variability of `channels` in a take of `rig` at noise `scale`
+/// (the rig compiled once: its speed compensation costs 16 calibrations).
+fn played_variability(rig: &Rig, channels: &[usize], scale: f64, seed: u64) -> Result<f64> {
     use crate::signals::cycles::{analyse, CycleOptions};
-    let mut player = Player::new(model, None, 1, seed)?;
+    let model = &rig.model;
+    let mut player = Player::with_rigs(vec![rig.clone()], 1, seed)?;
     player.characters[0].variation.scale = scale;
     let frame = 1.0 / 120.0;
     let frames = (24.0 * model.period / frame) as usize;
