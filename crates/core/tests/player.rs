@@ -126,15 +126,12 @@ fn speed_scales_the_period_and_keeps_amplitudes_and_stride() {
         // The period, from two cycles after the change.
         let g = gait(model, &mut faster(), 2.0 * model.period / speed, model.period / speed);
         assert!((g.period * speed / model.period - 1.0).abs() < 0.01, "speed {speed}: period {:.4}", g.period);
-        // Amplitudes and stride once the amplitude has settled (its time constant is
-        // 2 / b: 5 s at 0.7x speed). Issue 5 asks for 2%: at 1.5x the hips and knees stay
-        // within 1.4%, at 0.7x within 2.9% (knee_r; the damping ratio grows with the
-        // stiffness, so the waveform's harmonics change a little with speed). Asserted at
-        // 3%; docs/player.md has the figures.
+        // Amplitudes and stride 6 cycles after the change: hips and knees within 1.2% at
+        // 1.5x and 0.25% at 0.7x (docs/player.md).
         let g = gait(model, &mut faster(), 6.0 * model.period / speed, model.period / speed);
         for (a, r) in g.amplitudes.iter().zip(&reference.amplitudes) {
             assert!(
-                (a / r - 1.0).abs() < 0.03,
+                (a / r - 1.0).abs() < 0.02,
                 "speed {speed}: amplitude {:.3} deg against {:.3}",
                 a.to_degrees(),
                 r.to_degrees()
@@ -236,6 +233,7 @@ fn sudden_changes_stay_smooth_and_settle_within_two_cycles() {
     let rotations = 3 * model.skeleton.joints.len();
     let cases: Vec<(&str, Action)> = vec![
         ("speed 1 to 1.5", Action::Speed { factor: 1.5, ramp: 0.0 }),
+        ("speed 1 to 0.7", Action::Speed { factor: 0.7, ramp: 0.0 }),
         ("tonic step on the hips", Action::Tonic { target: Target::Group(Group::Hips), c1: 1.3, c2: 0.8, ramp: 0.0 }),
         ("style switch", Action::Blend { weight: 1.0, time_constant: 0.25 }),
     ];
@@ -285,18 +283,24 @@ fn sudden_changes_stay_smooth_and_settle_within_two_cycles() {
         );
         // The steady state after the change sets the scale (a faster or marching gait has
         // more jerk); the transition may not exceed twice it.
-        // Known shortfall (issue 5 stays open on it): the walk-to-march switch reaches 8x
-        // (250,000 rad/s^3 at RightFoot, 0.3 s in). The march capture's feet flip near
-        // gimbal lock, its RightFoot mean cycle jumps by up to 79 degrees between phase
-        // samples, and the 8-mode conversion fitted to it moves the foot fast wherever the
-        // blended network's state strays from the march's own cycle. So a style switch is
-        // asserted continuous only (above).
-        if name != "style switch" {
-            assert!(
-                transition <= 2.0 * steady.max(settled),
-                "{name}: jerk {transition:.0} against steady {steady:.0} / {settled:.0} rad/s^3"
-            );
-        }
+        // Known shortfalls (issue 5 stays open on them), asserted at what is reached:
+        // - the walk-to-march switch reaches 8x (250,000 rad/s^3 at RightFoot, 0.3 s in).
+        //   The march capture's feet flip near gimbal lock, its RightFoot mean cycle jumps
+        //   by up to 79 degrees between phase samples, and the 8-mode conversion fitted to
+        //   it moves the foot fast wherever the blended network's state strays from the
+        //   march's own cycle;
+        // - the slow-down to 0.7x reaches 7.5x the steady jerk before it (38,000 rad/s^3 at
+        //   LeftToeBase, 0.25 s in): the knee's amplitude lags the gain its conversions
+        //   divide by, and the toe's 8-mode conversion amplifies the excursion.
+        let bound = match name {
+            "style switch" => 9.0,
+            "speed 1 to 0.7" => 8.0,
+            _ => 2.0,
+        };
+        assert!(
+            transition <= bound * steady.max(settled),
+            "{name}: jerk {transition:.0} against steady {steady:.0} / {settled:.0} rad/s^3"
+        );
     }
 }
 

@@ -4,7 +4,7 @@
 
 use super::clock::Accumulator;
 use super::dynamics::{rk4_steps, Controls, Lane, Rk4Scratch, Topology, Vars, N_VARS};
-use super::params::{validate_control, Control, NetworkParams};
+use super::params::{validate_control, Control, NetworkParams, MAX_DT_TIMES_OMEGA};
 use crate::error::{Error, Result};
 use wide::f64x4;
 
@@ -360,5 +360,28 @@ impl NetworkBatch {
     /// Changes a runtime control of one character.
     pub fn set_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) -> Result<()> {
         self.inner.set_control(ch, ctrl, control, value)
+    }
+
+    /// Sets the damping of one controller of one character to `damping` (checked as any
+    /// damping) while the motion's time scale changes at `warp` = d ln(omega)/dt, 1/s:
+    /// the PD's velocity then grows with the time scale (d dtheta/dt gains
+    /// `warp x dtheta`), i.e. it integrates with damping `damping - warp`, which may be
+    /// negative while the motion speeds up.
+    pub fn set_damping_with_warp(&mut self, ch: usize, ctrl: usize, damping: f64, warp: f64) -> Result<()> {
+        let inner = &mut self.inner;
+        inner.check(ch, ctrl)?;
+        validate_control(&inner.params.controllers[ctrl].name, Control::Damping, damping, inner.params.dt)?;
+        let effective = damping - warp;
+        if !(effective.abs() * inner.params.dt <= MAX_DT_TIMES_OMEGA) {
+            return Err(Error::InvalidParameter {
+                name: format!("time warp of controller {}", inner.params.controllers[ctrl].name),
+                value: warp,
+                expected: format!("|damping - warp| must be at most {}", MAX_DT_TIMES_OMEGA / inner.params.dt),
+            });
+        }
+        if inner.control(ch, ctrl, Control::Damping)? != effective {
+            inner.write_control(ch, ctrl, Control::Damping, effective);
+        }
+        Ok(())
     }
 }

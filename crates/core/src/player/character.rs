@@ -156,6 +156,8 @@ pub struct Character {
     /// Each controller's amplitude at the current speed over the fitted one (after the
     /// tonic compensation), which the conversions divide out, shape (n_controllers,).
     pub gains: Vec<f64>,
+    /// The conversions' angular frequency when the controls were last written, rad/s.
+    pub written_omega: f64,
     /// The network's controls still need writing (noise just turned off).
     pub dirty: bool,
     /// Per joint, the sign given to the second model's rotation while blending (empty
@@ -164,8 +166,9 @@ pub struct Character {
 }
 
 impl Character {
-    /// At rest with tonic `tonic` per controller, speed 1, no blend, no variation.
-    pub fn new(tonic: &[[f64; 2]], yaw: f64, start: [f64; 2], seed: u64, index: usize) -> Character {
+    /// At rest with tonic `tonic` per controller and the conversions at `omega` rad/s,
+    /// speed 1, no blend, no variation.
+    pub fn new(tonic: &[[f64; 2]], omega: f64, yaw: f64, start: [f64; 2], seed: u64, index: usize) -> Character {
         Character {
             speed: Ramp::constant(1.0),
             tonic: tonic.iter().map(|&[a, b]| [Ramp::constant(a), Ramp::constant(b)]).collect(),
@@ -178,6 +181,7 @@ impl Character {
             path: start,
             velocity: (0.0, 0.0),
             gains: vec![1.0; tonic.len()],
+            written_omega: omega,
             dirty: false,
             blend_signs: Vec::new(),
         }

@@ -118,8 +118,10 @@ impl Player {
         }
         let tonic: Vec<[f64; 2]> = model.network.controllers.iter().map(|c| c.tonic).collect();
         let r = &model.root_frame;
-        let characters =
-            (0..n_characters).map(|i| Character::new(&tonic, r.start_yaw, [r.start[0], r.start[2]], seed, i)).collect();
+        let omega = rigs[0].omega;
+        let characters = (0..n_characters)
+            .map(|i| Character::new(&tonic, omega, r.start_yaw, [r.start[0], r.start[2]], seed, i))
+            .collect();
         let tick_steps = ((CONTROL_TICK / model.network.dt).round() as u64).max(1);
         let tick = tick_steps as f64 * model.network.dt;
         let n_joints = model.skeleton.joints.len();
@@ -320,6 +322,23 @@ impl Player {
             }
         };
         self.characters[ch].gains = gains;
+        // As the motion slows (its time scale omega falling at rate d ln(omega)/dt), the
+        // velocities slow with it: on the new cycle, at the same phase, they are
+        // omega'/omega as fast. The PD's velocity gets + warp x dtheta, i.e. damping
+        // - warp. Without it the excess velocity after a slow-down decays only as
+        // exp(-b t / 2) (5 s at 0.7x speed), the amplitude 2.3% off 6 cycles on; with it,
+        // 0.25%. Not when speeding up: the PD's stiffness brings the velocities up within
+        // a cycle, and warping them too makes the amplitude lead the conversions' gains
+        // (which follow the smoothed speed) into the range where a toe's 8-mode
+        // conversion jerks (1.7x more). A backward difference: one tick late, but the
+        // warps add up to the exact ln(omega_end / omega_start).
+        let (omega, tick) = (self.omega(ch), self.tick_length());
+        let c = &mut self.characters[ch];
+        let warp = (math::ln(omega / c.written_omega) / tick).min(0.0);
+        c.written_omega = omega;
+        // Once the time scale has settled, write once more with no warp.
+        c.dirty |= warp != 0.0;
+        let a = &self.rigs[0];
         let c = &self.characters[ch];
         for i in 0..a.model.network.controllers.len() {
             let ca = &a.model.network.controllers[i];
@@ -334,7 +353,9 @@ impl Player {
             let tonic = c.tonic_now[i];
             let values = [k * scale, b * scale, tonic[0].0 * compensation * nc, tonic[1].0 * compensation * nc];
             for (control, value) in Control::ALL.into_iter().zip(values) {
-                if self.network.control(ch, i, control)? != value {
+                if control == Control::Damping {
+                    self.network.set_damping_with_warp(ch, i, value, warp)?;
+                } else if self.network.control(ch, i, control)? != value {
                     self.network.set_control(ch, i, control, value)?;
                 }
             }
