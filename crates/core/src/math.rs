@@ -49,6 +49,13 @@ pub fn exp(x: f64) -> f64 {
     libm::exp(x)
 }
 
+/// Length of (x, y). `sqrt` is correctly rounded (IEEE 754), so the same bits on every
+/// target (std's `hypot` calls the platform's libm, which need not agree).
+#[inline]
+pub fn hypot(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
+
 /// Hyperbolic tangent.
 #[inline]
 pub fn tanh(x: f64) -> f64 {

@@ -8,6 +8,7 @@
 
 use crate::cpg::{analysis, ControllerState, Network, NetworkParams};
 use crate::error::{Error, Result};
+use crate::math;
 use std::f64::consts::TAU;
 
 /// Relative frequency error at which the calibration stops.
@@ -89,18 +90,20 @@ pub fn calibrate(base: &NetworkParams, reference: usize, period: f64) -> Result<
             )));
         };
         last = (k, f);
-        let g = (f / target).ln();
+        let g = math::ln(f / target);
         if g.abs() < TOLERANCE {
             return Ok(Calibration { params, period: 1.0 / f, state: end, evaluations: evaluation });
         }
         // Secant on ln f(ln k); the first step assumes f ~ sqrt(k).
         let slope = match previous {
-            Some((lk, pg)) if (k.ln() - lk).abs() > 1e-12 && (g - pg).abs() > 1e-12 => (g - pg) / (k.ln() - lk),
+            Some((lk, pg)) if (math::ln(k) - lk).abs() > 1e-12 && (g - pg).abs() > 1e-12 => {
+                (g - pg) / (math::ln(k) - lk)
+            }
             _ => 0.5,
         };
         let slope = slope.clamp(0.1, 2.0);
-        previous = Some((k.ln(), g));
-        k = (k.ln() - g / slope).exp();
+        previous = Some((math::ln(k), g));
+        k = math::exp(math::ln(k) - g / slope);
         state = end;
         settle = SETTLE_CYCLES;
     }

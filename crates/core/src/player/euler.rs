@@ -135,7 +135,7 @@ fn triple(c: &[f64; 4], axis: [usize; 3], prev: [f64; 3]) -> [f64; 3] {
         // (w, qi) = cos(a2/2) (cos, sin)((a1 + a3)/2),
         // (qj, qk) = sin(a2/2) (cos, sin)((a1 - a3)/2).
         let (w, qi, qj, qk) = (c[3], c[i], c[j], e * c[3 - i - j]);
-        let mid = 2.0 * math::atan2(hypot(qj, qk), hypot(qi, w)).to_degrees();
+        let mid = 2.0 * math::atan2(math::hypot(qj, qk), math::hypot(qi, w)).to_degrees();
         (arg(qi, w), arg(qk, qj), mid, -mid)
     } else {
         // Tait-Bryan, with qj below the j component times the parity e and b = e a2:
@@ -143,7 +143,7 @@ fn triple(c: &[f64; 4], axis: [usize; 3], prev: [f64; 3]) -> [f64; 3] {
         // (w - qj, qi - qk) = (cos(b/2) - sin(b/2)) (cos, sin)((a1 - a3)/2);
         // the product of the scales is cos b, and sin b = 2 (w qj + qi qk).
         let (w, qi, qj, qk) = (c[3], c[i], e * c[j], c[k]);
-        let scales = hypot(qi + qk, w + qj) * hypot(qi - qk, w - qj);
+        let scales = math::hypot(w + qj, qi + qk) * math::hypot(w - qj, qi - qk);
         let mid = e * math::atan2(2.0 * (w * qj + qi * qk), scales).to_degrees();
         (arg(qi + qk, w + qj), arg(qi - qk, w - qj), mid, 180.0 - mid)
     };
@@ -183,7 +183,7 @@ fn split(s: Option<f64>, d: Option<f64>, px: f64, py: f64) -> (f64, f64) {
 /// The angle (degrees) of the point (x, y), `None` if it is too near the origin to have
 /// one (see [`LOCK`]).
 fn arg(y: f64, x: f64) -> Option<f64> {
-    (hypot(y, x) >= LOCK).then(|| math::atan2(y, x).to_degrees())
+    (math::hypot(x, y) >= LOCK).then(|| math::atan2(y, x).to_degrees())
 }
 
 /// `angle` shifted by a multiple of 360 degrees to be nearest `target`.
@@ -199,11 +199,6 @@ fn parity(i: usize, j: usize) -> f64 {
     } else {
         -1.0
     }
-}
-
-/// Length of (x, y). `sqrt` is correctly rounded (IEEE 754), so the same bits everywhere.
-fn hypot(y: f64, x: f64) -> f64 {
-    (x * x + y * y).sqrt()
 }
 
 #[cfg(test)]

@@ -128,12 +128,12 @@ pub fn root_frame(motion: &Motion, frames: std::ops::Range<usize>) -> RootFrame 
         s += weight * math::sin(travel);
         c += weight * math::cos(travel);
     }
-    let travel_yaw = if s.hypot(c) > 1e-12 { math::atan2(s, c) } else { 0.0 };
+    let travel_yaw = if math::hypot(s, c) > 1e-12 { math::atan2(s, c) } else { 0.0 };
     RootFrame { start_yaw: twist_yaw(first), travel_yaw, start: start.to_array() }
 }
 
 fn horizontal(v: DVec3) -> f64 {
-    v.x.hypot(v.z)
+    math::hypot(v.x, v.z)
 }
 
 /// Removes the least-squares line from `x`.
