@@ -426,3 +426,22 @@ fn a_take_has_the_clips_skeleton_and_reads_back() {
         assert!(record_take(&mut Player::new(model, None, 1, 0).unwrap(), &Script::default(), d, fps).is_err());
     }
 }
+
+#[test]
+fn a_fast_run_plays_the_speeds_its_network_keeps_oscillating_at() {
+    let Some(model) = fitted("run/cmu_02_03_run_jog.bvh") else { return };
+    let mut p = Player::new(&model, None, 1, 0).unwrap();
+    let (lo, hi) = p.speed_range();
+    eprintln!("run: period {:.3} s, speeds {lo} to {hi}", model.network_period);
+    assert_eq!(lo, 0.5);
+    assert!((1.3..2.0).contains(&hi), "fastest {hi}");
+    let err = p.apply(0, &Action::Speed { factor: 2.0, ramp: 0.0 }).unwrap_err().to_string();
+    assert!(err.contains(&format!("plays speed factors from 0.500 to {hi:.3}")), "{err}");
+    // At its fastest it still plays, with the period scaled.
+    p.apply(0, &Action::Speed { factor: hi, ramp: 0.0 }).unwrap();
+    play(&mut p, 4.0);
+    let frames = play(&mut p, 6.0 * model.network_period / hi);
+    let hip = column(&frames, model.role_channel(Role::HipL).unwrap());
+    let o = measure(&hip, 1.0 / FPS).unwrap();
+    assert!((hi / (o.frequency * model.network_period) - 1.0).abs() < 0.01, "period {:.4}", 1.0 / o.frequency);
+}

@@ -78,8 +78,10 @@ impl Arith for f64 {
 impl Arith for f64x4 {
     #[inline(always)]
     fn pos(self) -> Self {
-        // Select, not max: NaN and -0.0 give +0.0 exactly as the scalar `pos`.
-        self.simd_gt(f64x4::ZERO).select(self, f64x4::ZERO)
+        // A mask, not max: NaN and -0.0 give +0.0 exactly as the scalar `pos`. The
+        // comparison's lanes are all ones or all zeros, so `&` selects with one instruction
+        // fewer than `select` (which tests only the sign bit).
+        self.simd_gt(f64x4::ZERO) & self
     }
 }
 

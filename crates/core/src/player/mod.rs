@@ -24,6 +24,8 @@
 //! times s; height and sway come from their channels.
 
 pub mod character;
+pub mod compensation;
+pub mod conversions;
 pub mod euler;
 pub mod rig;
 pub mod script;
@@ -186,6 +188,26 @@ impl Player {
         }
     }
 
+    /// The speed factors every model of the player can play (0.5 to 2, narrower where a
+    /// fast clip's network stops oscillating first).
+    pub fn speed_range(&self) -> (f64, f64) {
+        self.rigs.iter().map(Rig::speed_range).fold((0.0, f64::INFINITY), |(lo, hi), (a, b)| (lo.max(a), hi.min(b)))
+    }
+
+    fn check_speed_range(&self, factor: f64) -> Result<()> {
+        let (lo, hi) = self.speed_range();
+        if (lo..=hi).contains(&factor) {
+            return Ok(());
+        }
+        Err(Error::InvalidParameter {
+            name: "speed".into(),
+            value: factor,
+            expected: format!(
+                "this model plays speed factors from {lo:.3} to {hi:.3} (beyond them its network stops oscillating)"
+            ),
+        })
+    }
+
     /// Carries out `action` for character `ch` from now.
     pub fn apply(&mut self, ch: usize, action: &Action) -> Result<()> {
         self.check_character(ch)?;
@@ -194,6 +216,7 @@ impl Player {
             Action::Speed { factor, ramp } => {
                 script::check_speed(*factor)?;
                 script::check_ramp(*ramp)?;
+                self.check_speed_range(*factor)?;
                 self.characters[ch].speed.retarget(now, *factor, *ramp);
             }
             Action::Tonic { target, c1, c2, ramp } => {
@@ -412,10 +435,7 @@ impl Player {
         let outputs = &mut self.outputs[ch * n_channels..(ch + 1) * n_channels];
         let rotations = &mut self.rotations[ch * n_joints..(ch + 1) * n_joints];
         let a = &self.rigs[0];
-        for (out, conv) in outputs.iter_mut().zip(&a.conversions) {
-            let (u, v) = states[conv.controller];
-            *out = conv.apply_normalised(u, v);
-        }
+        a.lanes.evaluate(&states[..n], outputs);
         let joint = |rig: &Rig, outputs: &[f64], j: usize| {
             rig.constant_rotations[j].unwrap_or_else(|| {
                 let r = DVec3::new(outputs[3 * j], outputs[3 * j + 1], outputs[3 * j + 2]);
@@ -431,10 +451,7 @@ impl Player {
             }
             Some(b) => {
                 let other = &mut self.other[ch * n_channels..(ch + 1) * n_channels];
-                for (out, conv) in other.iter_mut().zip(&b.conversions) {
-                    let (u, v) = states_b[conv.controller];
-                    *out = conv.apply_normalised(u, v);
-                }
+                b.lanes.evaluate(&states_b[..n], other);
                 // Between two models a joint may be nearly half a turn apart (a clip's foot
                 // near gimbal lock), where the shorter way round changes from frame to frame:
                 // the way is chosen when the blend starts and kept, so it never flips over.
@@ -559,7 +576,7 @@ pub fn calibrate_noise(rig: &Rig, seed: u64) -> Result<f64> {
         return Ok(1.0);
     }
     let captured: f64 = channels.iter().map(|&c| model.channels[c].variability).sum::<f64>();
-    let (mut lo, mut hi) = (1e-3f64.ln(), MAX_CALIBRATED_NOISE.ln());
+    let (mut lo, mut hi) = (math::ln(1e-3), math::ln(MAX_CALIBRATED_NOISE));
     for _ in 0..8 {
         let mid = 0.5 * (lo + hi);
         let generated = played_variability(rig, &channels, math::exp(mid), seed)?;
