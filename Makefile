@@ -1,6 +1,6 @@
 # cpgmotion: `make demo` runs the main job, `make test` every test suite. Both set up
 # what they need (virtual environment, pinned Python packages, the native module, the
-# wasm targets, npm packages) and skip what is already done.
+# wasm targets and core, npm packages, Chromium) and skip what is already done.
 
 SHELL := /bin/bash
 PYTHON ?= python3
@@ -16,7 +16,18 @@ endif
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name 'Cargo.toml') Cargo.toml Cargo.lock
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
 
-.PHONY: setup demo test test-rust test-wasm test-python bench bench-rust bench-python optimisers clean
+# Tools built from source once per machine (CI too), outside the repository.
+TOOLS := $(HOME)/.cache/cpgmotion/tools
+# wasm-bindgen-cli must be exactly the version of the wasm-bindgen crate: read it from
+# Cargo.lock so the two cannot drift.
+WASM_BINDGEN_VERSION := $(shell awk '/^name = "wasm-bindgen"$$/ { getline; gsub(/[^0-9.]/, ""); print }' Cargo.lock)
+WASM_BINDGEN := $(TOOLS)/bin/wasm-bindgen
+# The wasm core of the page: cargo's .wasm, then its JS glue in web/pkg (git-ignored).
+WASM_BUILD := $(or $(CARGO_TARGET_DIR),target)/wasm32-unknown-unknown/release/cpgmotion_wasm.wasm
+WEB_PKG := web/pkg/cpgmotion_wasm.js
+
+.PHONY: setup demo test test-rust test-wasm test-python test-web bench bench-rust bench-python bench-web \
+	optimisers view web web/pkg clean
 
 setup: $(STAMPS)/native
 
@@ -41,28 +52,64 @@ $(STAMPS)/wasm-target:
 	@for t in wasm32-unknown-unknown wasm32-wasip1; do rustup target list --installed | grep -qx $$t || rustup target add $$t; done
 	@touch $@
 
+$(STAMPS)/wasm-bindgen: Cargo.lock
+	@mkdir -p $(STAMPS)
+	@test -n "$(WASM_BINDGEN_VERSION)" || { echo "no wasm-bindgen in Cargo.lock" >&2; exit 1; }
+	@if [ "$$($(WASM_BINDGEN) --version 2>/dev/null)" != "wasm-bindgen $(WASM_BINDGEN_VERSION)" ]; then \
+		cargo install --locked wasm-bindgen-cli --version =$(WASM_BINDGEN_VERSION) --root $(TOOLS); fi
+	@touch $@
+
+# The browser tests' Chromium: Debian's (playwright-core downloads no browser).
+$(STAMPS)/chromium:
+	@mkdir -p $(STAMPS)
+	@test -x /usr/bin/chromium || { apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium; }
+	@touch $@
+
+web/pkg: $(WEB_PKG)
+
+$(WEB_PKG): $(STAMPS)/wasm-target $(STAMPS)/wasm-bindgen $(RUST_SOURCES)
+	cargo build --release --locked --target wasm32-unknown-unknown -p cpgmotion-wasm
+	$(WASM_BINDGEN) --target web --out-dir web/pkg $(WASM_BUILD)
+	@touch $@
+
+# The page, bundled into web/dist.
+web: $(STAMPS)/web $(WEB_PKG)
+	cd web && npm run build
+
+# The viewer on 127.0.0.1 (opens the browser).
+view: web setup
+	$(BIN)/cpgmotion view
+
 demo: setup
 	$(BIN)/cpgmotion demo --out out
 
-test: test-rust test-wasm test-python
+test: test-rust test-wasm test-python test-web
 
 test-rust:
 	cargo test --release --locked --workspace --exclude cpgmotion-python
 
-# The core must build for the browser: nothing in it may depend on the OS.
-test-wasm: $(STAMPS)/wasm-target
-	cargo build --release --locked -p cpgmotion-core --target wasm32-unknown-unknown
+# The core must build for the browser (nothing in it may depend on the OS): the page's
+# wasm core is that build.
+test-wasm: $(WEB_PKG)
 
 test-python: setup $(STAMPS)/wasm-target $(STAMPS)/web
 	$(BIN)/python -m pytest
 
-bench: bench-rust bench-python
+# The wasm core's API in Node (web/tests/core) and the page in headless Chromium.
+test-web: web setup $(STAMPS)/chromium
+	cd web && npm test
+
+bench: bench-rust bench-python bench-web
 
 bench-rust:
 	cargo bench --locked -p cpgmotion-core --bench engine --bench bvh --bench fit
 
 bench-python: setup
 	$(BIN)/cpgmotion bench --json
+
+# 100 characters stepped and posed per frame in headless Chromium, wasm beside native.
+bench-web: web $(STAMPS)/chromium
+	cd web && npm run bench
 
 # The paper's optimiser comparison, written into docs/optimisers.md (about a minute).
 optimisers: setup

@@ -11,6 +11,7 @@ pub mod conversion;
 pub mod cpg;
 pub mod error;
 pub mod fit;
+pub mod front;
 pub mod math;
 pub mod mocap;
 pub mod model;

@@ -1,7 +1,7 @@
 //! Motion capture: the `Motion` class and the BVH and ASF/AMC readers.
 
 use crate::invalid;
-use cpgmotion_core::{mocap, Error};
+use cpgmotion_core::{front, mocap, Error};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
@@ -22,10 +22,7 @@ pub fn read_file(path: &str) -> PyResult<Vec<u8>> {
 
 /// A core error about a file's content, as `FILE:LINE: message`.
 pub fn file_err(path: &str, e: Error) -> PyErr {
-    match e {
-        Error::Parse { line, message } => invalid(format!("{path}:{line}: {message}")),
-        other => invalid(format!("{path}: {other}")),
-    }
+    invalid(front::file_error(path, &e))
 }
 
 /// A captured motion: skeleton and channel values (file units, degrees).
@@ -111,17 +108,18 @@ impl Motion {
         overrides: Option<&str>,
         overrides_path: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let roles = self.roles(overrides, overrides_path)?;
-        let i = py.detach(|| cpgmotion_core::signals::inspect::inspect(&self.inner));
+        let map = self.role_map(overrides, overrides_path)?;
+        let summary = py.detach(|| front::summary::Summary::of(&self.inner, &map));
+        let i = summary.inspection;
         let d = PyDict::new(py);
         let role_dict = PyDict::new(py);
-        for (role, joint) in roles {
+        for (role, joint) in summary.roles {
             role_dict.set_item(role, joint)?;
         }
         d.set_item("fps", i.fps)?;
         d.set_item("frames", i.frames)?;
         d.set_item("duration", i.duration)?;
-        d.set_item("joints", self.joint_names())?;
+        d.set_item("joints", summary.joints)?;
         d.set_item("roles", role_dict)?;
         d.set_item("t_pose", i.dropped_t_pose)?;
         d.set_item("segment", (i.segment.0, i.segment.1))?;

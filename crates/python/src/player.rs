@@ -5,8 +5,8 @@
 use crate::fit::Model;
 use crate::mocap::{file_err, Motion};
 use crate::{invalid, py_err};
-use cpgmotion_core::cpg::HUMANOID_CONTROLLERS;
-use cpgmotion_core::player::script::{Action, Group, Noise, Script, Target, GROUPS};
+use cpgmotion_core::front::controls;
+use cpgmotion_core::player::script::{Action, Noise, Script, Target};
 use cpgmotion_core::player::{self, take};
 use cpgmotion_core::Error;
 use numpy::ndarray::{Array2, Array3};
@@ -42,46 +42,16 @@ fn seed_value(seed: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
         .ok_or_else(|| invalid(format!("invalid seed: {text} (must be a whole number from 0 to 2^64 - 1)")))
 }
 
-/// A tonic target: a group name (hips, knees, arms, pelvis, all) or a controller name.
-fn target(name: &str) -> PyResult<Target> {
-    if let Some(g) = Group::parse(name) {
-        return Ok(Target::Group(g));
-    }
-    if HUMANOID_CONTROLLERS.contains(&name) {
-        return Target::controller(name).map_err(py_err);
-    }
-    let groups: Vec<&str> = GROUPS.iter().map(|g| g.name()).collect();
-    let shown: String = name.chars().take(40).collect::<String>().escape_debug().to_string();
-    Err(invalid(format!(
-        "unknown controller or group `{shown}` (controllers: {}; groups: {})",
-        HUMANOID_CONTROLLERS.join(", "),
-        groups.join(", ")
-    )))
-}
-
 /// `"off"`, `"calibrated"` or a number from 0 (off) to 1.
 fn noise(value: &Bound<'_, PyAny>) -> PyResult<Noise> {
     if let Ok(s) = value.cast::<PyString>() {
-        return match s.to_str()? {
-            "off" => Ok(Noise::Off),
-            "calibrated" => Ok(Noise::Calibrated),
-            other => {
-                let shown: String = other.chars().take(40).collect::<String>().escape_debug().to_string();
-                Err(invalid(format!(
-                    "invalid noise `{shown}` (must be \"off\", \"calibrated\" or a number from 0 to 1)"
-                )))
-            }
-        };
+        return controls::parse_noise(s.to_str()?).map_err(py_err);
     }
     if value.is_instance_of::<PyBool>() {
-        return Err(invalid(
-            "invalid noise: a boolean (must be \"off\", \"calibrated\" or a number from 0 to 1)".into(),
-        ));
+        return Err(py_err(controls::noise_type_error(Some("a boolean"))));
     }
-    let scale: f64 = value
-        .extract()
-        .map_err(|_| invalid("invalid noise (must be \"off\", \"calibrated\" or a number from 0 to 1)".into()))?;
-    Ok(if scale == 0.0 { Noise::Off } else { Noise::Scale(scale) })
+    let scale: f64 = value.extract().map_err(|_| py_err(controls::noise_type_error(None)))?;
+    Ok(controls::noise_scale(scale))
 }
 
 /// One line on an action, as the CLI prints it (`speed 1.5 over 1 s`).
@@ -202,7 +172,7 @@ impl Player {
         c2: f64,
         ramp: f64,
     ) -> PyResult<()> {
-        let target = self::target(target)?;
+        let target = controls::parse_target(target).map_err(py_err)?;
         self.apply(py, character, Action::Tonic { target, c1, c2, ramp })
     }
 

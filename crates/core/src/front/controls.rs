@@ -1,0 +1,89 @@
+//! Controls a front receives as text: the target of a tonic change (a group or a
+//! controller) and the noise setting (`off`, `calibrated`, or a relative size).
+//! The ranges themselves are checked by the player ([`crate::player::script`]'s rules).
+
+use super::shown;
+use crate::cpg::HUMANOID_CONTROLLERS;
+use crate::error::{Error, Result};
+use crate::player::script::{Group, Noise, Target, GROUPS, MAX_NOISE};
+
+/// A tonic target named by a front: a group (`hips`, `knees`, `arms`, `pelvis`, `all`)
+/// or a controller of [`HUMANOID_CONTROLLERS`] (exact names).
+pub fn parse_target(name: &str) -> Result<Target> {
+    if let Some(g) = Group::parse(name) {
+        return Ok(Target::Group(g));
+    }
+    if HUMANOID_CONTROLLERS.contains(&name) {
+        return Target::controller(name);
+    }
+    let groups: Vec<&str> = GROUPS.iter().map(|g| g.name()).collect();
+    Err(Error::Invalid(format!(
+        "unknown controller or group `{}` (controllers: {}; groups: {})",
+        shown(name),
+        HUMANOID_CONTROLLERS.join(", "),
+        groups.join(", ")
+    )))
+}
+
+/// What a noise setting may be, for messages.
+pub fn noise_expected() -> String {
+    format!("must be \"off\", \"calibrated\" or a number from 0 to {MAX_NOISE}")
+}
+
+/// A noise setting given as text: `off` or `calibrated`.
+pub fn parse_noise(text: &str) -> Result<Noise> {
+    match text {
+        "off" => Ok(Noise::Off),
+        "calibrated" => Ok(Noise::Calibrated),
+        other => Err(Error::Invalid(format!("invalid noise `{}` ({})", shown(other), noise_expected()))),
+    }
+}
+
+/// A noise setting given as a number: 0 is off, anything else a relative size (its range
+/// is checked when the player applies it).
+pub fn noise_scale(scale: f64) -> Noise {
+    if scale == 0.0 {
+        Noise::Off
+    } else {
+        Noise::Scale(scale)
+    }
+}
+
+/// A noise setting of a type that is neither text nor a number (`kind`, e.g. `a
+/// boolean`), refused with the same message every front gives.
+pub fn noise_type_error(kind: Option<&str>) -> Error {
+    match kind {
+        Some(kind) => Error::Invalid(format!("invalid noise: {kind} ({})", noise_expected())),
+        None => Error::Invalid(format!("invalid noise ({})", noise_expected())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn targets_are_groups_or_controllers() {
+        assert_eq!(parse_target("knees").unwrap(), Target::Group(Group::Knees));
+        assert_eq!(parse_target("hip_l").unwrap(), Target::Controller("hip_l".into()));
+        let err = parse_target("elbow\n").unwrap_err().to_string();
+        assert!(err.starts_with("unknown controller or group `elbow\\n` (controllers: hip_l, "), "{err}");
+        assert!(err.ends_with("groups: hips, knees, arms, pelvis, all)"), "{err}");
+    }
+
+    #[test]
+    fn noise_is_off_calibrated_or_a_size() {
+        assert_eq!(parse_noise("off").unwrap(), Noise::Off);
+        assert_eq!(parse_noise("calibrated").unwrap(), Noise::Calibrated);
+        assert_eq!(noise_scale(0.0), Noise::Off);
+        assert_eq!(noise_scale(0.3), Noise::Scale(0.3));
+        assert_eq!(
+            parse_noise("loud").unwrap_err().to_string(),
+            "invalid noise `loud` (must be \"off\", \"calibrated\" or a number from 0 to 1)"
+        );
+        assert_eq!(
+            noise_type_error(Some("a boolean")).to_string(),
+            "invalid noise: a boolean (must be \"off\", \"calibrated\" or a number from 0 to 1)"
+        );
+    }
+}
