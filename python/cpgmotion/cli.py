@@ -263,6 +263,22 @@ def compare_command(
         print(f"wrote {out}")
 
 
+@app.command("view")
+def view_command(
+    files: Annotated[Optional[list[Path]], typer.Argument(
+        metavar="MODEL.json|CLIP.bvh [BLEND]",
+        help="A clip or model to open first (default: the embedded walk); a second one to blend with.")] = None,
+    port: Annotated[int, typer.Option(help="Port on 127.0.0.1 (0 picks a free one).")] = 0,
+    no_open: Annotated[bool, typer.Option("--no-open", help="Print the URL only; do not open a browser.")] = False,
+) -> None:
+    """Serve the browser viewer (web/dist, built by `make web`) and the files named, until Ctrl-C."""
+    from .view import serve
+
+    if len(files or []) > 2:
+        raise OptionError(f"view takes at most two files (a clip or model, and one to blend with), got {len(files)}")
+    serve(files or [], port, open_browser=not no_open)
+
+
 @app.command("demo")
 def demo_command(
     out: Annotated[Path, typer.Option(help="Folder for the outputs.")] = Path("out"),

@@ -1,0 +1,85 @@
+// ?test: the hooks the browser tests drive the page with (window.cpgTest). Time only
+// moves through step(); the seed is fixed (?seed=N, default 1); every call made on the
+// player is logged so a test can replay it through the Python binding.
+
+/** Plain numbers (JSON-safe) of a typed array. */
+const plain = (array) => Array.from(array);
+
+/** @param {Viewer} viewer  @param {Promise} ready  settles when the first file plays */
+export function installTestHooks(viewer, ready) {
+  const hooks = {
+    /** Resolves once the first clip or model plays (to the state). */
+    ready: ready.then(() => hooks.state()),
+
+    /** Advances `n` frames of `dt` s (default 1/60), poses and draws; returns the time, s. */
+    step(n = 1, dt = 1 / 60) {
+      viewer.step(n, dt);
+      viewer.showMeasuredPeriod();
+      viewer.draw();
+      return viewer.player.time;
+    },
+
+    /** Opens a file's text as if dropped (role "main" or "blend"); resolves to the state. */
+    async loadText(name, text, role = "main") {
+      await viewer.open(name, text, role);
+      viewer.draw();
+      return hooks.state();
+    },
+
+    /** Sets a control as a user would (names: see controls.js; noise also "calibrated"/"off"). */
+    async setSlider(name, value) {
+      await viewer.panel.set(name, value);
+      return hooks.state();
+    },
+
+    /** Presses the push button. */
+    push() {
+      document.getElementById("push").click();
+      return hooks.state();
+    },
+
+    /** The take recorded since the player started, as BVH text (what the export button downloads). */
+    exportTake: () => viewer.takeBvh(),
+
+    /** The model file (JSON) of the main model, or of the blend partner. */
+    modelJson: (role = "main") => (role === "main" ? viewer.main : viewer.partner)?.json ?? null,
+
+    /** What the tests read; pose arrays are plain numbers (doubles, exact). */
+    state() {
+      const player = viewer.player;
+      const main = viewer.main;
+      const text = (id) => document.getElementById(id)?.textContent ?? null;
+      return {
+        clipName: viewer.capture?.name ?? null,
+        modelName: main?.name ?? null,
+        blendName: viewer.partner?.name ?? null,
+        error: viewer.error,
+        errorShown: text("error"),
+        status: text("status"),
+        fitting: viewer.fitting > 0,
+        fitsIn: viewer.fitter.worker ? "worker" : "page",
+        inspect: viewer.capture?.inspect ?? null,
+        modelPeriod: main?.model.period ?? null,
+        report: main?.info.report ?? null,
+        shown: { inspectPeriod: text("inspect-period"), modelPeriod: text("model-period"), verdict: text("verdict") },
+        measuredPeriod: viewer.meter ? viewer.showMeasuredPeriod() : null,
+        measuredFrames: viewer.meter?.frames ?? 0,
+        flexion: main ? viewer.flexion() : null,
+        controls: viewer.panel.values(),
+        seed: viewer.seed,
+        time: player?.time ?? null,
+        frames: viewer.frames ?? 0,
+        captureFrame: viewer.captureFrame ?? null,
+        pose: player && {
+          rotations: plain(player.rotations(0)),
+          root: plain(player.rootPosition(0)),
+          outputs: plain(player.outputs(0)),
+          world: plain(player.worldPositions(0)),
+          drawn: viewer.figures.generated.drawnPositions(),
+        },
+        calls: viewer.calls ?? [],
+      };
+    },
+  };
+  window.cpgTest = hooks;
+}
