@@ -13,7 +13,8 @@ ifdef CI
 export CARGO_TARGET_DIR ?= $(HOME)/.cache/cpgmotion/target
 endif
 
-RUST_SOURCES := $(shell find crates -name '*.rs' -o -name 'Cargo.toml') Cargo.toml Cargo.lock
+RUST_SOURCES := $(shell find crates -path '*/target' -prune -o \( -name '*.rs' -o -name 'Cargo.toml' \) -print) Cargo.toml \
+	Cargo.lock
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
 
 # Tools built from source once per machine (CI too), outside the repository.
@@ -99,17 +100,27 @@ test-python: setup $(STAMPS)/wasm-target $(STAMPS)/web
 test-web: web setup $(STAMPS)/chromium
 	cd web && npm test
 
+# Every benchmark, then docs/benchmarks.md and the README's headline table from them and
+# from the evaluation on the shared clips (issue 7; about 8 minutes). One BLAS thread: on
+# two cores OpenBLAS's threads make the baselines' small solves 100x slower.
+BENCH_OUT := out/bench
 bench: bench-rust bench-python bench-web
+	OPENBLAS_NUM_THREADS=1 $(BIN)/cpgmotion evaluate --out docs/benchmarks.md --readme README.md \
+		--criterion $(BENCH_OUT)/criterion --web-bench $(BENCH_OUT)/web.json --engine-bench $(BENCH_OUT)/engine.json
 
 bench-rust:
-	cargo bench --locked -p cpgmotion-core --bench engine --bench bvh --bench fit
+	rm -rf $(BENCH_OUT)/criterion
+	CRITERION_HOME=$(CURDIR)/$(BENCH_OUT)/criterion cargo bench --locked -p cpgmotion-core \
+		--bench engine --bench bvh --bench fit --bench play
 
 bench-python: setup
-	$(BIN)/cpgmotion bench --json
+	@mkdir -p $(BENCH_OUT)
+	set -o pipefail; $(BIN)/cpgmotion bench --json | tee $(BENCH_OUT)/engine.json
 
 # 100 characters stepped and posed per frame in headless Chromium, wasm beside native.
-bench-web: web $(STAMPS)/chromium
-	cd web && npm run bench
+bench-web: web setup $(STAMPS)/chromium
+	@mkdir -p $(BENCH_OUT)
+	set -o pipefail; cd web && npm run --silent bench | tee ../$(BENCH_OUT)/web.json
 
 # The paper's optimiser comparison, written into docs/optimisers.md (about a minute).
 optimisers: setup

@@ -166,6 +166,8 @@ class Motion:
         ``values``; starts, shape (cycles + 1,), fractional frames of ``values``;
         mean_cycle, shape (100, channels); variability, shape (channels,), RMS over phases of
         the standard deviation across cycles; periodicity; cyclic; reason."""
+    def slice(self, start: int, end: int) -> Motion:
+        """Frames ``start`` to ``end`` (exclusive) as a motion of their own (at least 2)."""
     def to_bvh(self) -> str:
         """BVH text that reads back to the same values."""
 
@@ -213,6 +215,9 @@ class Model:
     def harmonics(self) -> list[int]: ...
     @property
     def controller_names(self) -> list[str]: ...
+    @property
+    def tonics(self) -> list[tuple[float, float]]:
+        """The fitted tonic inputs (c1, c2) of each controller."""
     @property
     def period(self) -> float:
         """The clip's period, s."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -124,6 +125,38 @@ def bench_command(
     for key, value in result.items():
         table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
     Console().print(table)
+
+
+@app.command("evaluate")
+def evaluate_command(
+    out: Annotated[Path, typer.Option(help="The report (markdown); its PNG figures go to benchmarks/ beside it.")] = Path(
+        "docs/benchmarks.md"),
+    mocap: Annotated[Optional[Path], typer.Option(help="The shared motion-capture folder.")] = None,
+    readme: Annotated[Optional[Path], typer.Option(
+        help="A README whose headline section (between benchmarks:headline markers) gets the new table.")] = None,
+    criterion: Annotated[Optional[Path], typer.Option(help="criterion's output folder (CRITERION_HOME).")] = None,
+    web_bench: Annotated[Optional[Path], typer.Option(help="The JSON `npm run bench` printed.")] = None,
+    engine_bench: Annotated[Optional[Path], typer.Option(help="The JSON `cpgmotion bench --json` printed.")] = None,
+) -> None:
+    """Compare cpgmotion with the paper and the baselines (rhythmic DMP, Fourier and naive
+    playback) on the shared clips, and answer the paper's open question on every clip;
+    writes OUT and its figures (a few minutes; run with OPENBLAS_NUM_THREADS=1 for stable
+    baseline fit times)."""
+    from .evaluation import evaluate
+    from .evaluation.clips import MOCAP
+    from .evaluation.measured import criterion_results, read_json
+    from .evaluation.report import update_readme, write
+
+    evaluation = evaluate(mocap or MOCAP, log=lambda line: print(line, file=sys.stderr))
+    write(evaluation, out, criterion_results(criterion) if criterion else [],
+          read_json(web_bench) if web_bench else None, read_json(engine_bench) if engine_bench else None)
+    print(f"wrote {out}")
+    if readme is not None:
+        try:
+            update_readme(evaluation, readme, os.path.relpath(out, readme.parent))
+        except ValueError as e:
+            raise OptionError(str(e)) from None
+        print(f"updated {readme}")
 
 
 @app.command("inspect")
@@ -283,7 +316,8 @@ def view_command(
 def demo_command(
     out: Annotated[Path, typer.Option(help="Folder for the outputs.")] = Path("out"),
 ) -> None:
-    """Simulate the default humanoid network; write humanoid.csv, figure 2 and summary.txt."""
+    """The main job on the embedded walk: inspect, fit and steer it; writes the model, its
+    report, figures 2, 3 and 5, a controlled take and a summary."""
     from .demo import run_demo
 
     demo = run_demo(out)

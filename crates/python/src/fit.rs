@@ -116,6 +116,12 @@ impl Model {
         self.inner.network.controllers.iter().map(|c| c.name.clone()).collect()
     }
 
+    /// The fitted tonic inputs (c1, c2) of each controller.
+    #[getter]
+    fn tonics(&self) -> Vec<(f64, f64)> {
+        self.inner.network.controllers.iter().map(|c| (c.tonic[0], c.tonic[1])).collect()
+    }
+
     /// The clip's period, s.
     #[getter]
     fn period(&self) -> f64 {

@@ -158,6 +158,17 @@ impl Motion {
         Ok(d)
     }
 
+    /// Frames `start` to `end` (exclusive) as a motion of their own; at least 2 frames.
+    fn slice(&self, start: usize, end: usize) -> PyResult<Motion> {
+        let frames = self.inner.frames();
+        if !(start < end && end <= frames && end - start >= 2) {
+            return Err(invalid(format!(
+                "invalid frames {start} to {end} of a {frames}-frame motion (need 0 <= start, start + 2 <= end <= {frames})"
+            )));
+        }
+        Ok(Motion { inner: self.inner.slice(start..end) })
+    }
+
     fn to_bvh(&self) -> String {
         mocap::bvh::write(&self.inner)
     }

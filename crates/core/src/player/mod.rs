@@ -203,7 +203,7 @@ impl Player {
             name: "speed".into(),
             value: factor,
             expected: format!(
-                "this model plays speed factors from {lo:.3} to {hi:.3} (beyond them its network stops oscillating)"
+                "this model plays speed factors from {lo:.3} to {hi:.3}; beyond them its network stops oscillating"
             ),
         })
     }

@@ -1,0 +1,126 @@
+"""The evaluation (issue 7): cpgmotion behind the methods' common face plays the control
+timeline it is given, and the report on a real walk and two other clips holds what the
+issue asks for (provenance, every method, the refused clip's reason, the figures)."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cpgmotion import CpgmotionError, measure_oscillation
+from cpgmotion._native import synthetic_walk
+from cpgmotion.baselines import Push, Timeline
+from cpgmotion.evaluation import evaluate, experiments, report
+from cpgmotion.evaluation.clips import CYCLIC, MOCAP, NON_CYCLIC, WALKS
+from cpgmotion.evaluation.methods import fit_cpgmotion
+
+FPS = 60.0
+
+
+@pytest.fixture(scope="module")
+def walk():
+    """cpgmotion fitted to the embedded walk (no shared clips needed)."""
+    return fit_cpgmotion(synthetic_walk())
+
+
+def period(signal: np.ndarray) -> float:
+    frequency, _, _, _ = measure_oscillation(np.ascontiguousarray(signal), 1 / FPS)
+    return 1 / frequency
+
+
+def test_a_speed_change_in_the_timeline_takes_effect_at_its_time(walk):
+    hip = walk.played.model.role_channel("hip_l")
+    out = walk.played.play(Timeline(speed=[(6.0, 1.5)]), 16.0, FPS)
+    assert out.shape == (960, len(walk.played.model.channel_names))
+    calm = walk.played.play(Timeline(), 16.0, FPS)
+    changed = np.flatnonzero(np.any(out != calm, axis=1))
+    assert changed[0] == round(6.0 * FPS) + 1  # the first frame stepped after the change
+    before, after = period(out[: round(6 * FPS), hip]), period(out[round(10 * FPS):, hip])
+    assert before / after == pytest.approx(1.5, rel=0.01)
+
+
+def test_an_amplitude_change_scales_every_tonic(walk):
+    model = walk.played.model
+    hip = model.role_channel("hip_l")
+    out = walk.played.play(Timeline(amplitude=[(4.0, 1.2)]), 16.0, FPS)
+    a = measure_oscillation(np.ascontiguousarray(out[: round(4 * FPS), hip]), 1 / FPS)[1]
+    b = measure_oscillation(np.ascontiguousarray(out[round(10 * FPS):, hip]), 1 / FPS)[1]
+    # The controllers' amplitude grows 1.2x by homogeneity; the conversion reshapes it.
+    assert 1.1 < b / a < 1.35
+
+
+def test_a_push_on_a_channel_pushes_its_driving_controller(walk):
+    model = walk.played.model
+    knee = model.role_channel("knee_l")
+    pushed = walk.played.play(Timeline(pushes=[Push(3.0, knee, 0.5)]), 6.0, FPS)
+    calm = walk.played.play(Timeline(), 6.0, FPS)
+    moved = np.flatnonzero(np.abs(pushed - calm).max(axis=0) > 0)
+    drivers = set(np.asarray(model.drivers)[moved])
+    assert drivers <= {"knee_l"} and knee in moved  # only what the left knee drives, at once
+    assert np.all(pushed[: round(3 * FPS) + 1] == calm[: round(3 * FPS) + 1])
+
+
+def test_the_skate_of_naive_playback_scales_with_its_rate(walk):
+    motion = synthetic_walk()
+    skate = experiments.foot_speeds(motion, walk.played.model)
+    assert skate["naive playback 1.5x"] == pytest.approx(1.5 * skate["capture"], rel=1e-12)
+    # The embedded walk plants its feet by construction: slides are small against its
+    # forward speed (about 1.3 m/s).
+    assert skate["capture"] < 0.1
+
+
+@pytest.mark.skipif(not MOCAP.is_dir(), reason=f"no motion capture at {MOCAP}")
+def test_the_report_holds_every_method_the_refusal_and_the_figures(tmp_path):
+    evaluation = evaluate(MOCAP, walks=WALKS[:1], clips=(CYCLIC[5], NON_CYCLIC[0]))
+    out = tmp_path / "benchmarks.md"
+    report.write(evaluation, out)
+    text = out.read_text()
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                            cwd=Path(__file__).parent).stdout.strip()
+    assert re.search(rf"Measured \d{{4}}-\d\d-\d\d \d\d:\d\d UTC on .+ commit {commit}", text)
+    headline = text.split("## Headline")[1].split("## ")[0]
+    for method in ("cpgmotion", "DMP N=16", "Fourier H=8", "naive playback", "the paper"):
+        assert f"| {method}" in headline
+    assert "refused: the clip is not cyclic" in text
+    for png in ("fit_error", "jerk", "recovery", "open_question"):
+        assert (tmp_path / "benchmarks" / f"{png}.png").stat().st_size > 10_000
+    h = evaluation.headline[0]
+    # At equal parameters the conversion fits the walk as well as the best Fourier series
+    # (within 10% or 0.05 degree), and far better than the DMP.
+    cpg, fourier, dmp = (h.fit_error[f][17][0] for f in ("cpgmotion", "Fourier", "DMP"))
+    assert cpg <= max(1.1 * fourier, fourier + 0.05) and cpg < dmp
+    assert h.speed["cpgmotion"].flexion.ratio <= 2.0
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# x\n\nbefore\n{report.README_START}\nold table\n{report.README_END}\nafter\n")
+    report.update_readme(evaluation, readme, "docs/benchmarks.md")
+    updated = readme.read_text()
+    assert "old table" not in updated and updated.startswith("# x\n\nbefore\n") and updated.endswith("after\n")
+    assert headline.strip().splitlines()[-1] in updated  # the paper's row, as in the report
+    readme.write_text("no markers")
+    with pytest.raises(ValueError, match="no <!-- benchmarks:headline:start -->"):
+        report.update_readme(evaluation, readme, "docs/benchmarks.md")
+    march = evaluation.answers[0]
+    assert march.verdict == "fitted" and all(c.stable and c.smooth for c in march.controls.values())
+
+
+def test_evaluate_refuses_a_missing_mocap_folder(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "evaluate", "--mocap", str(tmp_path / "none"),
+                             "--out", str(tmp_path / "b.md")], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [
+        f"error: {tmp_path / 'none'}: the shared motion-capture folder is missing (expected ../shared/mocap)"]
+
+
+@pytest.mark.skipif(not MOCAP.is_dir(), reason=f"no motion capture at {MOCAP}")
+def test_the_jumping_jacks_window_of_the_exercise_clip_is_cyclic():
+    jacks = next(c for c in CYCLIC if c.kind == "jumping jacks")
+    motion = jacks.load(MOCAP)
+    assert motion.frames == round(3.8 * motion.fps)
+    summary = motion.inspect()
+    # SOURCES.md: about 3.5 cycles of jumping jacks, an arm period of about 1.1 s.
+    assert summary["cyclic"] and summary["period"] == pytest.approx(1.1, abs=0.05)
+    with pytest.raises(CpgmotionError, match=r"invalid frames 5 to 3 of a 456-frame motion"):
+        motion.slice(5, 3)
