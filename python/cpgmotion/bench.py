@@ -107,14 +107,26 @@ def fit_benchmark(repeats: int = 5) -> dict[str, float]:
     return out
 
 
+#: What makes the figures: a change here makes a figure's commit not the whole story.
+CODE = ("crates", "python", "web", "Makefile", "Cargo.lock", "pyproject.toml", "requirements.lock")
+
+
 def provenance() -> str:
     """One line saying when, where and from which commit a figure was made."""
     import datetime
     import subprocess
 
+    here = Path(__file__).resolve().parent
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                                cwd=Path(__file__).resolve().parent, check=True, timeout=10).stdout.strip()
+                                cwd=here, check=True, timeout=10).stdout.strip()
+        # Figures made from uncommitted code must not pass for the commit's (the documents
+        # the figures are written into do not count).
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", *CODE],
+                               capture_output=True, text=True, cwd=here.parents[1], check=True,
+                               timeout=10).stdout.strip()
+        if dirty:
+            commit += " with uncommitted changes"
     except (OSError, subprocess.SubprocessError):
         commit = "unknown"
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
