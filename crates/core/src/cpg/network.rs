@@ -170,6 +170,18 @@ impl<T: Lane> Engine<T> {
         Ok(ControllerState::from_array(self.state[r].unpack().map(|var| var.get(l))))
     }
 
+    /// (theta, dtheta) of every controller of character `ch`, into `out` (shape (n,)):
+    /// what a pose needs, without unpacking the neurons.
+    fn read_joints(&self, ch: usize, out: &mut [(f64, f64)]) -> Result<()> {
+        self.check(ch, 0)?;
+        let (r, l) = self.record(ch, 0);
+        for (o, vars) in out.iter_mut().zip(&self.state[r..r + self.n()]) {
+            let (theta, dtheta) = T::unpair(vars.joint);
+            *o = (theta.get(l), dtheta.get(l));
+        }
+        Ok(())
+    }
+
     fn write_state(&mut self, ch: usize, ctrl: usize, st: ControllerState) {
         let (r, l) = self.record(ch, ctrl);
         let mut vars = self.state[r].unpack();
@@ -352,6 +364,20 @@ impl NetworkBatch {
         self.inner.set_state(ch, ctrl, state)
     }
 
+    /// (theta, dtheta) of controller `ctrl` of character `ch`.
+    pub fn joint_state(&self, ch: usize, ctrl: usize) -> Result<(f64, f64)> {
+        self.inner.check(ch, ctrl)?;
+        let (r, l) = self.inner.record(ch, ctrl);
+        let (theta, dtheta) = <BatchLane as Lane>::unpair(self.inner.state[r].joint);
+        Ok((theta.get(l), dtheta.get(l)))
+    }
+
+    /// (theta, dtheta) of every controller of character `ch`, written into `out`
+    /// (shape (n_controllers,); a longer `out` keeps its tail).
+    pub fn joint_states(&self, ch: usize, out: &mut [(f64, f64)]) -> Result<()> {
+        self.inner.read_joints(ch, out)
+    }
+
     /// Current value of a runtime control of one character.
     pub fn control(&self, ch: usize, ctrl: usize, control: Control) -> Result<f64> {
         self.inner.control(ch, ctrl, control)
@@ -372,7 +398,7 @@ impl NetworkBatch {
         inner.check(ch, ctrl)?;
         validate_control(&inner.params.controllers[ctrl].name, Control::Damping, damping, inner.params.dt)?;
         let effective = damping - warp;
-        if !(effective.abs() * inner.params.dt <= MAX_DT_TIMES_OMEGA) {
+        if effective.is_nan() || effective.abs() * inner.params.dt > MAX_DT_TIMES_OMEGA {
             return Err(Error::InvalidParameter {
                 name: format!("time warp of controller {}", inner.params.controllers[ctrl].name),
                 value: warp,

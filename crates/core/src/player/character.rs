@@ -48,6 +48,11 @@ impl Ramp {
         }
     }
 
+    /// Whether the value stays constant from `t` on.
+    pub fn done(&self, t: f64) -> bool {
+        t >= self.end
+    }
+
     /// From its value at `now` to `to` over `duration` s.
     pub fn retarget(&mut self, now: f64, to: f64, duration: f64) {
         *self = Ramp { from: self.at(now), to, start: now, end: now + duration.max(0.0) };
@@ -160,6 +165,9 @@ pub struct Character {
     pub written_omega: f64,
     /// The network's controls still need writing (noise just turned off).
     pub dirty: bool,
+    /// Every control has reached what was asked and no ramp is running: [`follow`](Self::follow)
+    /// has nothing to do until a control is asked again (which clears it).
+    pub settled: bool,
     /// Per joint, the sign given to the second model's rotation while blending (empty
     /// when not blending), shape (n_joints,).
     pub blend_signs: Vec<f64>,
@@ -183,6 +191,7 @@ impl Character {
             gains: vec![1.0; tonic.len()],
             written_omega: omega,
             dirty: false,
+            settled: true,
             blend_signs: Vec::new(),
         }
     }
@@ -190,6 +199,13 @@ impl Character {
     /// Moves the smoothed controls one tick toward what is asked at time `t`; returns
     /// whether any changed (a settled character's network controls need no writing).
     pub fn follow(&mut self, t: f64, alpha: f64, tick: f64) -> bool {
+        let changed = !self.settled && self.follow_controls(t, alpha, tick);
+        changed || self.variation.scale != 0.0 || self.dirty
+    }
+
+    /// One tick of every control's filter; whether any moved. Marks the character
+    /// settled when none did and no ramp is running.
+    fn follow_controls(&mut self, t: f64, alpha: f64, tick: f64) -> bool {
         let mut changed = self.speed_now.follow(self.speed.at(t), alpha);
         for (now, asked) in self.tonic_now.iter_mut().zip(&self.tonic) {
             changed |= now[0].follow(asked[0].at(t), alpha);
@@ -201,6 +217,8 @@ impl Character {
             let tc = tc.max(MIN_BLEND_TIME_CONSTANT);
             changed |= self.blend_now.follow(weight, 1.0 - math::exp(-3.0 * tick / tc));
         }
-        changed || self.variation.scale != 0.0 || self.dirty
+        let ramping = !(self.speed.done(t) && self.tonic.iter().all(|[c1, c2]| c1.done(t) && c2.done(t)));
+        self.settled = !changed && !ramping;
+        changed
     }
 }

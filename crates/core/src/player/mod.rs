@@ -212,6 +212,11 @@ impl Player {
     pub fn apply(&mut self, ch: usize, action: &Action) -> Result<()> {
         self.check_character(ch)?;
         let now = self.time();
+        if matches!(action, Action::Speed { .. } | Action::Tonic { .. } | Action::Blend { .. }) {
+            // Checked below; a refused control leaves the filters as they were, so
+            // waking them costs one idle tick at most.
+            self.characters[ch].settled = false;
+        }
         match action {
             Action::Speed { factor, ramp } => {
                 script::check_speed(*factor)?;
@@ -399,12 +404,12 @@ impl Player {
         let w = self.characters[ch].blend_now.0;
         let gains = &self.characters[ch].gains;
         let conv = &self.rigs[0].conversions[c];
-        let st = self.network.state(ch, conv.controller)?;
-        let mut q = conv.apply(st.theta, st.dtheta, omega, gains[conv.controller]);
+        let (theta, dtheta) = self.network.joint_state(ch, conv.controller)?;
+        let mut q = conv.apply(theta, dtheta, omega, gains[conv.controller]);
         if let Some(b) = self.rigs.get(1).filter(|_| w > 0.0) {
             let conv = &b.conversions[c];
-            let st = self.network.state(ch, conv.controller)?;
-            q = (1.0 - w) * q + w * conv.apply(st.theta, st.dtheta, omega, gains[conv.controller]);
+            let (theta, dtheta) = self.network.joint_state(ch, conv.controller)?;
+            q = (1.0 - w) * q + w * conv.apply(theta, dtheta, omega, gains[conv.controller]);
         }
         Ok(q)
     }
@@ -421,10 +426,11 @@ impl Player {
         let mut states = [(0.0, 0.0); MAX_CONTROLLERS];
         let mut states_b = [(0.0, 0.0); MAX_CONTROLLERS];
         let blending = self.rigs.len() > 1 && w > 0.0;
-        for i in 0..n {
-            let st = self.network.state(ch, i)?;
+        let mut joints = [(0.0, 0.0); MAX_CONTROLLERS];
+        self.network.joint_states(ch, &mut joints[..n])?;
+        for (i, &(theta, dtheta)) in joints[..n].iter().enumerate() {
             let g = 1.0 / self.characters[ch].gains[i];
-            let (theta, velocity) = (st.theta * g, st.dtheta * g / omega);
+            let (theta, velocity) = (theta * g, dtheta * g / omega);
             let k = self.rigs[0].inverse_scale[i];
             states[i] = (theta * k, velocity * k);
             if blending {
