@@ -422,6 +422,13 @@ fn a_take_has_the_clips_skeleton_and_reads_back() {
     let late = Script::parse("[[event]]\ntime = 1\nspeed = 1.2\n\n[[event]]\ntime = 9\nspeed = 1\n").unwrap();
     let err = record_take(&mut Player::new(model, None, 1, 0).unwrap(), &late, 3.0, 30.0).unwrap_err().to_string();
     assert!(err.starts_with("line 5: event at 9 s is after the end of the take at 3 s"), "{err}");
+    // An event at the very end comes after the last frame (3 s at 30 fps: 2.9667 s).
+    let at_end = Script::parse("[[event]]\ntime = 3\nspeed = 1.2\n").unwrap();
+    let err = record_take(&mut Player::new(model, None, 1, 0).unwrap(), &at_end, 3.0, 30.0).unwrap_err().to_string();
+    assert_eq!(
+        err,
+        "line 1: event at 3 s comes after the take's last frame at 2.9667 s (3 s at 30 fps): it would never act"
+    );
     for (d, fps) in [(0.0, 30.0), (f64::NAN, 30.0), (1.0, 0.0), (1.0, 1e6)] {
         assert!(record_take(&mut Player::new(model, None, 1, 0).unwrap(), &Script::default(), d, fps).is_err());
     }

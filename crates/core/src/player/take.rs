@@ -145,6 +145,18 @@ pub fn record_take(player: &mut Player, script: &Script, duration: f64, fps: f64
     let mut recorder = TakeRecorder::new(player.model().skeleton.clone(), fps)?;
     script.validate_duration(duration)?;
     let frames = (duration * fps).round().max(1.0) as usize;
+    // An event between the last frame and the end would be accepted and never act.
+    let last = (frames - 1) as f64 / fps;
+    if let Some(e) = script.events.iter().find(|e| e.time > last + 1e-9) {
+        return Err(Error::Parse {
+            line: e.line,
+            message: format!(
+                "event at {} s comes after the take's last frame at {last:.4} s ({duration} s at {fps} fps): \
+                 it would never act",
+                e.time
+            ),
+        });
+    }
     recorder.reserve(frames);
     let mut next_event = 0;
     for f in 0..frames {
