@@ -105,18 +105,13 @@ class PushRecovery:
 def push_recovery(fitted: Fitted, channels: Channels, duration: float = 40.0) -> PushRecovery:
     """Half the amplitude on the left hip's flexion channel at :data:`CHANGE` s, against
     the same run unpushed (the metric's orbit reference)."""
-    from ..metrics.recovery import _orbit_distance
-
     hip = channels.flexion[0]
     calm = fitted.played.play(Timeline(), duration, FPS)[:, channels.flexion]
     pushed = fitted.played.play(Timeline(pushes=[Push(CHANGE, hip, PUSH_SIZE)]), duration, FPS)[:, channels.flexion]
     r = recovery(pushed, calm, FPS, fitted.period, CHANGE)
     length = round(fitted.period * FPS)
-    amplitude = 0.5 * np.ptp(calm[-length:], axis=0)
-    distance = _orbit_distance(pushed / amplitude, calm / amplitude, math.ceil(CHANGE * FPS - 1e-9), FPS,
-                               fitted.period)
-    whole = len(distance) // length
-    per_cycle = np.asarray(distance[: whole * length]).reshape(whole, length).max(axis=1)
+    whole = len(r.deviation) // length
+    per_cycle = r.deviation[: whole * length].reshape(whole, length).max(axis=1)
     return PushRecovery(r.cycles, r.peak, per_cycle)
 
 

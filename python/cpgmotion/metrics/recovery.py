@@ -31,7 +31,7 @@ alignment, pushed on unpushed, minus the reference channel's).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
@@ -66,12 +66,16 @@ class Recovery:
     shift : float or None
         ``"aligned"`` only: delta, s, wrapped to (-period / 2, period / 2]; at the end
         the pushed run plays the unpushed one ``shift`` s ahead (its lasting phase shift).
+    deviation : array or None
+        The worst channel's deviation at each frame from the push on, in multiples of its
+        amplitude (what ``cycles`` and ``peak`` are read from), shape (frames after the push,).
     """
 
     cycles: float
     seconds: float
     peak: float
     shift: float | None = None
+    deviation: FloatArray | None = field(default=None, compare=False, repr=False)
 
 
 def _runs(pushed: npt.ArrayLike, unpushed: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
@@ -144,7 +148,8 @@ def recovery(
     outside = np.flatnonzero(deviation > tolerance)
     back = first if len(outside) == 0 else first + int(outside[-1]) + 1
     seconds = max(back / fps - push_time, 0.0) if back < last else math.inf
-    return Recovery(seconds / period, seconds, float(deviation.max()), None if shift is None else _wrap(shift, period))
+    return Recovery(seconds / period, seconds, float(deviation.max()), None if shift is None else _wrap(shift, period),
+                    deviation)
 
 
 def _phase_plane(x: FloatArray, fps: float, w: float) -> FloatArray:

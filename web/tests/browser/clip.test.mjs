@@ -6,33 +6,23 @@ import assert from "node:assert/strict";
 import { mkdtemp, readFile, rm, writeFile } from "node:fs/promises";
 import { tmpdir } from "node:os";
 import { basename, join } from "node:path";
-import { after, before, describe, test } from "node:test";
-import { NO_MOCAP, cli, hook, launchBrowser, mocapClip, openViewer, startServer } from "./harness.mjs";
+import { before, describe, test } from "node:test";
+import { NO_MOCAP, cli, hook, launchBrowser, mocapClip, openViewer, startServer, viewerSession } from "./harness.mjs";
 
 const WALK = mocapClip("walk/cmu_02_01_walk.bvh");
 
 describe("a real clip", { skip: WALK ? false : NO_MOCAP }, () => {
-  let server;
-  let browser;
-  let viewer;
+  const session = viewerSession(WALK ? [WALK] : []);
   let inspected;
 
-  before(async () => {
-    server = await startServer([WALK]);
-    browser = await launchBrowser();
-    viewer = await openViewer(browser.context, server.url);
+  before(() => {
     const result = cli("inspect", WALK, "--json");
     assert.equal(result.status, 0, result.stderr);
     inspected = JSON.parse(result.stdout);
   });
 
-  after(async () => {
-    await browser?.close();
-    await server?.stop();
-  });
-
   test("opens first, fits in the page, and shows the period of cpgmotion inspect (0.5%)", async (t) => {
-    const { state, errors } = viewer;
+    const { state, errors } = session.viewer;
     assert.equal(state.clipName, basename(WALK));
     assert.equal(state.error, "");
     assert.deepEqual(state.inspect.segment, inspected.segment);
@@ -53,18 +43,18 @@ describe("a real clip", { skip: WALK ? false : NO_MOCAP }, () => {
 
   test("speed 1.5 shortens the measured period of the generated motion 1.5 times (2%)", async (t) => {
     const dt = 1 / 240; // fine frames: the period is measured to a fraction of a frame
-    await hook(viewer.page, "step", 2 * 240, dt); // settle, then fill the 6 s window
-    await hook(viewer.page, "step", 6 * 240, dt);
-    const normal = await hook(viewer.page, "state");
-    await hook(viewer.page, "setSlider", "speed", 1.5);
-    await hook(viewer.page, "step", 8 * 240, dt); // the speed filter settles within 2 s
-    const fast = await hook(viewer.page, "state");
+    await hook(session.viewer.page, "step", 2 * 240, dt); // settle, then fill the 6 s window
+    await hook(session.viewer.page, "step", 6 * 240, dt);
+    const normal = await hook(session.viewer.page, "state");
+    await hook(session.viewer.page, "setSlider", "speed", 1.5);
+    await hook(session.viewer.page, "step", 8 * 240, dt); // the speed filter settles within 2 s
+    const fast = await hook(session.viewer.page, "state");
     assert.equal(fast.controls.speed, 1.5);
     assert.ok(Math.abs(normal.measuredPeriod / normal.modelPeriod - 1) < 0.02, `at speed 1: ${normal.measuredPeriod}`);
     const ratio = normal.measuredPeriod / fast.measuredPeriod;
     assert.ok(Math.abs(ratio / 1.5 - 1) < 0.02, `periods ${normal.measuredPeriod} and ${fast.measuredPeriod}: ratio ${ratio}`);
     t.diagnostic(`measured ${normal.measuredPeriod.toFixed(5)} s at 1x, ${fast.measuredPeriod.toFixed(5)} s at 1.5x: ratio ${ratio.toFixed(5)}`);
-    await hook(viewer.page, "setSlider", "speed", 1);
+    await hook(session.viewer.page, "setSlider", "speed", 1);
   });
 
   test("a malformed file shows the core's error; the clip keeps playing", async () => {
@@ -72,31 +62,31 @@ describe("a real clip", { skip: WALK ? false : NO_MOCAP }, () => {
     const lines = text.split("\n");
     const motion = lines.findIndex((l) => l.startsWith("Frame Time"));
     lines[motion + 3] = lines[motion + 3].replace(/^\S+/, "abc"); // a frame value that is not a number
-    const before = await hook(viewer.page, "step", 1);
-    const beforeState = await hook(viewer.page, "state");
-    const state = await hook(viewer.page, "loadText", "broken.bvh", lines.join("\n"));
+    const before = await hook(session.viewer.page, "step", 1);
+    const beforeState = await hook(session.viewer.page, "state");
+    const state = await hook(session.viewer.page, "loadText", "broken.bvh", lines.join("\n"));
     assert.equal(state.error, `broken.bvh:${motion + 4}: channel value is not a number: 'abc'`);
     assert.equal(state.error.split("\n").length, 1);
     assert.equal(state.errorShown, state.error);
     assert.equal(state.clipName, basename(WALK));
-    const t = await hook(viewer.page, "step", 30);
-    const after = await hook(viewer.page, "state");
+    const t = await hook(session.viewer.page, "step", 30);
+    const after = await hook(session.viewer.page, "state");
     assert.ok(t > before + 0.49, `time ${before} -> ${t}`);
     assert.notDeepEqual(after.pose.rotations, beforeState.pose.rotations);
     // A clip that parses but is not cyclic: the core's reason, and still the same clip.
     const still = lines.slice(0, motion + 1).concat(Array(300).fill(lines[motion + 1]));
     still[motion - 1] = "Frames: 300";
-    const refused = await hook(viewer.page, "loadText", "still.bvh", still.join("\n"));
+    const refused = await hook(session.viewer.page, "loadText", "still.bvh", still.join("\n"));
     assert.match(refused.error, /^still\.bvh: .*(not cyclic|static)/);
     assert.equal(refused.clipName, basename(WALK));
-    assert.deepEqual(viewer.errors, []);
+    assert.deepEqual(session.viewer.errors, []);
   });
 
   test("the exported take is BVH that cpgmotion inspect reads", async () => {
-    const state = await hook(viewer.page, "loadText", basename(WALK), await readFile(WALK, "utf8"));
+    const state = await hook(session.viewer.page, "loadText", basename(WALK), await readFile(WALK, "utf8"));
     assert.equal(state.frames, 0);
-    await hook(viewer.page, "step", 4 * 60);
-    const take = await hook(viewer.page, "exportTake");
+    await hook(session.viewer.page, "step", 4 * 60);
+    const take = await hook(session.viewer.page, "exportTake");
     const folder = await mkdtemp(join(tmpdir(), "cpgmotion-take-"));
     try {
       const path = join(folder, "take.bvh");
@@ -119,7 +109,7 @@ describe("a real clip", { skip: WALK ? false : NO_MOCAP }, () => {
     const second = { server: null, browser: null };
     try {
       const modelPath = join(folder, "walk-model.json");
-      await writeFile(modelPath, await hook(viewer.page, "modelJson", "main"));
+      await writeFile(modelPath, await hook(session.viewer.page, "modelJson", "main"));
       second.server = await startServer([modelPath, stride]);
       second.browser = await launchBrowser();
       const opened = await openViewer(second.browser.context, second.server.url);
@@ -127,7 +117,7 @@ describe("a real clip", { skip: WALK ? false : NO_MOCAP }, () => {
       assert.equal(opened.state.modelName, "walk-model.json");
       assert.equal(opened.state.inspect, null); // a model file brings no capture
       assert.equal(opened.state.blendName, basename(stride));
-      assert.equal(opened.state.modelPeriod, viewer.state.modelPeriod);
+      assert.equal(opened.state.modelPeriod, session.viewer.state.modelPeriod);
       await hook(opened.page, "setSlider", "blend", 1);
       await hook(opened.page, "step", 60);
       const state = await hook(opened.page, "state");

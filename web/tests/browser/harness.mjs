@@ -6,6 +6,7 @@ import { existsSync } from "node:fs";
 import { mkdtemp, rm } from "node:fs/promises";
 import { tmpdir } from "node:os";
 import { dirname, join, resolve } from "node:path";
+import { after, before } from "node:test";
 import { fileURLToPath } from "node:url";
 import { chromium } from "playwright-core";
 
@@ -103,6 +104,25 @@ export async function openViewer(context, url, query = "?test") {
   if (failed) throw new Error(failed);
   const state = await page.evaluate(() => window.cpgTest.ready);
   return { page, errors, state };
+}
+
+/**
+ * Registers, in the current test file or describe block, hooks that start `cpgmotion view`
+ * on `files`, a browser and the viewer page before its tests and stop them after.
+ * @returns {{server, browser, viewer}} filled in by the before hook
+ */
+export function viewerSession(files = []) {
+  const session = { server: null, browser: null, viewer: null };
+  before(async () => {
+    session.server = await startServer(files);
+    session.browser = await launchBrowser();
+    session.viewer = await openViewer(session.browser.context, session.server.url);
+  });
+  after(async () => {
+    await session.browser?.close();
+    await session.server?.stop();
+  });
+  return session;
 }
 
 /** The page's hooks: `hook(page, "step", 60, 1/60)` runs window.cpgTest.step(60, 1/60) there. */

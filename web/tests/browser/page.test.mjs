@@ -2,23 +2,10 @@
 // something (pixel variance of a screenshot), draws the core's pose, and refuses files
 // over the size limit before reading them.
 import assert from "node:assert/strict";
-import { after, before, test } from "node:test";
-import { hook, launchBrowser, openViewer, startServer } from "./harness.mjs";
+import { test } from "node:test";
+import { hook, viewerSession } from "./harness.mjs";
 
-let server;
-let browser;
-let viewer;
-
-before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-  viewer = await openViewer(browser.context, server.url);
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const session = viewerSession();
 
 /** Variance of the grey levels of a PNG screenshot (0..255 squared), decoded by the browser. */
 function pixelVariance(page, png) {
@@ -43,7 +30,7 @@ function pixelVariance(page, png) {
 }
 
 test("the page starts on the embedded walk, fitted in the page, with no console errors", async () => {
-  const { state, errors } = viewer;
+  const { state, errors } = session.viewer;
   assert.equal(state.clipName, "embedded walk (synthetic)");
   assert.equal(state.error, "");
   assert.equal(state.fitsIn, "worker"); // the page's thread stays free while fitting
@@ -54,25 +41,25 @@ test("the page starts on the embedded walk, fitted in the page, with no console 
   assert.equal(state.shown.modelPeriod, `${state.modelPeriod.toFixed(4)} s`);
   assert.match(state.shown.verdict, /^cyclic: periodicity/);
   assert.equal(state.pose.rotations.length, 4 * (state.pose.world.length / 3));
-  await hook(viewer.page, "step", 90);
+  await hook(session.viewer.page, "step", 90);
   assert.deepEqual(errors, []);
 });
 
 test("the canvas is not blank: a screenshot's pixel variance is well above a flat image's", async (t) => {
-  await hook(viewer.page, "step", 30);
-  const png = await viewer.page.locator("#scene").screenshot();
-  const variance = await pixelVariance(viewer.page, png);
+  await hook(session.viewer.page, "step", 30);
+  const png = await session.viewer.page.locator("#scene").screenshot();
+  const variance = await pixelVariance(session.viewer.page, png);
   // A flat background has variance 0; the floor grid alone gives a little, the figures more.
   assert.ok(variance > 20, `pixel variance ${variance.toFixed(2)}`);
   t.diagnostic(`pixel variance ${variance.toFixed(1)}`);
-  assert.deepEqual(viewer.errors, []);
+  assert.deepEqual(session.viewer.errors, []);
 });
 
 test("the figure drawn is the core's pose: three.js joint positions equal worldPositions", async () => {
   for (const inPlace of [true, false]) {
-    await hook(viewer.page, "setSlider", "inPlace", inPlace);
-    await hook(viewer.page, "step", 37);
-    const { pose } = await hook(viewer.page, "state");
+    await hook(session.viewer.page, "setSlider", "inPlace", inPlace);
+    await hook(session.viewer.page, "step", 37);
+    const { pose } = await hook(session.viewer.page, "state");
     const height = Math.max(...pose.world.filter((_, i) => i % 3 === 1)) - Math.min(...pose.world.filter((_, i) => i % 3 === 1));
     const worst = Math.max(...pose.world.map((w, i) => Math.abs(w - pose.drawn[i])));
     assert.ok(worst < 1e-9 * height, `in place ${inPlace}: drawn joints off by ${worst} (height ${height})`);
@@ -80,17 +67,17 @@ test("the figure drawn is the core's pose: three.js joint positions equal worldP
 });
 
 test("a file over 64 MiB is refused before it is read, and the walk keeps playing", async () => {
-  const before = await hook(viewer.page, "state");
+  const before = await hook(session.viewer.page, "state");
   // Dropped on the view as a user would; a sparse 65 MiB file of zeros.
-  await viewer.page.evaluate(() => {
+  await session.viewer.page.evaluate(() => {
     const file = new File([new Uint8Array(65 * 2 ** 20)], "huge.bvh");
     const transfer = new DataTransfer();
     transfer.items.add(file);
     document.getElementById("view").dispatchEvent(new DragEvent("drop", { dataTransfer: transfer, bubbles: true }));
   });
-  await viewer.page.waitForFunction(() => document.getElementById("error").textContent !== "");
-  await hook(viewer.page, "step", 20);
-  const after = await hook(viewer.page, "state");
+  await session.viewer.page.waitForFunction(() => document.getElementById("error").textContent !== "");
+  await hook(session.viewer.page, "step", 20);
+  const after = await hook(session.viewer.page, "state");
   assert.equal(after.error, "huge.bvh: 65.0 MiB, over the viewer's limit of 64 MiB (not read)");
   assert.equal(after.errorShown, after.error);
   assert.equal(after.clipName, before.clipName);
@@ -99,20 +86,20 @@ test("a file over 64 MiB is refused before it is read, and the walk keeps playin
 });
 
 test("a bad control value is reported in the page, not thrown", async () => {
-  await assert.rejects(hook(viewer.page, "setSlider", "speed", 7), /control "speed" cannot take 7/);
-  await hook(viewer.page, "setSlider", "pushTheta", 9);
-  const state = await hook(viewer.page, "push");
+  await assert.rejects(hook(session.viewer.page, "setSlider", "speed", 7), /control "speed" cannot take 7/);
+  await hook(session.viewer.page, "setSlider", "pushTheta", 9);
+  const state = await hook(session.viewer.page, "push");
   assert.equal(state.error, "invalid push theta: 9 (must be finite, from -5 to 5)");
   assert.equal(state.errorShown, state.error);
 });
 
 test("live mode (no ?test) plays on animation frames: the measured period appears and matches the model's", async () => {
-  const page = await browser.context.newPage();
+  const page = await session.browser.context.newPage();
   const errors = [];
   page.on("console", (message) => message.type() === "error" && errors.push(message.text()));
   page.on("pageerror", (error) => errors.push(error.message));
   try {
-    await page.goto(server.url);
+    await page.goto(session.server.url);
     // The window needs a few cycles of the 1.1 s walk before the core finds a period.
     await page.waitForFunction(() => /^\d/.test(document.getElementById("measured-period").textContent), null, { timeout: 30_000 });
     const [measured, model] = await page.evaluate(() =>

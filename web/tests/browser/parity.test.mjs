@@ -4,8 +4,8 @@
 import assert from "node:assert/strict";
 import { readFile } from "node:fs/promises";
 import { basename } from "node:path";
-import { after, before, test } from "node:test";
-import { NO_MOCAP, bitsOf, hook, launchBrowser, mocapClip, openViewer, python, startServer } from "./harness.mjs";
+import { test } from "node:test";
+import { NO_MOCAP, bitsOf, hook, mocapClip, python, viewerSession } from "./harness.mjs";
 
 /** Replays the page's player calls in cpgmotion._native.Player; the pose's doubles as hex bits. */
 const REPLAY = String.raw`
@@ -35,20 +35,7 @@ from cpgmotion import fit, read_bvh
 print(json.dumps(fit(read_bvh(json.load(sys.stdin))).to_json()))
 `;
 
-let server;
-let browser;
-let viewer;
-
-before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-  viewer = await openViewer(browser.context, server.url);
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const session = viewerSession();
 
 /** The page's pose now against the Python binding's after the same calls. */
 async function comparePoses(page) {
@@ -74,7 +61,7 @@ async function comparePoses(page) {
 }
 
 test("the page's pose equals the native one bit for bit under tonic, noise, a push and other frame rates", async () => {
-  const { page } = viewer;
+  const { page } = session.viewer;
   await hook(page, "step", 45);
   await hook(page, "setSlider", "hips.c1", 1.2);
   await hook(page, "setSlider", "hips.c2", 0.85);
@@ -92,11 +79,11 @@ test("the page's pose equals the native one bit for bit under tonic, noise, a pu
   const methods = new Set(state.calls.map(([m]) => m));
   for (const m of ["advance", "setTonic", "setNoise", "push"]) assert.ok(methods.has(m), `no ${m} in the log`);
   assert.ok(state.time > 5, `time ${state.time}`);
-  assert.deepEqual(viewer.errors, []);
+  assert.deepEqual(session.viewer.errors, []);
 });
 
 test("the page's pose equals the native one bit for bit after speed changes", async () => {
-  const { page } = viewer;
+  const { page } = session.viewer;
   // Speeds between the player's calibrated ones (2^(k/8)) are interpolated in log speed.
   for (const speed of [1.37, 0.8, 2, 1.05]) {
     await hook(page, "setSlider", "speed", speed);
@@ -111,7 +98,7 @@ const WALK = mocapClip("walk/cmu_02_01_walk.bvh");
 const STRIDE = mocapClip("march/cmu_08_07_walk_exaggerated_stride.bvh");
 
 test("a real clip's fit in the page is the native fit, and its blend plays the same bits", { skip: WALK && STRIDE ? false : NO_MOCAP }, async () => {
-  const { page } = viewer;
+  const { page } = session.viewer;
   const loaded = await hook(page, "loadText", basename(WALK), await readFile(WALK, "utf8"));
   assert.equal(loaded.error, "");
   const native = JSON.parse(python(FIT, WALK));
@@ -134,11 +121,11 @@ test("a real clip's fit in the page is the native fit, and its blend plays the s
   await hook(page, "step", 60);
   const state = await comparePoses(page);
   assert.ok(state.calls.some(([m, , w]) => m === "setBlend" && w === 0.75), "no blend in the log");
-  assert.deepEqual(viewer.errors, []);
+  assert.deepEqual(session.viewer.errors, []);
 });
 
 test("the page's pose equals the native one bit for bit with calibrated noise", async () => {
-  const { page } = viewer;
+  const { page } = session.viewer;
   const state = await hook(page, "loadText", "walk.json", await hook(page, "modelJson", "main"));
   assert.equal(state.error, "");
   assert.equal(state.frames, 0);

@@ -170,14 +170,25 @@ impl<T: Lane> Engine<T> {
         Ok(ControllerState::from_array(self.state[r].unpack().map(|var| var.get(l))))
     }
 
-    /// (theta, dtheta) of every controller of character `ch`, into `out` (shape (n,)):
-    /// what a pose needs, without unpacking the neurons.
+    /// (theta, dtheta) of lane `l` of a record: what a pose needs, without unpacking
+    /// the neurons.
+    fn joint_of(vars: &Vars<T>, l: usize) -> (f64, f64) {
+        let (theta, dtheta) = T::unpair(vars.joint);
+        (theta.get(l), dtheta.get(l))
+    }
+
+    fn read_joint(&self, ch: usize, ctrl: usize) -> Result<(f64, f64)> {
+        self.check(ch, ctrl)?;
+        let (r, l) = self.record(ch, ctrl);
+        Ok(Self::joint_of(&self.state[r], l))
+    }
+
+    /// (theta, dtheta) of every controller of character `ch`, into `out` (shape (n,)).
     fn read_joints(&self, ch: usize, out: &mut [(f64, f64)]) -> Result<()> {
         self.check(ch, 0)?;
         let (r, l) = self.record(ch, 0);
         for (o, vars) in out.iter_mut().zip(&self.state[r..r + self.n()]) {
-            let (theta, dtheta) = T::unpair(vars.joint);
-            *o = (theta.get(l), dtheta.get(l));
+            *o = Self::joint_of(vars, l);
         }
         Ok(())
     }
@@ -366,10 +377,7 @@ impl NetworkBatch {
 
     /// (theta, dtheta) of controller `ctrl` of character `ch`.
     pub fn joint_state(&self, ch: usize, ctrl: usize) -> Result<(f64, f64)> {
-        self.inner.check(ch, ctrl)?;
-        let (r, l) = self.inner.record(ch, ctrl);
-        let (theta, dtheta) = <BatchLane as Lane>::unpair(self.inner.state[r].joint);
-        Ok((theta.get(l), dtheta.get(l)))
+        self.inner.read_joint(ch, ctrl)
     }
 
     /// (theta, dtheta) of every controller of character `ch`, written into `out`

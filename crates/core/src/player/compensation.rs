@@ -76,21 +76,35 @@ fn amplitude(signal: &[f64], dt: f64, period: f64) -> Result<f64> {
         .ok_or_else(|| Error::Invalid(format!("the model's network stops oscillating at a period of {period:.3} s")))
 }
 
-/// The gain at which `conversion`, fed the controller's `trace` at angular frequency
-/// `omega`, has the output amplitude `target`: a few secant steps on the gain from
-/// `start` (the output amplitude falls smoothly as the gain grows).
+/// Amplitude of `conversion`'s output over the controller's `trace` scaled by `scale`
+/// (the tonic factor: by homogeneity, the compensated trace), at angular frequency
+/// `omega` and `gain`.
+fn output_amplitude(
+    conversion: &CompiledConversion,
+    trace: &(Vec<f64>, Vec<f64>),
+    scale: f64,
+    omega: f64,
+    gain: f64,
+    dt: f64,
+) -> Result<f64> {
+    let q: Vec<f64> =
+        trace.0.iter().zip(&trace.1).map(|(&t, &d)| conversion.apply(t * scale, d * scale, omega, gain)).collect();
+    amplitude(&q, dt, std::f64::consts::TAU / omega)
+}
+
+/// The gain at which `conversion`, fed the controller's `trace` scaled by `scale` at
+/// angular frequency `omega`, has the output amplitude `target`: a few secant steps on
+/// the gain from `start` (the output amplitude falls smoothly as the gain grows).
 fn output_gain(
     conversion: &CompiledConversion,
     trace: &(Vec<f64>, Vec<f64>),
+    scale: f64,
     omega: f64,
     start: f64,
     dt: f64,
     target: f64,
 ) -> Result<f64> {
-    let output = |gain: f64| -> Result<f64> {
-        let q: Vec<f64> = trace.0.iter().zip(&trace.1).map(|(&t, &d)| conversion.apply(t, d, omega, gain)).collect();
-        amplitude(&q, dt, std::f64::consts::TAU / omega)
-    };
+    let output = |gain: f64| output_amplitude(conversion, trace, scale, omega, gain, dt);
     let (mut g0, mut e0) = (start, output(start)? - target);
     let mut g1 = start * (1.0 + 0.01 * e0.signum());
     for _ in 0..6 {
@@ -127,13 +141,7 @@ pub(super) fn measure_compensation(
     let reference_output: Vec<Option<f64>> = main
         .iter()
         .zip(&reference_trace)
-        .map(|(conv, t)| {
-            conv.map(|c| {
-                let q: Vec<f64> = t.0.iter().zip(&t.1).map(|(&x, &v)| c.apply(x, v, omega, 1.0)).collect();
-                amplitude(&q, dt, period)
-            })
-            .transpose()
-        })
+        .map(|(conv, t)| conv.map(|c| output_amplitude(&c, t, 1.0, omega, 1.0, dt)).transpose())
         .collect::<Result<_>>()?;
     let at = |s: f64| -> Result<SpeedCompensation> {
         if s == 1.0 {
@@ -154,12 +162,7 @@ pub(super) fn measure_compensation(
                 let state_gain = tonic * a[i] / reference[i];
                 match (main[i], reference_output[i]) {
                     (Some(conv), Some(target)) if target > 0.0 => {
-                        // The trace scaled by the tonic factor is the compensated one.
-                        let scaled = (
-                            traces[i].0.iter().map(|x| x * tonic).collect(),
-                            traces[i].1.iter().map(|x| x * tonic).collect(),
-                        );
-                        output_gain(&conv, &scaled, omega * s, state_gain, dt, target)
+                        output_gain(&conv, &traces[i], tonic, omega * s, state_gain, dt, target)
                     }
                     _ => Ok(state_gain),
                 }
