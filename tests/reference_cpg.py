@@ -3,8 +3,9 @@
 The same model as crates/core/src/cpg/dynamics.rs (DESIGN section 2), written
 independently and plainly. Per controller i, neuron j in {1, 2}, [u]+ = max(u, 0):
 
-    tau_x x1' = c1 - x1 - w [x2]+ - beta a1 - sum_k w_ik [x_k1]+ - h_f [theta]+
-    tau_x x2' = c2 - x2 - w [x1]+ - beta a2 - sum_k w_ik [x_k2]+ - h_f [-theta]+
+    tau_x x1' = c1 - x1 - w [x2]+ - beta a1 - sum_k w_ik [x_k1]+ - h_f [f]+
+    tau_x x2' = c2 - x2 - w [x1]+ - beta a2 - sum_k w_ik [x_k2]+ - h_f [-f]+
+    f = (theta - sum_k g_ik theta_k) / (1 + sum_k |g_ik|)
     tau_a aj' = [xj]+ - aj
     y = [x1]+ - [x2]+
     theta'' = k (y - theta) - b theta'
@@ -33,7 +34,8 @@ def pos(u: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Model:
-    """Parameters as arrays of shape (n,), coupling matrix (n, n): inhibition[to, from]."""
+    """Parameters as arrays of shape (n,); coupling matrices (n, n) indexed [to, from]:
+    ``inhibition`` (w_ik) and ``angle`` (g_ik)."""
 
     names: tuple[str, ...]
     tau_x: np.ndarray
@@ -42,6 +44,7 @@ class Model:
     mutual: np.ndarray
     feedback: np.ndarray
     inhibition: np.ndarray
+    angle: np.ndarray
     dt: float
 
     @classmethod
@@ -55,10 +58,12 @@ class Model:
             return np.array([float(overrides.get(key, c[key])) for c in controllers])
 
         inhibition = np.zeros((len(names), len(names)))
-        for source, target, weight in spec.couplings:
+        angle = np.zeros((len(names), len(names)))
+        for source, target, weight, angle_weight in spec.couplings:
             inhibition[names.index(target), names.index(source)] += weight
+            angle[names.index(target), names.index(source)] += angle_weight
         return cls(names, column("tau_x"), column("tau_a"), column("beta"),
-                   column("mutual_inhibition"), column("feedback_gain"), inhibition, spec.dt)
+                   column("mutual_inhibition"), column("feedback_gain"), inhibition, angle, spec.dt)
 
 
 def derivative(model: Model, controls: dict[str, np.ndarray], state: np.ndarray) -> np.ndarray:
@@ -66,10 +71,11 @@ def derivative(model: Model, controls: dict[str, np.ndarray], state: np.ndarray)
     x1, x2, a1, a2, theta, dtheta = state.T
     p1, p2 = pos(x1), pos(x2)
     y = p1 - p2
+    fed = (theta - model.angle @ theta) / (1.0 + np.abs(model.angle).sum(axis=1))
     dx1 = (controls["tonic1"] - x1 - model.mutual * p2 - model.beta * a1
-           - model.inhibition @ p1 - model.feedback * pos(theta)) / model.tau_x
+           - model.inhibition @ p1 - model.feedback * pos(fed)) / model.tau_x
     dx2 = (controls["tonic2"] - x2 - model.mutual * p1 - model.beta * a2
-           - model.inhibition @ p2 - model.feedback * pos(-theta)) / model.tau_x
+           - model.inhibition @ p2 - model.feedback * pos(-fed)) / model.tau_x
     da1 = (p1 - a1) / model.tau_a
     da2 = (p2 - a2) / model.tau_a
     ddtheta = controls["stiffness"] * (y - theta) - controls["damping"] * dtheta

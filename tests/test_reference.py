@@ -1,10 +1,12 @@
 """The core agrees with the plain numpy implementation of the same equations."""
 
+import re
+
 import numpy as np
 import pytest
 import reference_cpg
 
-from cpgmotion import STATE_VARIABLES, Change, NetworkSpec, simulate
+from cpgmotion import STATE_VARIABLES, Change, CpgmotionError, NetworkSpec, simulate
 
 TOLERANCE = 1e-9
 DURATION = 10.0
@@ -53,3 +55,29 @@ def test_matches_reference_from_a_given_initial_state():
 def test_comparison_fails_when_the_reference_differs(override):
     differences = max_differences(NetworkSpec.humanoid(), DURATION, **override)
     assert differences["theta"] > 1e3 * TOLERANCE, differences
+
+
+def test_angle_coupling_matches_reference_and_matters():
+    humanoid = NetworkSpec.humanoid()
+    # Both signs, and an edge with only an angle path.
+    couplings = [(f, t, w, 0.7 * g) for f, t, w, g in humanoid.couplings] + [("knee_l", "knee_r", 0.0, -0.5)]
+    spec = NetworkSpec(humanoid.controllers(), couplings, humanoid.dt)
+    initial = spec.start_state() + np.random.default_rng(3).normal(0.0, 0.2, (7, 6))
+    differences = max_differences(spec, DURATION, initial=initial)
+    assert max(differences.values()) <= TOLERANCE, differences
+    neurons_only = NetworkSpec(humanoid.controllers(), [c[:3] for c in couplings], humanoid.dt)
+    runs = [simulate(s, DURATION, initial=initial).theta for s in (neurons_only, spec)]
+    apart = np.max(np.abs(runs[0] - runs[1]))
+    assert apart > 0.1, apart
+
+
+@pytest.mark.parametrize(
+    "coupling, message",
+    [
+        (("hip_l", "hip_r", 1.0, 2.0, 3.0), "a coupling is (from, to, weight) or (from, to, weight, angle_weight)"),
+        (("hip_l", "hip_r", 1.0, float("nan")), "angle_weight of coupling hip_l -> hip_r"),
+    ],
+)
+def test_bad_couplings_are_refused(coupling, message):
+    with pytest.raises(CpgmotionError, match=re.escape(message)):
+        NetworkSpec(NetworkSpec.humanoid().controllers(), [coupling])

@@ -35,14 +35,16 @@ class NetworkSpec:
 
     ``controllers``: dicts with at least ``name`` and ``stiffness``; missing keys take the
     defaults (damping = DEFAULT_DAMPING_RATIO * stiffness, tonic 1/1, default oscillator).
-    ``couplings``: (from, to, weight) by controller name; neuron j of ``to`` is inhibited
-    by ``weight * [x_j of from]+`` (a negative weight excites).
+    ``couplings``: (from, to, weight) or (from, to, weight, angle_weight) by controller
+    name; neuron j of ``to`` is inhibited by ``weight * [x_j of from]+`` (a negative weight
+    excites), and ``to`` feeds back ``(theta_to - sum g theta_from) / (1 + sum |g|)`` over
+    its incoming angle weights g (positive: anti-phase partner; docs/engine.md).
     """
 
     def __init__(
         self,
         controllers: Sequence[dict[str, float | str]],
-        couplings: Sequence[tuple[str, str, float]] = (),
+        couplings: Sequence[tuple[str, str, float] | tuple[str, str, float, float]] = (),
         dt: float = ...,
     ) -> None: ...
     @staticmethod
@@ -57,7 +59,8 @@ class NetworkSpec:
     @property
     def dt(self) -> float: ...
     @property
-    def couplings(self) -> list[tuple[str, str, float]]: ...
+    def couplings(self) -> list[tuple[str, str, float, float]]:
+        """Every coupling as (from, to, weight, angle_weight)."""
     def controllers(self) -> list[dict[str, float | str]]:
         """Every controller as a dict with all of CONTROLLER_KEYS."""
     def with_parameter(self, controller: str, parameter: str, value: float) -> NetworkSpec:

@@ -114,11 +114,9 @@ fn gait_error_degrees(p: &NetworkParams, trace: &cpgmotion_core::cpg::Trace, fro
     off("hip_l", "hip_r").max(off("hip_l", "shoulder_l")).max(off("hip_r", "shoulder_r"))
 }
 
-/// Issue 2 asks every random start to lock within 5 cycles. Measured: the common
-/// frequency is reached within 5 cycles from every start, the anti-phase gait within
-/// 5 cycles from most starts, but from the worst ones only after some 40 cycles: the
-/// phase coupling of these high-Q resonant loops is weak (docs/engine.md). This test
-/// pins what holds, so a change that makes locking slower fails.
+/// Issue 2: from 10 random starts near rest, one common frequency and the anti-phase
+/// gait within 5 cycles. The angle coupling does it (over 100 seeded starts all were
+/// within 10 degrees by cycle 5, the worst 9.0; docs/engine.md).
 #[test]
 fn humanoid_locks_into_the_anti_phase_gait_from_random_starts_near_rest() {
     let p = NetworkParams::humanoid(DEFAULT_STIFFNESS);
@@ -147,17 +145,21 @@ fn humanoid_locks_into_the_anti_phase_gait_from_random_starts_near_rest() {
             locked_by_cycle_5 += 1;
         }
         let late = gait_error_degrees(&p, &trace, 50.0, 60.0);
-        assert!(late < 10.0, "trial {trial}: gait {late:.1} degrees from anti-phase after 50 cycles");
+        assert!(late < 2.0, "trial {trial}: gait {late:.1} degrees from anti-phase after 50 cycles");
     }
-    assert!(locked_by_cycle_5 >= 7, "only {locked_by_cycle_5} of 10 starts in the anti-phase gait by cycle 5");
+    assert_eq!(locked_by_cycle_5, 10, "only {locked_by_cycle_5} of 10 starts in the anti-phase gait by cycle 5");
 }
 
 #[test]
 fn humanoid_start_state_is_the_anti_phase_gait() {
     let p = NetworkParams::humanoid(DEFAULT_STIFFNESS);
-    let trace = run(&p, 10.0, &[]);
-    let err = gait_error_degrees(&p, &trace, 2.0, 10.0);
-    assert!(err < 1.0, "gait {err:.2} degrees from anti-phase");
+    let trace = run(&p, 40.0, &[]);
+    // While the amplitude grows from the rest point (the first 10 s) the phases are
+    // within 1.5 degrees of the gait (measured 1.4 to 1.5), then within 0.5.
+    let early = gait_error_degrees(&p, &trace, 2.0, 10.0);
+    assert!(early < 2.0, "gait {early:.2} degrees from anti-phase in 2 to 10 s");
+    let steady = gait_error_degrees(&p, &trace, 20.0, 40.0);
+    assert!(steady < 0.5, "gait {steady:.2} degrees from anti-phase in 20 to 40 s");
 }
 
 #[test]

@@ -39,11 +39,29 @@ fn a_saved_model_loads_identical_with_identical_output() {
     assert_eq!(loaded.to_json(), text, "saving again gives the same bytes");
     let v: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["format"], "cpgmotion-model");
-    assert_eq!(v["version"], 1);
+    assert_eq!(v["version"], 2);
     assert_eq!(v["channels"].as_array().unwrap().len(), 3 * model.skeleton.joints.len() + 4);
 }
 
 /// Loads `model` after `edit` of its JSON and returns the error's message.
+/// A version 1 file (before the angle coupling) loads with no angle coupling, and its
+/// network then runs as the paper's coupling alone.
+#[test]
+fn a_version_1_file_loads_without_angle_coupling() {
+    let Some(model) = model() else { return };
+    let mut v: Value = serde_json::from_str(&model.to_json()).unwrap();
+    v["version"] = 1.into();
+    for c in v["network"]["couplings"].as_array_mut().unwrap() {
+        c.as_object_mut().unwrap().remove("angle_weight").unwrap();
+    }
+    let old = Model::from_json(&serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    assert!(old.network.couplings.iter().all(|c| c.angle_weight == 0.0));
+    assert!(model.network.couplings.iter().any(|c| c.angle_weight != 0.0));
+    let mut without = model.network.clone();
+    without.couplings.iter_mut().for_each(|c| c.angle_weight = 0.0);
+    assert_eq!(old.network, without);
+}
+
 fn error_after(edit: impl FnOnce(&mut Value)) -> String {
     let mut v: Value = serde_json::from_str(&model().unwrap().to_json()).unwrap();
     edit(&mut v);
@@ -59,7 +77,7 @@ fn malformed_model_files_give_clear_errors() {
         return;
     }
     let cases: Vec<(Box<dyn FnOnce(&mut Value)>, &str)> = vec![
-        (Box::new(|v| v["version"] = 2.into()), "version: unsupported version 2 (this cpgmotion reads version 1)"),
+        (Box::new(|v| v["version"] = 3.into()), "version: unsupported version 3 (this cpgmotion reads versions 1 to 2)"),
         (Box::new(|v| v["version"] = "one".into()), "version: missing or not a whole number"),
         (Box::new(|v| v["format"] = "something-else".into()), "format: `something-else` is not `cpgmotion-model`"),
         (

@@ -182,13 +182,20 @@ impl NetworkSpec {
 impl NetworkSpec {
     #[new]
     #[pyo3(signature = (controllers, couplings = Vec::new(), dt = cpg::DEFAULT_DT))]
-    fn new(controllers: Vec<Bound<'_, PyDict>>, couplings: Vec<(String, String, f64)>, dt: f64) -> PyResult<Self> {
+    fn new(controllers: Vec<Bound<'_, PyDict>>, couplings: Vec<Bound<'_, PyAny>>, dt: f64) -> PyResult<Self> {
         let controllers = controllers.iter().map(controller_from_dict).collect::<PyResult<Vec<_>>>()?;
         let mut params = NetworkParams { controllers, couplings: Vec::new(), dt };
-        for (from, to, weight) in couplings {
+        for edge in couplings {
+            // (from, to, weight) or (from, to, weight, angle_weight)
+            let (from, to, weight, angle_weight) = match edge.extract::<(String, String, f64)>() {
+                Ok((from, to, weight)) => (from, to, weight, 0.0),
+                Err(_) => edge.extract::<(String, String, f64, f64)>().map_err(|_| {
+                    invalid("a coupling is (from, to, weight) or (from, to, weight, angle_weight)".to_string())
+                })?,
+            };
             let from = params.index_of(&from).map_err(py_err)?;
             let to = params.index_of(&to).map_err(py_err)?;
-            params.couplings.push(Coupling { from, to, weight });
+            params.couplings.push(Coupling { from, to, weight, angle_weight });
         }
         Self::checked(params)
     }
@@ -216,9 +223,9 @@ impl NetworkSpec {
     }
 
     #[getter]
-    fn couplings(&self) -> Vec<(String, String, f64)> {
+    fn couplings(&self) -> Vec<(String, String, f64, f64)> {
         let name = |i: usize| self.params.controllers[i].name.clone();
-        self.params.couplings.iter().map(|c| (name(c.from), name(c.to), c.weight)).collect()
+        self.params.couplings.iter().map(|c| (name(c.from), name(c.to), c.weight, c.angle_weight)).collect()
     }
 
     fn controllers<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {

@@ -8,8 +8,9 @@
 //! Per controller i, neuron j in {1, 2}, with [u]+ = max(u, 0):
 //!
 //! ```text
-//! tau_x x1' = c1 - x1 - w [x2]+ - beta a1 - sum_k w_ik [x_k1]+ - h_f [theta]+
-//! tau_x x2' = c2 - x2 - w [x1]+ - beta a2 - sum_k w_ik [x_k2]+ - h_f [-theta]+
+//! tau_x x1' = c1 - x1 - w [x2]+ - beta a1 - sum_k w_ik [x_k1]+ - h_f [f]+
+//! tau_x x2' = c2 - x2 - w [x1]+ - beta a2 - sum_k w_ik [x_k2]+ - h_f [-f]+
+//! f = (theta - sum_k g_ik theta_k) / (1 + sum_k |g_ik|)
 //! tau_a a_j' = [x_j]+ - a_j
 //! y = [x1]+ - [x2]+
 //! theta'' = k (y - theta) - b theta'
@@ -182,6 +183,7 @@ struct Constants {
     inv_tau_a: f64,
     beta: f64,
     mutual: f64,
+    /// h_f / (1 + sum_k |g_ik|): the feedback gain with the angle coupling's normalisation.
     feedback: f64,
 }
 
@@ -190,35 +192,42 @@ struct Constants {
 #[derive(Debug, Clone)]
 pub struct Topology {
     constants: Vec<Constants>,
-    /// Incoming edges of controller i are `edges[rows[i].0..rows[i].1]`.
+    /// Incoming neuron edges (source, w_ik) of controller i are `edges[rows[i].0..rows[i].1]`.
     rows: Vec<(usize, usize)>,
     edges: Vec<(usize, f64)>,
+    /// Incoming angle edges (source, g_ik), only those with g != 0, in the same layout.
+    angle_rows: Vec<(usize, usize)>,
+    angle_edges: Vec<(usize, f64)>,
 }
 
 impl Topology {
     /// Builds the shared part from validated parameters.
     pub fn new(params: &NetworkParams) -> Topology {
         let n = params.controllers.len();
+        // Edges keep the order in which they were given, so sums are reproducible.
+        let incoming = |i: usize| params.couplings.iter().filter(move |c| c.to == i);
         let constants = params
             .controllers
             .iter()
-            .map(|c| Constants {
+            .enumerate()
+            .map(|(i, c)| Constants {
                 inv_tau_x: 1.0 / c.oscillator.tau_x,
                 inv_tau_a: 1.0 / c.oscillator.tau_a,
                 beta: c.oscillator.beta,
                 mutual: c.oscillator.mutual_inhibition,
-                feedback: c.oscillator.feedback_gain,
+                feedback: c.oscillator.feedback_gain / (1.0 + incoming(i).map(|e| e.angle_weight.abs()).sum::<f64>()),
             })
             .collect();
-        let mut rows = Vec::with_capacity(n);
-        let mut edges = Vec::with_capacity(params.couplings.len());
+        let (mut rows, mut angle_rows) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut edges, mut angle_edges) = (Vec::new(), Vec::new());
         for i in 0..n {
-            let start = edges.len();
-            // Edges keep the order in which they were given, so sums are reproducible.
-            edges.extend(params.couplings.iter().filter(|c| c.to == i).map(|c| (c.from, c.weight)));
+            let (start, angle_start) = (edges.len(), angle_edges.len());
+            edges.extend(incoming(i).map(|c| (c.from, c.weight)));
+            angle_edges.extend(incoming(i).filter(|c| c.angle_weight != 0.0).map(|c| (c.from, c.angle_weight)));
             rows.push((start, edges.len()));
+            angle_rows.push((angle_start, angle_edges.len()));
         }
-        Topology { constants, rows, edges }
+        Topology { constants, rows, edges, angle_rows, angle_edges }
     }
 
     /// Number of controllers.
@@ -303,18 +312,25 @@ pub fn derivative<T: Lane>(
     rates: &[T::Pair],
     mut emit: impl FnMut(usize, Vars<T>),
 ) {
-    let per_controller = state.iter().zip(controls).zip(&topo.constants).zip(&topo.rows).zip(rates);
-    for (i, ((((s, ctl), c), &(e0, e1)), &p)) in per_controller.enumerate() {
+    let per_controller =
+        state.iter().zip(controls).zip(&topo.constants).zip(&topo.rows).zip(&topo.angle_rows).zip(rates);
+    for (i, (((((s, ctl), c), &(e0, e1)), &(a0, a1)), &p)) in per_controller.enumerate() {
         let mut inh = T::splat_pair(0.0);
         for &(from, weight) in &topo.edges[e0..e1] {
             inh += T::splat_pair(weight) * rates[from];
         }
         let (theta, dtheta) = T::unpair(s.joint);
+        // The fed-back angle; without angle edges exactly theta (theta - 0 is exact).
+        let mut partners = T::splat(0.0);
+        for &(from, g) in &topo.angle_edges[a0..a1] {
+            partners += T::splat(g) * T::unpair(state[from].joint).0;
+        }
+        let fed = theta - partners;
         let (p1, p2) = T::unpair(p);
         let (k, b) = T::unpair(ctl.pd);
         let zero = T::splat(0.0);
         // Neuron 1 is inhibited by a positive angle, neuron 2 by a negative one.
-        let feedback = T::splat_pair(c.feedback) * T::pair(theta, zero - theta).pos();
+        let feedback = T::splat_pair(c.feedback) * T::pair(fed, zero - fed).pos();
         let drive =
             ctl.tonic - s.x - T::splat_pair(c.mutual) * T::swap(p) - T::splat_pair(c.beta) * s.a - inh - feedback;
         emit(

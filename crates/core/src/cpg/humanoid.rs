@@ -10,18 +10,26 @@
 //! - `h_f = 5` and `b/k = 0.03 s` lock one controller within 3% of sqrt(k)/2pi from
 //!   0.5 to 3 Hz. DESIGN's typical h_f of 1 to 2.5 pins the frequency less tightly and,
 //!   in the coupled humanoid, loses the clean limit cycle above 2x speed. More damping
-//!   weakens the lock (the loop runs off resonance and dies above about 2 Hz at
-//!   b/k = 0.06 s); less makes every transient slower (amplitude time constant 2/b).
-//! - The hip coupling of 6 is the weakest that makes a start near rest settle into the
-//!   anti-phase gait within 10 degrees; 8 and more break the humanoid's limit cycle
-//!   into a quasi-periodic motion above 1.5x speed.
-//! - Couplings are inhibitory and mirror-consistent: every controller's input is that of
-//!   a hip, so the anti-phase gait (left side mirrored on the right) is an exact solution
-//!   with one common frequency. A hip drives its knee with the full hip-hip weight, a
-//!   shoulder takes 3/4 of it from its hip and 1/4 from the other shoulder. The pelvis
-//!   (no mirror image) is inhibited by the left hip and excited by the right one at half
-//!   weight: both push it into anti-phase with the left hip, and it locks within a few
-//!   cycles (inhibition from both hips locks it several times more slowly).
+//!   bends the sqrt(k) law (b/k is fixed, so the damping ratio grows as sqrt(k); at
+//!   0.045 s quadrupling k gives x1.94) and passes more of the neurons' harmonics to the
+//!   angle (the fit gets worse); less makes every transient slower (amplitude time
+//!   constant 2/b). The fit moves a clip faster than 1 Hz to less b/k
+//!   (`fit::calibrate::at_clip_frequency`), so runs keep oscillating at 2x.
+//! - Couplings act through the neurons (the paper's, DESIGN section 2) and through the
+//!   angle (see [`super::params::Coupling`]). The neuron path alone locks the gait's
+//!   phases slowly (Floquet multipliers 0.92 to 0.97 per cycle: the feedback dominates
+//!   the neurons, docs/engine.md); with the angle path the slowest is 0.70, near the PD's
+//!   own envelope decay (0.59 per cycle at 0.92 Hz). Hip to hip takes g = 1.25 (at 1 the
+//!   pair's in-phase deviation is invisible to both oscillators, just above it their
+//!   loop damps it; at 3 it grows), a hip to its knee and shoulder g = 2, the
+//!   pelvis 1 from each hip with the gait's signs. In the gait every fed-back signal is
+//!   the controller's own angle, so the limit cycle is that of the neuron path alone.
+//! - Neuron couplings are inhibitory and mirror-consistent: every controller's input is
+//!   that of a hip, so the anti-phase gait (left side mirrored on the right) is an exact
+//!   solution with one common frequency. A hip drives its knee with the full hip-hip
+//!   weight, a shoulder takes 3/4 of it from its hip and 1/4 from the other shoulder. The
+//!   pelvis (no mirror image) is inhibited by the left hip and excited by the right one
+//!   at half weight: both push it into anti-phase with the left hip.
 
 use super::params::{Controller, Coupling, NetworkParams, Oscillator};
 
@@ -50,6 +58,13 @@ const START_BIAS: f64 = 0.1;
 
 /// Hip-to-hip inhibition; the other weights are fractions of it.
 pub const HIP_COUPLING: f64 = 6.0;
+
+/// Angle coupling between the hips.
+pub const HIP_ANGLE_COUPLING: f64 = 1.25;
+
+/// Angle coupling from a hip to the controllers that follow it (knee, shoulder; the
+/// pelvis takes half from each hip).
+pub const FOLLOWER_ANGLE_COUPLING: f64 = 2.0;
 
 impl Controller {
     /// A controller with the default oscillator at `stiffness`, damping at the default
@@ -91,20 +106,24 @@ impl NetworkParams {
             })
             .collect();
         let idx = |name: &str| HUMANOID_CONTROLLERS.iter().position(|n| *n == name).expect("humanoid name");
-        let w = HIP_COUPLING;
+        let (w, g, f) = (HIP_COUPLING, HIP_ANGLE_COUPLING, FOLLOWER_ANGLE_COUPLING);
+        // (from, to, neuron weight, angle weight)
         let edges = [
-            ("hip_l", "hip_r", w),
-            ("hip_r", "hip_l", w),
-            ("hip_l", "knee_l", w),
-            ("hip_r", "knee_r", w),
-            ("hip_l", "shoulder_l", 0.75 * w),
-            ("shoulder_r", "shoulder_l", 0.25 * w),
-            ("hip_r", "shoulder_r", 0.75 * w),
-            ("shoulder_l", "shoulder_r", 0.25 * w),
-            ("hip_l", "pelvis", w),
-            ("hip_r", "pelvis", -0.5 * w),
+            ("hip_l", "hip_r", w, g),
+            ("hip_r", "hip_l", w, g),
+            ("hip_l", "knee_l", w, f),
+            ("hip_r", "knee_r", w, f),
+            ("hip_l", "shoulder_l", 0.75 * w, f),
+            ("shoulder_r", "shoulder_l", 0.25 * w, 0.0),
+            ("hip_r", "shoulder_r", 0.75 * w, f),
+            ("shoulder_l", "shoulder_r", 0.25 * w, 0.0),
+            ("hip_l", "pelvis", w, 0.5 * f),
+            ("hip_r", "pelvis", -0.5 * w, -0.5 * f),
         ];
-        let couplings = edges.iter().map(|&(f, t, weight)| Coupling { from: idx(f), to: idx(t), weight }).collect();
+        let couplings = edges
+            .iter()
+            .map(|&(f, t, weight, angle_weight)| Coupling { from: idx(f), to: idx(t), weight, angle_weight })
+            .collect();
         NetworkParams { controllers, couplings, dt: DEFAULT_DT }
     }
 }

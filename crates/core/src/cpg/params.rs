@@ -41,8 +41,15 @@ pub struct Controller {
     pub start_bias: f64,
 }
 
-/// A directed coupling: neuron j of `to` is inhibited by `weight * [x_j of from]+`.
-/// A negative weight excites.
+/// A directed coupling from one controller to another, through two paths:
+/// - neurons: neuron j of `to` is inhibited by `weight * [x_j of from]+` (the paper's
+///   coupling; a negative weight excites);
+/// - angle (beyond the paper, docs/engine.md): the angle that `to` feeds back into its
+///   neurons becomes `(theta_to - sum g theta_from) / (1 + sum |g|)` over its incoming
+///   `angle_weight`s g. A positive g reads the source as a mirror image (anti-phase), a
+///   negative one as a copy (in phase). In the locked relation the fed-back signal is the
+///   target's own angle, so the limit cycle keeps its shape; off it, the partner's angle
+///   pulls the target's neurons back in step, which the neuron path does only weakly.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coupling {
     /// Index of the source controller.
@@ -51,6 +58,8 @@ pub struct Coupling {
     pub to: usize,
     /// Inhibitory weight w_ik (negative is excitatory).
     pub weight: f64,
+    /// Angle-coupling weight g (positive: anti-phase partner; 0: no angle path).
+    pub angle_weight: f64,
 }
 
 /// A whole network: controllers, coupling graph and the fixed integration step.
@@ -247,6 +256,15 @@ impl NetworkParams {
             bounded(
                 || format!("weight of coupling {} -> {}", self.controllers[cp.from].name, self.controllers[cp.to].name),
                 cp.weight,
+            )?;
+            bounded(
+                || {
+                    format!(
+                        "angle_weight of coupling {} -> {}",
+                        self.controllers[cp.from].name, self.controllers[cp.to].name
+                    )
+                },
+                cp.angle_weight,
             )?;
         }
         Ok(())

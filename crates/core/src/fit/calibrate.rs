@@ -48,6 +48,23 @@ fn with_stiffness(base: &NetworkParams, stiffness: f64) -> NetworkParams {
     params
 }
 
+/// `base` moved to the resonance of `period` s, k = (2 pi / period)^2. A clip faster
+/// than `base`'s frequency keeps `base`'s damping ratio b / (2 sqrt(k)), so its b/k is
+/// smaller: speed keeps b/k (DESIGN section 4), and at the old b/k twice a run's speed
+/// would be damped out of oscillating. A slower clip keeps `base`'s b/k: more would
+/// pass more of the neurons' harmonics to the angle, which the conversion then has to
+/// undo (the fit of a march's root channels gets measurably worse).
+pub fn at_clip_frequency(base: &NetworkParams, period: f64) -> NetworkParams {
+    let k = (TAU / period).powi(2);
+    let mut params = base.clone();
+    for c in &mut params.controllers {
+        let ratio = c.damping / c.stiffness * (c.stiffness / k).sqrt().min(1.0);
+        c.stiffness = k;
+        c.damping = ratio * k;
+    }
+    params
+}
+
 /// Runs `params` from `state` for `settle + measure` cycles of `period` s and measures
 /// the frequency of controller `reference` over the last `measure` cycles. Returns the
 /// frequency (None if it does not oscillate) and the end state.

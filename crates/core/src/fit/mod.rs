@@ -27,7 +27,7 @@ use crate::mocap::roles::RoleMap;
 use crate::mocap::Motion;
 use crate::model::Model;
 use crate::signals::inspect::{analyse_motion, Analysis};
-use calibrate::{calibrate, record_cycle, Calibration, SteadyCycle};
+use calibrate::{at_clip_frequency, calibrate, record_cycle, Calibration, SteadyCycle};
 use projection::{ChannelFit, Drive, Projection, MAX_HARMONICS};
 use std::f64::consts::TAU;
 
@@ -213,7 +213,7 @@ impl Problem {
             .or_else(|| angles().max_by(|a, b| spread(a).total_cmp(&spread(b))))
             .ok_or_else(|| Error::Invalid("the clip has no joint rotations to fit".into()))?;
         let (ref_controller, ref_phase) = (reference.controller, fourier::harmonics(&reference.cycle, 1)[1].1);
-        let calibration = calibrate(network, ref_controller, cycles.period)?;
+        let calibration = calibrate(&at_clip_frequency(network, cycles.period), ref_controller, cycles.period)?;
         let cycle = record_cycle(&calibration, ref_controller, ref_phase, samples)?;
         let omega = TAU / calibration.period;
         let n = network.controllers.len();

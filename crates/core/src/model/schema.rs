@@ -21,7 +21,10 @@ use std::collections::BTreeMap;
 /// The `format` field of every model file.
 pub const FORMAT: &str = "cpgmotion-model";
 /// The schema version this build writes and reads.
-pub const VERSION: u64 = 1;
+pub const VERSION: u64 = 2;
+
+/// The oldest version this build reads (version 1 had no `angle_weight`).
+pub const OLDEST_VERSION: u64 = 1;
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -94,6 +97,9 @@ struct CouplingRecord {
     from: String,
     to: String,
     weight: f64,
+    /// Absent in version 1 files (which had no angle coupling).
+    #[serde(default)]
+    angle_weight: f64,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -274,7 +280,12 @@ pub fn to_json(model: &Model) -> String {
                 .network
                 .couplings
                 .iter()
-                .map(|c| CouplingRecord { from: names[c.from].into(), to: names[c.to].into(), weight: c.weight })
+                .map(|c| CouplingRecord {
+                    from: names[c.from].into(),
+                    to: names[c.to].into(),
+                    weight: c.weight,
+                    angle_weight: c.angle_weight,
+                })
                 .collect(),
         },
         cycle: CycleRecord {
@@ -342,9 +353,12 @@ pub fn from_json(text: &str) -> Result<Model> {
         }
     }
     match header.version.as_ref().and_then(|v| v.as_u64()) {
-        Some(VERSION) => {}
+        Some(v) if (OLDEST_VERSION..=VERSION).contains(&v) => {}
         Some(v) => {
-            return Err(invalid("version", format!("unsupported version {v} (this cpgmotion reads version {VERSION})")))
+            return Err(invalid(
+                "version",
+                format!("unsupported version {v} (this cpgmotion reads versions {OLDEST_VERSION} to {VERSION})"),
+            ))
         }
         None => return Err(invalid("version", format!("missing or not a whole number (expected {VERSION})"))),
     }
@@ -426,7 +440,12 @@ fn from_file(f: File) -> Result<Model> {
         .enumerate()
         .map(|(i, c)| {
             let field = format!("network.couplings[{i}]");
-            Ok(Coupling { from: index(&c.from, &field)?, to: index(&c.to, &field)?, weight: c.weight })
+            Ok(Coupling {
+                from: index(&c.from, &field)?,
+                to: index(&c.to, &field)?,
+                weight: c.weight,
+                angle_weight: c.angle_weight,
+            })
         })
         .collect::<Result<Vec<_>>>()?;
     let network = NetworkParams { controllers, couplings, dt: f.network.dt };
