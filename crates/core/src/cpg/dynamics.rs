@@ -192,12 +192,10 @@ struct Constants {
 #[derive(Debug, Clone)]
 pub struct Topology {
     constants: Vec<Constants>,
-    /// Incoming neuron edges (source, w_ik) of controller i are `edges[rows[i].0..rows[i].1]`.
+    /// Incoming edges (source, w_ik, g_ik) of controller i are `edges[rows[i].0..rows[i].1]`.
+    /// One list for both paths: a second loop costs more than a multiply by a zero g.
     rows: Vec<(usize, usize)>,
-    edges: Vec<(usize, f64)>,
-    /// Incoming angle edges (source, g_ik), only those with g != 0, in the same layout.
-    angle_rows: Vec<(usize, usize)>,
-    angle_edges: Vec<(usize, f64)>,
+    edges: Vec<(usize, f64, f64)>,
 }
 
 impl Topology {
@@ -218,16 +216,14 @@ impl Topology {
                 feedback: c.oscillator.feedback_gain / (1.0 + incoming(i).map(|e| e.angle_weight.abs()).sum::<f64>()),
             })
             .collect();
-        let (mut rows, mut angle_rows) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        let (mut edges, mut angle_edges) = (Vec::new(), Vec::new());
+        let mut rows = Vec::with_capacity(n);
+        let mut edges = Vec::with_capacity(params.couplings.len());
         for i in 0..n {
-            let (start, angle_start) = (edges.len(), angle_edges.len());
-            edges.extend(incoming(i).map(|c| (c.from, c.weight)));
-            angle_edges.extend(incoming(i).filter(|c| c.angle_weight != 0.0).map(|c| (c.from, c.angle_weight)));
+            let start = edges.len();
+            edges.extend(incoming(i).map(|c| (c.from, c.weight, c.angle_weight)));
             rows.push((start, edges.len()));
-            angle_rows.push((angle_start, angle_edges.len()));
         }
-        Topology { constants, rows, edges, angle_rows, angle_edges }
+        Topology { constants, rows, edges }
     }
 
     /// Number of controllers.
@@ -312,19 +308,17 @@ pub fn derivative<T: Lane>(
     rates: &[T::Pair],
     mut emit: impl FnMut(usize, Vars<T>),
 ) {
-    let per_controller =
-        state.iter().zip(controls).zip(&topo.constants).zip(&topo.rows).zip(&topo.angle_rows).zip(rates);
-    for (i, (((((s, ctl), c), &(e0, e1)), &(a0, a1)), &p)) in per_controller.enumerate() {
+    let per_controller = state.iter().zip(controls).zip(&topo.constants).zip(&topo.rows).zip(rates);
+    for (i, ((((s, ctl), c), &(e0, e1)), &p)) in per_controller.enumerate() {
         let mut inh = T::splat_pair(0.0);
-        for &(from, weight) in &topo.edges[e0..e1] {
-            inh += T::splat_pair(weight) * rates[from];
-        }
-        let (theta, dtheta) = T::unpair(s.joint);
-        // The fed-back angle; without angle edges exactly theta (theta - 0 is exact).
         let mut partners = T::splat(0.0);
-        for &(from, g) in &topo.angle_edges[a0..a1] {
+        for &(from, weight, g) in &topo.edges[e0..e1] {
+            inh += T::splat_pair(weight) * rates[from];
             partners += T::splat(g) * T::unpair(state[from].joint).0;
         }
+        let (theta, dtheta) = T::unpair(s.joint);
+        // The fed-back angle. With every g zero, partners is +0 (+0 plus any signed zero
+        // is +0) and theta - 0 is theta: models without angle coupling keep their bits.
         let fed = theta - partners;
         let (p1, p2) = T::unpair(p);
         let (k, b) = T::unpair(ctl.pd);
