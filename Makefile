@@ -88,6 +88,7 @@ test: test-rust test-wasm test-python test-web
 
 test-rust:
 	cargo test --release --locked --workspace --exclude cpgmotion-python
+	cargo clippy --release --locked --workspace --all-targets -- -D warnings
 
 # The core must build for the browser (nothing in it may depend on the OS): the page's
 # wasm core is that build.

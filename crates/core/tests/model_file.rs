@@ -62,6 +62,9 @@ fn a_version_1_file_loads_without_angle_coupling() {
     assert_eq!(old.network, without);
 }
 
+/// A change to a model file's JSON.
+type Edit = Box<dyn FnOnce(&mut Value)>;
+
 fn error_after(edit: impl FnOnce(&mut Value)) -> String {
     let mut v: Value = serde_json::from_str(&model().unwrap().to_json()).unwrap();
     edit(&mut v);
@@ -76,7 +79,7 @@ fn malformed_model_files_give_clear_errors() {
     if model().is_none() {
         return;
     }
-    let cases: Vec<(Box<dyn FnOnce(&mut Value)>, &str)> = vec![
+    let cases: Vec<(Edit, &str)> = vec![
         (Box::new(|v| v["version"] = 3.into()), "version: unsupported version 3 (this cpgmotion reads versions 1 to 2)"),
         (Box::new(|v| v["version"] = "one".into()), "version: missing or not a whole number"),
         (Box::new(|v| v["format"] = "something-else".into()), "format: `something-else` is not `cpgmotion-model`"),

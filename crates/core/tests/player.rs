@@ -3,7 +3,7 @@
 
 mod support;
 
-use cpgmotion_core::cpg::{measure, phase_lag};
+use cpgmotion_core::cpg::measure;
 use cpgmotion_core::fit::{fit, FitOptions, Silent};
 use cpgmotion_core::mocap::bvh;
 use cpgmotion_core::mocap::roles::{assign_roles, Role};

@@ -139,7 +139,7 @@ impl Motion {
         let a = py.detach(|| cpgmotion_core::signals::inspect::analyse_motion(&self.inner));
         let width = a.channel_names.len();
         let frames = a.signals.len();
-        let samples = if width == 0 { 0 } else { a.cycles.mean_cycle.len() / width };
+        let samples = a.cycles.mean_cycle.len().checked_div(width).unwrap_or(0);
         let d = PyDict::new(py);
         d.set_item("channel_names", a.channel_names)?;
         d.set_item("values", Array2::from_shape_vec((frames, width), a.values).expect("shape").into_pyarray(py))?;

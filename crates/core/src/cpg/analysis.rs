@@ -35,7 +35,7 @@ fn mean(signal: &[f64]) -> f64 {
 /// Frequency and amplitude of `signal` (sampled every `dt` s), or `None` when it holds
 /// fewer than two whole cycles or is flat (range below `1e-9`).
 pub fn measure(signal: &[f64], dt: f64) -> Option<Oscillation> {
-    if signal.len() < 3 || !(dt > 0.0) {
+    if signal.len() < 3 || dt.is_nan() || dt <= 0.0 {
         return None;
     }
     let m = mean(signal);
@@ -46,7 +46,8 @@ pub fn measure(signal: &[f64], dt: f64) -> Option<Oscillation> {
     let (first, last) = (crossings[0], crossings[crossings.len() - 1]);
     let window = &signal[(first / dt).floor() as usize..=((last / dt).ceil() as usize).min(signal.len() - 1)];
     let (hi, lo) = (extremum(window, 1.0), -extremum(window, -1.0));
-    if !(hi - lo > 1e-9) {
+    // NaN anywhere makes the range NaN: refused with the flat signals.
+    if (hi - lo).is_nan() || hi - lo <= 1e-9 {
         return None;
     }
     let cycles = crossings.len() - 1;

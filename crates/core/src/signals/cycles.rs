@@ -69,11 +69,7 @@ struct Matrix<'a> {
 
 impl Matrix<'_> {
     fn rows(&self) -> usize {
-        if self.width == 0 {
-            0
-        } else {
-            self.values.len() / self.width
-        }
+        self.values.len().checked_div(self.width).unwrap_or(0)
     }
 
     fn row(&self, t: usize) -> &[f64] {
@@ -156,7 +152,7 @@ fn first_strong_peak(r: &[(usize, f64)]) -> Option<usize> {
     let peaks: Vec<usize> =
         (1..r.len().saturating_sub(1)).filter(|&i| r[i].1 >= r[i - 1].1 && r[i].1 > r[i + 1].1).collect();
     let best = peaks.iter().map(|&i| r[i].1).fold(f64::NEG_INFINITY, f64::max);
-    if !(best > 0.0) {
+    if best.is_nan() || best <= 0.0 {
         return None;
     }
     peaks.iter().copied().find(|&i| r[i].1 >= 0.8 * best)
@@ -179,7 +175,7 @@ fn period(x: &Matrix<'_>, a: usize, b: usize, lags: std::ops::RangeInclusive<usi
     }
     let (l, c, rr) = (r[i - 1].1, r[i].1, r[i + 1].1);
     let curvature = l - 2.0 * c + rr;
-    if !(curvature < 0.0) {
+    if curvature.is_nan() || curvature >= 0.0 {
         return Some((r[i].0 as f64, c));
     }
     let shift = (0.5 * (l - rr) / curvature).clamp(-0.5, 0.5);
