@@ -66,6 +66,12 @@ $(STAMPS)/chromium:
 	@test -x /usr/bin/chromium || { apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium; }
 	@touch $@
 
+# Blender's own BVH importer reads our BVH in the Python tests: Debian's.
+$(STAMPS)/blender:
+	@mkdir -p $(STAMPS)
+	@command -v blender >/dev/null || { apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends blender; }
+	@touch $@
+
 web/pkg: $(WEB_PKG)
 
 $(WEB_PKG): $(STAMPS)/wasm-target $(STAMPS)/wasm-bindgen $(RUST_SOURCES)
@@ -94,7 +100,7 @@ test-rust:
 # wasm core is that build.
 test-wasm: $(WEB_PKG)
 
-test-python: setup $(STAMPS)/wasm-target $(STAMPS)/web
+test-python: setup $(STAMPS)/wasm-target $(STAMPS)/web $(STAMPS)/blender
 	$(BIN)/python -m pytest
 
 # The wasm core's API in Node (web/tests/core) and the page in headless Chromium.

@@ -968,3 +968,33 @@ fn every_truncation_and_random_mutation_is_read_or_refused_without_panic() {
     // Both outcomes happened: the mutations are neither all harmless nor all fatal.
     assert!(ok > 100 && refused > 1000, "read {ok}, refused {refused}");
 }
+
+/// Issue 3's writer for Blender: every joint but the root is written with three rotations
+/// (Blender's importer refuses one or two; ASF joints have 0 to 3), the added ones at 0,
+/// so the pose is the same and the captured values come back exactly.
+#[test]
+fn written_as_bvh_every_joint_has_three_rotations_and_the_same_pose() {
+    let Some(real) = real() else { return };
+    let m = &real.motion;
+    let again = cpgmotion_core::mocap::bvh::read(cpgmotion_core::mocap::bvh::write(m).as_bytes()).unwrap();
+    let rotations = |c: &[Channel]| c.iter().filter(|c| matches!(c, Channel::Rotation(_))).count();
+    assert!(m.skeleton.joints.iter().skip(1).any(|j| rotations(&j.channels) < 3), "the clip has no joint to pad");
+    for (a, b) in m.skeleton.joints.iter().zip(&again.skeleton.joints).skip(1) {
+        assert_eq!(rotations(&b.channels), 3, "{}: {:?}", b.name, b.channels);
+        assert_eq!(&b.channels[..a.channels.len()], &a.channels[..], "{}: its own channels first", b.name);
+    }
+    let starts = (m.skeleton.channel_starts(), again.skeleton.channel_starts());
+    for f in [0, m.frames() / 2, m.frames() - 1] {
+        for (j, joint) in m.skeleton.joints.iter().enumerate() {
+            let (own, written) = (&m.frame(f)[starts.0[j]..], &again.frame(f)[starts.1[j]..]);
+            let n = joint.channels.len();
+            assert_eq!(&written[..n], &own[..n], "frame {f}, {}", joint.name);
+            let padded = again.skeleton.joints[j].channels.len() - n;
+            assert!(written[n..n + padded].iter().all(|&v| v == 0.0), "frame {f}, {}", joint.name);
+        }
+        let (p, q) = (kinematics::world_positions(m, f), kinematics::world_positions(&again, f));
+        for (a, b) in p.iter().zip(&q) {
+            assert!(a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-12 * (1.0 + x.abs())), "frame {f}: {a:?} vs {b:?}");
+        }
+    }
+}
