@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cpgmotion import fit, read_asf_amc, read_bvh, synth_take
+from captures import MOCAP, SOURCES, capture
+from cpgmotion import fit, synth_take
 
 TESTS = Path(__file__).resolve().parent
-MOCAP = TESTS.parents[1] / "shared" / "mocap"
 BLENDER = shutil.which("blender")
 
 pytestmark = [
@@ -44,20 +44,16 @@ def check(motion, path: Path, frame: int) -> None:
     assert np.abs(np.array(blender["heads"]) - z_up).max() < 1e-5 * scale
 
 
-@pytest.mark.parametrize("source", ["walk", "asf_amc"])
+@pytest.mark.parametrize("source", SOURCES)
 def test_blender_reads_our_bvh_and_agrees_on_every_joint(source, tmp_path):
-    if source == "walk":
-        motion = read_bvh(str(MOCAP / "walk" / "cmu_05_01_walk.bvh"))
-    else:
-        folder = MOCAP / "other" / "asf_amc"
-        motion = read_asf_amc(str(folder / "cmu_01.asf"), str(folder / "cmu_01_01_forward_hops_turn.amc"))
+    motion = capture(source)
     path = tmp_path / "clip.bvh"
     path.write_text(motion.to_bvh())
     check(motion, path, 200)
 
 
 def test_blender_reads_a_take(tmp_path):
-    model = fit(read_bvh(str(MOCAP / "walk" / "cmu_05_01_walk.bvh")))
+    model = fit(capture("walk"))
     script = "[[event]]\ntime = 1\nspeed = 1.4\nramp = 0.5\n\n[[event]]\ntime = 2\npush = { controller = \"hip_l\", theta = 0.5 }\n"
     take = synth_take(model, duration=3.0, fps=30.0, script=script, seed=2)
     path = tmp_path / "take.bvh"

@@ -10,11 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cpgmotion import read_asf_amc, read_bvh
+from captures import MOCAP, SOURCES, capture
 
 ROOT = Path(__file__).resolve().parents[1]
 WEB = ROOT / "web"
-MOCAP = ROOT.parent / "shared" / "mocap"
 
 pytestmark = [
     pytest.mark.skipif(shutil.which("node") is None, reason="Node.js is needed to run three.js"),
@@ -31,13 +30,9 @@ def three_reads(motion, tmp_path: Path, frame: int) -> dict:
     return json.loads(out)
 
 
-@pytest.mark.parametrize("source", ["walk", "asf_amc"])
+@pytest.mark.parametrize("source", SOURCES)
 def test_three_js_reads_our_bvh_and_agrees_on_every_joint(source, tmp_path):
-    if source == "walk":
-        motion = read_bvh(str(MOCAP / "walk" / "cmu_05_01_walk.bvh"))
-    else:
-        folder = MOCAP / "other" / "asf_amc"
-        motion = read_asf_amc(str(folder / "cmu_01.asf"), str(folder / "cmu_01_01_forward_hops_turn.amc"))
+    motion = capture(source)
     frame = 200
     three = three_reads(motion, tmp_path, frame)
     assert three["names"] == motion.joint_names

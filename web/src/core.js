@@ -1,6 +1,6 @@
 // The wasm core (web/pkg, built from crates/wasm): one place that loads it, for the page
 // and the fit worker. Every method that can fail throws an Error with a one-line message.
-import init from "../pkg/cpgmotion_wasm.js";
+import init, { Clip, Model } from "../pkg/cpgmotion_wasm.js";
 
 export { Clip, Model, Player, measurePeriod, coreVersion } from "../pkg/cpgmotion_wasm.js";
 
@@ -16,4 +16,25 @@ export function loadCore() {
 export function messageOf(error) {
   const text = error instanceof Error ? error.message : String(error);
   return text.split("\n")[0];
+}
+
+/**
+ * One fit job, for the fit worker and the page alike: `text` (a BVH file called `name`;
+ * null: the embedded walk) fitted with `harmonics` / `paper`, `onProgress(done, total)`
+ * following the channels. Returns {json} (the model file) or {error} (one line); the
+ * core's objects are freed either way.
+ */
+export function fitJob({ name, text, harmonics, paper }, onProgress) {
+  let clip = null;
+  let model = null;
+  try {
+    clip = text === null ? Clip.syntheticWalk() : Clip.fromBvh(text, name);
+    model = Model.fit(clip, harmonics, paper, onProgress);
+    return { json: model.toJson() };
+  } catch (error) {
+    return { error: messageOf(error) };
+  } finally {
+    model?.free();
+    clip?.free();
+  }
 }

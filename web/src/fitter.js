@@ -1,6 +1,6 @@
 // Fits clips in the fit worker (fitworker.js), or on the page's thread where a worker
 // cannot start. Both run the same core, so the model is the same either way.
-import { Clip, Model, messageOf } from "./core.js";
+import { fitJob } from "./core.js";
 
 /** Fits one clip at a time; results of superseded requests are dropped by the caller. */
 export class Fitter {
@@ -54,18 +54,6 @@ export class Fitter {
   fitHere(id) {
     const job = this.pending.get(id);
     if (!job) return;
-    const { name, text, harmonics, paper } = job.request;
-    let clip = null;
-    let model = null;
-    try {
-      clip = text === null ? Clip.syntheticWalk() : Clip.fromBvh(text, name);
-      model = Model.fit(clip, harmonics, paper, job.onProgress);
-      this.answer({ id, json: model.toJson() });
-    } catch (error) {
-      this.answer({ id, error: messageOf(error) });
-    } finally {
-      model?.free();
-      clip?.free();
-    }
+    this.answer({ id, ...fitJob(job.request, job.onProgress) });
   }
 }
