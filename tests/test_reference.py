@@ -71,6 +71,20 @@ def test_angle_coupling_matches_reference_and_matters():
     assert apart > 0.1, apart
 
 
+@pytest.mark.parametrize("n", [8, 11])
+def test_networks_of_a_full_vector_and_beyond_match_reference(n):
+    # 8 controllers fill one record of the core's controller-per-lane layout; 11 do not
+    # fit, and run one character per lane instead.
+    template = NetworkSpec.humanoid().controllers()[0]
+    controllers = [{**template, "name": f"c{i}", "start_bias": 0.05 * (-1) ** i} for i in range(n)]
+    ring = [(f"c{i}", f"c{(i + 1) % n}", 1.5, 0.4) for i in range(n)]
+    couplings = ring + [(f"c{i}", f"c{(i + 3) % n}", -0.5, 0.0) for i in range(0, n, 2)]
+    spec = NetworkSpec(controllers, couplings, NetworkSpec.humanoid().dt)
+    initial = spec.start_state() + np.random.default_rng(n).normal(0.0, 0.2, (n, 6))
+    differences = max_differences(spec, DURATION, initial=initial)
+    assert max(differences.values()) <= TOLERANCE, differences
+
+
 @pytest.mark.parametrize(
     "coupling, message",
     [

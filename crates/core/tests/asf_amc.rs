@@ -994,7 +994,10 @@ fn written_as_bvh_every_joint_has_three_rotations_and_the_same_pose() {
         }
         let (p, q) = (kinematics::world_positions(m, f), kinematics::world_positions(&again, f));
         for (a, b) in p.iter().zip(&q) {
-            assert!(a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-12 * (1.0 + x.abs())), "frame {f}: {a:?} vs {b:?}");
+            assert!(
+                a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-12 * (1.0 + x.abs())),
+                "frame {f}: {a:?} vs {b:?}"
+            );
         }
     }
 }

@@ -207,22 +207,25 @@ fn runs_are_bit_identical_and_batches_match_single_networks() {
     assert!(a.theta.iter().zip(&b.theta).all(|(x, y)| x.to_bits() == y.to_bits()));
     assert!(a.x1.iter().zip(&b.x1).all(|(x, y)| x.to_bits() == y.to_bits()));
 
-    // Characters with different controls in one batch equal their own single networks.
-    let n_chars = 11; // not a multiple of the lane width: exercises the padded block
-    let mut batch = NetworkBatch::new(&p, n_chars).unwrap();
-    let mut singles: Vec<Network> = (0..n_chars).map(|_| Network::new(&p).unwrap()).collect();
-    for (ch, single) in singles.iter_mut().enumerate() {
-        let tonic = 1.0 + 0.1 * ch as f64;
-        batch.set_control(ch, 0, Control::Tonic1, tonic).unwrap();
-        single.set_control(0, Control::Tonic1, tonic).unwrap();
-    }
-    batch.step(2000);
-    for (ch, single) in singles.iter_mut().enumerate() {
-        single.step(2000);
-        for i in 0..7 {
-            let (s, b) = (single.state(i).unwrap(), batch.state(ch, i).unwrap());
-            assert_eq!(s.theta.to_bits(), b.theta.to_bits(), "character {ch} controller {i}");
-            assert_eq!(s.x2.to_bits(), b.x2.to_bits(), "character {ch} controller {i}");
+    // Characters with different controls in one batch equal their own single networks,
+    // in both layouts: 3 characters get a record each, 11 share records eight at a time
+    // (not a multiple of eight: exercises the padded block).
+    for n_chars in [3, 11] {
+        let mut batch = NetworkBatch::new(&p, n_chars).unwrap();
+        let mut singles: Vec<Network> = (0..n_chars).map(|_| Network::new(&p).unwrap()).collect();
+        for (ch, single) in singles.iter_mut().enumerate() {
+            let tonic = 1.0 + 0.1 * ch as f64;
+            batch.set_control(ch, 0, Control::Tonic1, tonic).unwrap();
+            single.set_control(0, Control::Tonic1, tonic).unwrap();
+        }
+        batch.step(2000);
+        for (ch, single) in singles.iter_mut().enumerate() {
+            single.step(2000);
+            for i in 0..7 {
+                let (s, b) = (single.state(i).unwrap(), batch.state(ch, i).unwrap());
+                assert_eq!(s.theta.to_bits(), b.theta.to_bits(), "{n_chars} characters: {ch} controller {i}");
+                assert_eq!(s.x2.to_bits(), b.x2.to_bits(), "{n_chars} characters: {ch} controller {i}");
+            }
         }
     }
 }

@@ -80,7 +80,10 @@ fn malformed_model_files_give_clear_errors() {
         return;
     }
     let cases: Vec<(Edit, &str)> = vec![
-        (Box::new(|v| v["version"] = 3.into()), "version: unsupported version 3 (this cpgmotion reads versions 1 to 2)"),
+        (
+            Box::new(|v| v["version"] = 3.into()),
+            "version: unsupported version 3 (this cpgmotion reads versions 1 to 2)",
+        ),
         (Box::new(|v| v["version"] = "one".into()), "version: missing or not a whole number"),
         (Box::new(|v| v["format"] = "something-else".into()), "format: `something-else` is not `cpgmotion-model`"),
         (

@@ -1,19 +1,14 @@
 //! Running networks: one character ([`Network`]) or many independent characters of the
-//! same model ([`NetworkBatch`]), both over the same lane engine so their results are
-//! bit-identical.
+//! same model ([`NetworkBatch`]), each in the faster of the two layouts for its size
+//! ([`super::layout`]). Both layouts do the same operations in the same order, so every
+//! character's results are the same bits however it is run.
 
 use super::clock::Accumulator;
-use super::dynamics::{rk4_steps, Controls, Lane, Rk4Scratch, Topology, Vars, N_VARS};
+use super::dynamics::{rk4_steps, Controls, Rk4Scratch, Vars, N_VARS};
+use super::lane::{lane, pos, with_lane, Two, V, WIDTH};
+use super::layout::{AnyLayout, CharacterLanes, ControllerLanes};
 use super::params::{validate_control, Control, NetworkParams, MAX_DT_TIMES_OMEGA};
 use crate::error::{Error, Result};
-use wide::f64x4;
-
-/// The lane type of batches: four characters per SIMD vector (one AVX register, two
-/// SSE2 or wasm SIMD ones).
-type BatchLane = f64x4;
-
-/// Characters integrated together in one lane block of a batch.
-pub const BATCH_LANES: usize = <BatchLane as Lane>::WIDTH;
 
 /// Largest number of characters in one batch.
 pub const MAX_CHARACTERS: usize = 1 << 20;
@@ -41,7 +36,7 @@ pub struct ControllerState {
 impl ControllerState {
     /// Oscillator output y = [x1]+ - [x2]+, the PD rest position.
     pub fn y(&self) -> f64 {
-        super::dynamics::pos(self.x1) - super::dynamics::pos(self.x2)
+        pos(self.x1) - pos(self.x2)
     }
 
     /// In the order x1, x2, a1, a2, theta, dtheta.
@@ -78,37 +73,39 @@ impl NetworkParams {
     }
 }
 
-/// The engine behind both fronts: `n_chars` characters in blocks of `T::WIDTH` lanes.
+/// The engine behind both fronts: `n_chars` characters in blocks laid out by `layout`.
 #[derive(Debug, Clone)]
-struct Engine<T: Lane> {
+struct Engine {
     params: NetworkParams,
-    topo: Topology,
+    layout: AnyLayout,
     n_chars: usize,
-    /// `n_blocks * n` controller records; block b's are `state[b * n..(b + 1) * n]`.
-    state: Vec<Vars<T>>,
-    /// `n_blocks * n` control records, laid out as `state`.
-    controls: Vec<Controls<T>>,
-    scratch: Rk4Scratch<T>,
+    /// `n_blocks * block_records` records; block b's are the b-th `block_records`.
+    state: Vec<Vars>,
+    /// One control record per state record.
+    controls: Vec<Controls>,
+    scratch: Rk4Scratch,
     clock: Accumulator,
 }
 
-impl<T: Lane> Engine<T> {
-    fn new(params: &NetworkParams, n_chars: usize) -> Result<Self> {
+impl Engine {
+    /// `n_chars` characters in the layout `choose` picks for validated parameters.
+    fn new(params: &NetworkParams, n_chars: usize, choose: impl Fn(&NetworkParams) -> AnyLayout) -> Result<Self> {
         params.validate()?;
         if n_chars == 0 || n_chars > MAX_CHARACTERS {
             return Err(Error::Invalid(format!("a batch needs 1 to {MAX_CHARACTERS} characters, got {n_chars}")));
         }
-        let n = params.controllers.len();
-        let n_blocks = n_chars.div_ceil(T::WIDTH);
-        // Padding lanes of the last block stay at zero state with zero controls:
-        // their derivatives are exactly zero, so they cost time but never produce NaN.
+        let layout = choose(params);
+        let records = layout.block_records(params.controllers.len());
+        let n_blocks = n_chars.div_ceil(layout.block_characters());
+        // Unused lanes stay at zero state with zero controls: their derivatives are
+        // exactly zero, so they cost time but never produce NaN.
         let mut engine = Engine {
             params: params.clone(),
-            topo: Topology::new(params),
+            layout,
             n_chars,
-            state: vec![Vars::zero(); n_blocks * n],
-            controls: vec![Controls::zero(); n_blocks * n],
-            scratch: Rk4Scratch::new(n),
+            state: vec![Vars::zero(); n_blocks * records],
+            controls: vec![Controls::zero(); n_blocks * records],
+            scratch: Rk4Scratch::new(records),
             clock: Accumulator::new(params.dt),
         };
         let start = params.start_state();
@@ -139,42 +136,38 @@ impl<T: Lane> Engine<T> {
 
     /// Index of the record of controller `ctrl` of character `ch`, and its lane.
     fn record(&self, ch: usize, ctrl: usize) -> (usize, usize) {
-        ((ch / T::WIDTH) * self.n() + ctrl, ch % T::WIDTH)
+        let per_block = self.layout.block_characters();
+        let (r, l) = self.layout.place(ch % per_block, ctrl);
+        ((ch / per_block) * self.layout.block_records(self.n()) + r, l)
     }
 
-    /// The lane value holding `control` in a controls record, and which half of its pair.
-    fn control_half(c: &mut Controls<T>, control: Control) -> (&mut T::Pair, bool) {
+    /// The lane vector holding `control` in a controls record.
+    fn control_lanes(c: &mut Controls, control: Control) -> &mut V {
         match control {
-            Control::Stiffness => (&mut c.pd, false),
-            Control::Damping => (&mut c.pd, true),
-            Control::Tonic1 => (&mut c.tonic, false),
-            Control::Tonic2 => (&mut c.tonic, true),
+            Control::Stiffness => &mut c.pd.0[0],
+            Control::Damping => &mut c.pd.0[1],
+            Control::Tonic1 => &mut c.tonic.0[0],
+            Control::Tonic2 => &mut c.tonic.0[1],
         }
     }
 
     fn write_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) {
         let (r, l) = self.record(ch, ctrl);
-        let (pair, second) = Self::control_half(&mut self.controls[r], control);
-        let (mut a, mut b) = T::unpair(*pair);
-        if second {
-            b.set(l, value)
-        } else {
-            a.set(l, value)
-        }
-        *pair = T::pair(a, b);
+        let lanes = Self::control_lanes(&mut self.controls[r], control);
+        *lanes = with_lane(*lanes, l, value);
     }
 
     fn read_state(&self, ch: usize, ctrl: usize) -> Result<ControllerState> {
         self.check(ch, ctrl)?;
         let (r, l) = self.record(ch, ctrl);
-        Ok(ControllerState::from_array(self.state[r].unpack().map(|var| var.get(l))))
+        Ok(ControllerState::from_array(self.state[r].unpack().map(|var| lane(var, l))))
     }
 
     /// (theta, dtheta) of lane `l` of a record: what a pose needs, without unpacking
     /// the neurons.
-    fn joint_of(vars: &Vars<T>, l: usize) -> (f64, f64) {
-        let (theta, dtheta) = T::unpair(vars.joint);
-        (theta.get(l), dtheta.get(l))
+    fn joint_of(vars: &Vars, l: usize) -> (f64, f64) {
+        let Two([theta, dtheta]) = vars.joint;
+        (lane(theta, l), lane(dtheta, l))
     }
 
     fn read_joint(&self, ch: usize, ctrl: usize) -> Result<(f64, f64)> {
@@ -186,9 +179,9 @@ impl<T: Lane> Engine<T> {
     /// (theta, dtheta) of every controller of character `ch`, into `out` (shape (n,)).
     fn read_joints(&self, ch: usize, out: &mut [(f64, f64)]) -> Result<()> {
         self.check(ch, 0)?;
-        let (r, l) = self.record(ch, 0);
-        for (o, vars) in out.iter_mut().zip(&self.state[r..r + self.n()]) {
-            *o = Self::joint_of(vars, l);
+        for (ctrl, o) in out.iter_mut().enumerate().take(self.n()) {
+            let (r, l) = self.record(ch, ctrl);
+            *o = Self::joint_of(&self.state[r], l);
         }
         Ok(())
     }
@@ -197,7 +190,7 @@ impl<T: Lane> Engine<T> {
         let (r, l) = self.record(ch, ctrl);
         let mut vars = self.state[r].unpack();
         for (var, value) in vars.iter_mut().zip(st.as_array()) {
-            var.set(l, value);
+            *var = with_lane(*var, l, value);
         }
         self.state[r] = Vars::pack(vars);
     }
@@ -227,9 +220,7 @@ impl<T: Lane> Engine<T> {
         self.check(ch, ctrl)?;
         let (r, l) = self.record(ch, ctrl);
         let mut c = self.controls[r];
-        let (pair, second) = Self::control_half(&mut c, control);
-        let (a, b) = T::unpair(*pair);
-        Ok(if second { b.get(l) } else { a.get(l) })
+        Ok(lane(*Self::control_lanes(&mut c, control), l))
     }
 
     fn set_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) -> Result<()> {
@@ -241,11 +232,17 @@ impl<T: Lane> Engine<T> {
 
     /// Integrates `steps` fixed steps for every character. Allocation-free.
     fn integrate(&mut self, steps: u64) {
-        let n = self.n();
+        let records = self.layout.block_records(self.n());
         let h = self.params.dt;
-        for (state, controls) in self.state.chunks_exact_mut(n).zip(self.controls.chunks_exact(n)) {
-            // Block-outer: a block's working set stays in L1 across all its steps.
-            rk4_steps(&self.topo, controls, state, &mut self.scratch, h, steps);
+        let blocks = self.state.chunks_exact_mut(records).zip(self.controls.chunks_exact(records));
+        // Block-outer: a block's working set stays in L1 across all its steps.
+        match &self.layout {
+            AnyLayout::Characters(layout) => {
+                blocks.for_each(|(state, controls)| rk4_steps(layout, controls, state, &mut self.scratch, h, steps))
+            }
+            AnyLayout::Controllers { layout, .. } => {
+                blocks.for_each(|(state, controls)| rk4_steps(layout, controls, state, &mut self.scratch, h, steps))
+            }
         }
     }
 
@@ -296,16 +293,40 @@ macro_rules! common_accessors {
     };
 }
 
+/// [`ControllerLanes`] with `characters` per block where the network fits in a
+/// record, [`CharacterLanes`] otherwise.
+fn controller_lanes(params: &NetworkParams, characters: usize) -> AnyLayout {
+    match ControllerLanes::new(params) {
+        Some(layout) => AnyLayout::Controllers { layout, characters },
+        None => AnyLayout::Characters(CharacterLanes::new(params)),
+    }
+}
+
+/// The faster layout for `n_characters`: below one full vector of characters, lanes
+/// of [`CharacterLanes`] would go unused, so each character gets its own record (all
+/// of them in one block, which lets the processor overlap their steps).
+fn batch_layout(params: &NetworkParams, n_characters: usize) -> AnyLayout {
+    if n_characters < WIDTH {
+        controller_lanes(params, n_characters)
+    } else {
+        AnyLayout::Characters(CharacterLanes::new(params))
+    }
+}
+
+// The fronts keep networks in memory of their own (a Python object is aligned to 16
+// bytes), so no lane vector (64) may sit inline in one: they live in Vecs and Boxes.
+const _: () = assert!(std::mem::align_of::<Network>() <= 16 && std::mem::align_of::<NetworkBatch>() <= 16);
+
 /// One character's network.
 #[derive(Debug, Clone)]
 pub struct Network {
-    inner: Engine<f64>,
+    inner: Engine,
 }
 
 impl Network {
     /// Builds a network at its start state ([`NetworkParams::start_state`]).
     pub fn new(params: &NetworkParams) -> Result<Self> {
-        Ok(Network { inner: Engine::new(params, 1)? })
+        Ok(Network { inner: Engine::new(params, 1, |p| controller_lanes(p, 1))? })
     }
 
     common_accessors!();
@@ -349,13 +370,13 @@ impl Network {
 /// Many independent characters of one network model, stepped together.
 #[derive(Debug, Clone)]
 pub struct NetworkBatch {
-    inner: Engine<BatchLane>,
+    inner: Engine,
 }
 
 impl NetworkBatch {
     /// `n_characters` copies of the network, each at the start state.
     pub fn new(params: &NetworkParams, n_characters: usize) -> Result<Self> {
-        Ok(NetworkBatch { inner: Engine::new(params, n_characters)? })
+        Ok(NetworkBatch { inner: Engine::new(params, n_characters, |p| batch_layout(p, n_characters))? })
     }
 
     common_accessors!();

@@ -50,6 +50,9 @@ pub const MAX_CALIBRATED_NOISE: f64 = 10.0;
 /// Most characters one player may hold.
 pub const MAX_CHARACTERS: usize = 1_000_000;
 
+// Kept inside Python and wasm objects: see the same check on the networks.
+const _: () = assert!(std::mem::align_of::<Player>() <= 16);
+
 /// Many characters playing one model (and optionally blending toward a second).
 #[derive(Debug, Clone)]
 pub struct Player {

@@ -1,0 +1,172 @@
+//! What the eight lanes of a record hold, and how a coupling finds its sources.
+//!
+//! - [`CharacterLanes`]: a record is one controller of eight characters; a block is
+//!   every controller of those eight, and a coupling reads its source's record. For
+//!   batches, and for networks too large for the other layout.
+//! - [`ControllerLanes`]: a record is every controller of one character (up to eight);
+//!   a coupling reads its source's lane by a shuffle within the record. One character
+//!   then costs one vector operation per equation instead of one per controller.
+//!
+//! Both sum each controller's incoming edges in the order given, so the two give the
+//! same bits.
+
+use super::dynamics::{slope, Constants, Controls, Layout, Vars};
+use super::lane::{Pair, Two, V, WIDTH};
+use super::params::NetworkParams;
+use wide::u64x8;
+
+/// Eight characters per record: one record per controller in a block.
+#[derive(Debug, Clone)]
+pub struct CharacterLanes {
+    constants: Vec<Constants<f64>>,
+    /// Incoming edges (source, w_ik, g_ik) of controller i are `edges[rows[i].0..rows[i].1]`.
+    /// One list for both paths: a second loop costs more than a multiply by a zero g.
+    rows: Vec<(usize, usize)>,
+    edges: Vec<(usize, f64, f64)>,
+}
+
+impl CharacterLanes {
+    /// The layout of validated parameters.
+    pub fn new(params: &NetworkParams) -> Self {
+        let n = params.controllers.len();
+        let mut rows = Vec::with_capacity(n);
+        let mut edges = Vec::with_capacity(params.couplings.len());
+        for i in 0..n {
+            let start = edges.len();
+            edges.extend(params.couplings.iter().filter(|c| c.to == i).map(|c| (c.from, c.weight, c.angle_weight)));
+            rows.push((start, edges.len()));
+        }
+        CharacterLanes { constants: (0..n).map(|i| Constants::of(params, i)).collect(), rows, edges }
+    }
+}
+
+impl Layout for CharacterLanes {
+    #[inline(always)]
+    fn derivative(&self, controls: &[Controls], state: &[Vars], rates: &[Pair], mut emit: impl FnMut(usize, Vars)) {
+        let per_controller = state.iter().zip(controls).zip(&self.constants).zip(&self.rows).zip(rates);
+        for (i, ((((s, ctl), c), &(e0, e1)), &p)) in per_controller.enumerate() {
+            let mut inh = Two::splat(V::ZERO);
+            let mut partners = V::ZERO;
+            for &(from, weight, g) in &self.edges[e0..e1] {
+                inh += Two::splat(V::splat(weight)) * rates[from];
+                partners += V::splat(g) * state[from].joint.0[0];
+            }
+            emit(i, slope(s, ctl, &c.splat(), p, inh, partners));
+        }
+    }
+}
+
+/// The k-th incoming edge of every controller of a [`ControllerLanes`] record.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    /// Lane of each controller's source. A controller with fewer edges reads itself
+    /// with zero weights: adding those +0 or -0 terms leaves every sum's bits as they were.
+    source: u64x8,
+    /// (w_ik, w_ik).
+    weight: Pair,
+    /// g_ik.
+    angle: V,
+}
+
+/// Every controller of one character per record (networks of up to [`WIDTH`]).
+#[derive(Debug, Clone)]
+pub struct ControllerLanes {
+    /// Unused lanes have all-zero constants: with their zero state and controls, their
+    /// slope is exactly zero. Boxed, as every lane vector is kept on the heap: a
+    /// network may live in memory the Rust allocator did not give (a Python object is
+    /// aligned to 16 bytes, a vector needs 64).
+    constants: Box<Constants<V>>,
+    slots: Vec<Slot>,
+}
+
+impl ControllerLanes {
+    /// The layout of validated parameters, if the network fits in one record.
+    pub fn new(params: &NetworkParams) -> Option<Self> {
+        let n = params.controllers.len();
+        if n > WIDTH {
+            return None;
+        }
+        let per_controller: Vec<Constants<f64>> = (0..n).map(|i| Constants::of(params, i)).collect();
+        let lanes =
+            |f: fn(&Constants<f64>) -> f64| V::new(std::array::from_fn(|l| per_controller.get(l).map_or(0.0, f)));
+        let constants = Box::new(Constants {
+            inv_tau_x: lanes(|c| c.inv_tau_x),
+            inv_tau_a: lanes(|c| c.inv_tau_a),
+            beta: lanes(|c| c.beta),
+            mutual: lanes(|c| c.mutual),
+            feedback: lanes(|c| c.feedback),
+        });
+        let incoming: Vec<Vec<_>> = (0..n).map(|i| params.couplings.iter().filter(|c| c.to == i).collect()).collect();
+        let depth = incoming.iter().map(Vec::len).max().unwrap_or(0);
+        let slots = (0..depth)
+            .map(|k| {
+                let edge = |l: usize| incoming.get(l).and_then(|edges| edges.get(k));
+                let weight = V::new(std::array::from_fn(|l| edge(l).map_or(0.0, |c| c.weight)));
+                Slot {
+                    source: u64x8::new(std::array::from_fn(|l| edge(l).map_or(l, |c| c.from) as u64)),
+                    weight: Two::splat(weight),
+                    angle: V::new(std::array::from_fn(|l| edge(l).map_or(0.0, |c| c.angle_weight))),
+                }
+            })
+            .collect();
+        Some(ControllerLanes { constants, slots })
+    }
+}
+
+impl Layout for ControllerLanes {
+    #[inline(always)]
+    fn derivative(&self, controls: &[Controls], state: &[Vars], rates: &[Pair], mut emit: impl FnMut(usize, Vars)) {
+        for (r, ((s, ctl), &p)) in state.iter().zip(controls).zip(rates).enumerate() {
+            let Two([p1, p2]) = p;
+            let theta = s.joint.0[0];
+            let mut inh = Two::splat(V::ZERO);
+            let mut partners = V::ZERO;
+            for slot in &self.slots {
+                inh += slot.weight * Two([p1.shuffle(slot.source), p2.shuffle(slot.source)]);
+                partners += slot.angle * theta.shuffle(slot.source);
+            }
+            emit(r, slope(s, ctl, &self.constants, p, inh, partners));
+        }
+    }
+}
+
+/// The layout an engine runs, with its block geometry.
+#[derive(Debug, Clone)]
+pub enum AnyLayout {
+    /// [`CharacterLanes`]: blocks of `WIDTH` characters, one record per controller.
+    Characters(CharacterLanes),
+    /// [`ControllerLanes`]: blocks of `characters` characters, one record each.
+    Controllers {
+        /// The layout.
+        layout: ControllerLanes,
+        /// Characters per block: more than one lets the processor overlap their steps.
+        characters: usize,
+    },
+}
+
+impl AnyLayout {
+    /// Characters per block.
+    pub fn block_characters(&self) -> usize {
+        match self {
+            AnyLayout::Characters(_) => WIDTH,
+            AnyLayout::Controllers { characters, .. } => *characters,
+        }
+    }
+
+    /// Records per block, for networks of `n` controllers.
+    pub fn block_records(&self, n: usize) -> usize {
+        match self {
+            AnyLayout::Characters(_) => n,
+            AnyLayout::Controllers { characters, .. } => *characters,
+        }
+    }
+
+    /// (record in the block, lane) of controller `ctrl` of the block's character `c`.
+    #[inline]
+    pub fn place(&self, c: usize, ctrl: usize) -> (usize, usize) {
+        match self {
+            AnyLayout::Characters(_) => (ctrl, c),
+            AnyLayout::Controllers { .. } => (c, ctrl),
+        }
+    }
+}
