@@ -13,7 +13,6 @@
 use super::dynamics::{slope, Constants, Controls, Layout, Vars};
 use super::lane::{Pair, Two, V, WIDTH};
 use super::params::NetworkParams;
-use wide::u64x8;
 
 /// Eight characters per record: one record per controller in a block.
 #[derive(Debug, Clone)]
@@ -61,7 +60,7 @@ impl Layout for CharacterLanes {
 struct Slot {
     /// Lane of each controller's source. A controller with fewer edges reads itself
     /// with zero weights: adding those +0 or -0 terms leaves every sum's bits as they were.
-    source: u64x8,
+    source: [u64; WIDTH],
     /// (w_ik, w_ik).
     weight: Pair,
     /// g_ik.
@@ -103,7 +102,7 @@ impl ControllerLanes {
                 let edge = |l: usize| incoming.get(l).and_then(|edges| edges.get(k));
                 let weight = V::new(std::array::from_fn(|l| edge(l).map_or(0.0, |c| c.weight)));
                 Slot {
-                    source: u64x8::new(std::array::from_fn(|l| edge(l).map_or(l, |c| c.from) as u64)),
+                    source: std::array::from_fn(|l| edge(l).map_or(l, |c| c.from) as u64),
                     weight: Two::splat(weight),
                     angle: V::new(std::array::from_fn(|l| edge(l).map_or(0.0, |c| c.angle_weight))),
                 }
@@ -122,11 +121,27 @@ impl Layout for ControllerLanes {
             let mut inh = Two::splat(V::ZERO);
             let mut partners = V::ZERO;
             for slot in &self.slots {
-                inh += slot.weight * Two([p1.shuffle(slot.source), p2.shuffle(slot.source)]);
-                partners += slot.angle * theta.shuffle(slot.source);
+                inh += slot.weight * Two([gather(p1, &slot.source), gather(p2, &slot.source)]);
+                partners += slot.angle * gather(theta, &slot.source);
             }
             emit(r, slope(s, ctl, &self.constants, p, inh, partners));
         }
+    }
+}
+
+/// Lane `source[l]` of `v` in every lane l. With AVX-512 that is one permute
+/// instruction; elsewhere wide emulates the permute slowly (7x to 60x the time of a
+/// step with AVX2 or SSE2), and reading the lanes through an array is fastest.
+#[inline(always)]
+fn gather(v: V, source: &[u64; WIDTH]) -> V {
+    #[cfg(target_feature = "avx512f")]
+    {
+        v.shuffle(wide::u64x8::new(*source))
+    }
+    #[cfg(not(target_feature = "avx512f"))]
+    {
+        let lanes = v.to_array();
+        V::new(source.map(|l| lanes[l as usize % WIDTH]))
     }
 }
 
