@@ -37,7 +37,10 @@ def test_a_speed_change_in_the_timeline_takes_effect_at_its_time(walk):
     assert out.shape == (960, len(walk.played.model.channel_names))
     calm = walk.played.play(Timeline(), 16.0, FPS)
     changed = np.flatnonzero(np.any(out != calm, axis=1))
-    assert changed[0] == round(6.0 * FPS) + 1  # the first frame stepped after the change
+    # The change reaches the network at the first control tick after it (the end of
+    # frame 361 at 60 fps) and the outputs, which move from one tick's controls to the
+    # next over a tick, from the next frame on.
+    assert changed[0] == round(6.0 * FPS) + 2
     before, after = period(out[: round(6 * FPS), hip]), period(out[round(10 * FPS):, hip])
     assert before / after == pytest.approx(1.5, rel=0.01)
 

@@ -296,22 +296,8 @@ fn sudden_changes_stay_smooth_and_settle_within_two_cycles() {
         );
         // The steady state after the change sets the scale (a faster or marching gait has
         // more jerk); the transition may not exceed twice it.
-        // Known shortfalls (issue 5 stays open on them), asserted at what is reached:
-        // - the walk-to-march switch reaches 8x (250,000 rad/s^3 at RightFoot, 0.3 s in).
-        //   The march capture's feet flip near gimbal lock, its RightFoot mean cycle jumps
-        //   by up to 79 degrees between phase samples, and the 8-mode conversion fitted to
-        //   it moves the foot fast wherever the blended network's state strays from the
-        //   march's own cycle;
-        // - the slow-down to 0.7x reaches 7.5x the steady jerk before it (38,000 rad/s^3 at
-        //   LeftToeBase, 0.25 s in): the knee's amplitude lags the gain its conversions
-        //   divide by, and the toe's 8-mode conversion amplifies the excursion.
-        let bound = match name {
-            "style switch" => 9.0,
-            "speed 1 to 0.7" => 8.0,
-            _ => 2.0,
-        };
         assert!(
-            transition <= bound * steady.max(settled),
+            transition <= 2.0 * steady.max(settled),
             "{name}: jerk {transition:.0} against steady {steady:.0} / {settled:.0} rad/s^3"
         );
     }

@@ -150,6 +150,14 @@ pub struct Character {
     pub tonic_now: Vec<[Smoothed; 2]>,
     /// Smoothed blend weight.
     pub blend_now: Smoothed,
+    /// The smoothed speed, blend weight and gains of the tick before: a pose between two
+    /// ticks moves from them to the current ones, so the outputs, which follow these
+    /// directly, never step at a tick (the network's controls may: it integrates them).
+    pub speed_before: f64,
+    /// See [`speed_before`](Self::speed_before).
+    pub blend_before: f64,
+    /// See [`speed_before`](Self::speed_before); shape (n_controllers,).
+    pub gains_before: Vec<f64>,
     /// Natural variation.
     pub variation: Variation,
     /// Heading: yaw of the root's twist, rad.
@@ -168,9 +176,6 @@ pub struct Character {
     /// Every control has reached what was asked and no ramp is running: [`follow`](Self::follow)
     /// has nothing to do until a control is asked again (which clears it).
     pub settled: bool,
-    /// Per joint, the sign given to the second model's rotation while blending (empty
-    /// when not blending), shape (n_joints,).
-    pub blend_signs: Vec<f64>,
 }
 
 impl Character {
@@ -184,6 +189,9 @@ impl Character {
             speed_now: Smoothed::at(1.0),
             tonic_now: tonic.iter().map(|&[a, b]| [Smoothed::at(a), Smoothed::at(b)]).collect(),
             blend_now: Smoothed::at(0.0),
+            speed_before: 1.0,
+            blend_before: 0.0,
+            gains_before: vec![1.0; tonic.len()],
             variation: Variation::new(tonic.len(), seed, index),
             yaw,
             path: start,
@@ -192,13 +200,15 @@ impl Character {
             written_omega: omega,
             dirty: false,
             settled: true,
-            blend_signs: Vec::new(),
         }
     }
 
     /// Moves the smoothed controls one tick toward what is asked at time `t`; returns
     /// whether any changed (a settled character's network controls need no writing).
     pub fn follow(&mut self, t: f64, alpha: f64, tick: f64) -> bool {
+        self.speed_before = self.speed_now.0;
+        self.blend_before = self.blend_now.0;
+        self.gains_before.copy_from_slice(&self.gains);
         let changed = !self.settled && self.follow_controls(t, alpha, tick);
         changed || self.variation.scale != 0.0 || self.dirty
     }

@@ -71,6 +71,9 @@ pub struct Player {
     outputs: Vec<f64>,
     /// Per character, the second model's outputs (blends only).
     other: Vec<f64>,
+    /// Per joint, the rotation vector from the first model's mean rotation to the
+    /// second's, the shorter way (blends only).
+    blend_arcs: Vec<DVec3>,
     /// Per character, every joint's local rotation.
     rotations: Vec<DQuat>,
     /// Per character, the root's position.
@@ -141,6 +144,12 @@ impl Player {
             alpha: 1.0 - math::exp(-tick / CONTROL_TIME_CONSTANT),
             outputs: vec![0.0; n_characters * n_channels],
             other: if rigs.len() > 1 { vec![0.0; n_characters * n_channels] } else { Vec::new() },
+            blend_arcs: match rigs.get(1) {
+                Some(b) => (0..n_joints)
+                    .map(|j| rotations::log(mean_rotation(&rigs[0], j).inverse() * mean_rotation(b, j)))
+                    .collect(),
+                None => Vec::new(),
+            },
             rotations: vec![DQuat::IDENTITY; n_characters * n_joints],
             root_positions: vec![DVec3::ZERO; n_characters],
             calibrated_noise: None,
@@ -283,12 +292,16 @@ impl Player {
     /// Angular frequency the conversions of character `ch` use now, rad/s.
     fn omega(&self, ch: usize) -> f64 {
         let c = &self.characters[ch];
-        let w = c.blend_now.0;
+        self.omega_at(c.speed_now.0, c.blend_now.0)
+    }
+
+    /// The conversions' angular frequency at speed `s` and blend weight `w`, rad/s.
+    fn omega_at(&self, s: f64, w: f64) -> f64 {
         let base = match self.rigs.get(1) {
             Some(b) => (1.0 - w) * self.rigs[0].omega + w * b.omega,
             None => self.rigs[0].omega,
         };
-        c.speed_now.0 * base
+        s * base
     }
 
     /// Advances every character by `frame_time` s and computes their poses.
@@ -422,8 +435,17 @@ impl Player {
         let n_channels = self.model().channels.len();
         let n_joints = self.model().skeleton.joints.len();
         let n = self.model().network.controllers.len();
-        let omega = self.omega(ch);
-        let w = self.characters[ch].blend_now.0;
+        // Between two ticks the speed, blend and gains move from the last tick's values
+        // to the current ones (see Character::speed_before).
+        let f = self.since_tick as f64 / self.tick_steps as f64;
+        let lerp = |before: f64, now: f64| before + (now - before) * f;
+        let c = &self.characters[ch];
+        let (s, w) = (lerp(c.speed_before, c.speed_now.0), lerp(c.blend_before, c.blend_now.0));
+        let omega = self.omega_at(s, w);
+        let mut gains = [1.0; MAX_CONTROLLERS];
+        for (g, (&before, &now)) in gains.iter_mut().zip(c.gains_before.iter().zip(&c.gains)) {
+            *g = lerp(before, now);
+        }
         // Each controller's normalised state (u, v) for each model: its amplitude change
         // divided out, and its fitted scale (one per controller).
         let mut states = [(0.0, 0.0); MAX_CONTROLLERS];
@@ -432,7 +454,7 @@ impl Player {
         let mut joints = [(0.0, 0.0); MAX_CONTROLLERS];
         self.network.joint_states(ch, &mut joints[..n])?;
         for (i, &(theta, dtheta)) in joints[..n].iter().enumerate() {
-            let g = 1.0 / self.characters[ch].gains[i];
+            let g = 1.0 / gains[i];
             let (theta, velocity) = (theta * g, dtheta * g / omega);
             let k = self.rigs[0].inverse_scale[i];
             states[i] = (theta * k, velocity * k);
@@ -453,7 +475,6 @@ impl Player {
         };
         match self.rigs.get(1).filter(|_| w > 0.0) {
             None => {
-                self.characters[ch].blend_signs.clear();
                 for (j, q) in rotations.iter_mut().enumerate() {
                     *q = joint(a, outputs, j);
                 }
@@ -461,23 +482,18 @@ impl Player {
             Some(b) => {
                 let other = &mut self.other[ch * n_channels..(ch + 1) * n_channels];
                 b.lanes.evaluate(&states_b[..n], other);
-                // Between two models a joint may be nearly half a turn apart (a clip's foot
-                // near gimbal lock), where the shorter way round changes from frame to frame:
-                // the way is chosen when the blend starts and kept, so it never flips over.
-                let signs = &mut self.characters[ch].blend_signs;
-                let starting = signs.is_empty();
-                if starting {
-                    signs.resize(n_joints, 1.0);
-                }
+                // Each joint's mean rotation moves along the fixed arc from the first
+                // model's to the second's, and its motion about the mean (a rotation
+                // vector) blends linearly. Slerping the two live rotations instead whips
+                // round where they are nearly half a turn apart (a clip's foot near gimbal
+                // lock): there the arc's axis swings with every small change of either.
+                let motion = |rig: &Rig, outputs: &[f64], j: usize| match rig.constant_rotations[j] {
+                    Some(_) => DVec3::ZERO,
+                    None => DVec3::new(outputs[3 * j], outputs[3 * j + 1], outputs[3 * j + 2]),
+                };
                 for (j, q) in rotations.iter_mut().enumerate() {
-                    let (qa, qb) = (joint(a, outputs, j), joint(b, other, j));
-                    if starting {
-                        signs[j] = if qa.dot(qb) < 0.0 { -1.0 } else { 1.0 };
-                    }
-                    // Along the great arc at even speed (slerp through our log and exp,
-                    // the same bits everywhere): a linear blend of rotations far apart
-                    // rushes through the middle.
-                    *q = qa * power(qa.inverse() * (qb * signs[j]), w);
+                    let mean = mean_rotation(a, j) * rotations::exp(w * self.blend_arcs[j]);
+                    *q = mean * rotations::exp((1.0 - w) * motion(a, outputs, j) + w * motion(b, other, j));
                 }
                 for (o, x) in outputs.iter_mut().zip(other.iter()) {
                     *o = (1.0 - w) * *o + w * x;
@@ -488,7 +504,6 @@ impl Player {
         // across and height up; its rotation turned by the heading.
         let first = root_channels(n_joints);
         let (height, sway) = (outputs[first], outputs[first + 1]);
-        let s = self.characters[ch].speed_now.0;
         let velocity = (s * outputs[first + 2], s * outputs[first + 3]);
         let c = &self.characters[ch];
         let (mut yaw, mut path) = (c.yaw, c.path);
@@ -534,20 +549,9 @@ impl Player {
     }
 }
 
-/// `d^w` for a unit quaternion `d`, taken as it is (its half-angle in [0, pi] measured
-/// from its own sign, not folded to the shorter way as `log` does), so that a blend
-/// whose way round was fixed stays continuous as the two rotations pass half a turn
-/// apart.
-fn power(d: DQuat, w: f64) -> DQuat {
-    let v = DVec3::new(d.x, d.y, d.z);
-    let s = v.length();
-    if s < 1e-12 {
-        return DQuat::IDENTITY;
-    }
-    let half = w * math::atan2(s, d.w);
-    let (sin, cos) = math::sin_cos(half);
-    let axis = v / s;
-    DQuat::from_xyzw(axis.x * sin, axis.y * sin, axis.z * sin, cos)
+/// The rotation joint `j` of `rig` oscillates about: its mean, or its fixed rotation.
+fn mean_rotation(rig: &Rig, j: usize) -> DQuat {
+    rig.constant_rotations[j].unwrap_or(rig.mean_rotations[j])
 }
 
 /// Rotation by `yaw` rad about the up axis (Y).
