@@ -14,8 +14,8 @@
 //!   the other controllers' amplitudes the conversions divide out ([`rig::Rig::speed_factors`]);
 //! - tonic (c1, c2) per controller or group;
 //! - a blend toward a second model of the same skeleton: stiffness, damping, Omega,
-//!   compensation and conversions move with the blend weight, the joints' rotations along
-//!   the great arc between the two models' (slerp);
+//!   compensation and conversions move with the blend weight; each joint's mean rotation
+//!   moves along the arc between the two models' means, its motion about it blends linearly;
 //! - natural variation: stiffness and tonic fluctuate (Ornstein-Uhlenbeck, seeded);
 //! - a push: an impulse on a controller's angle and velocity.
 //!
