@@ -39,7 +39,7 @@ impl Constants<f64> {
     /// The constants of controller `i` of validated parameters.
     pub fn of(params: &NetworkParams, i: usize) -> Self {
         let o = &params.controllers[i].oscillator;
-        let angle_weights: f64 = params.couplings.iter().filter(|c| c.to == i).map(|c| c.angle_weight.abs()).sum();
+        let angle_weights: f64 = params.incoming(i).map(|c| c.angle_weight.abs()).sum();
         Constants {
             inv_tau_x: 1.0 / o.tau_x,
             inv_tau_a: 1.0 / o.tau_a,

@@ -32,7 +32,7 @@ impl CharacterLanes {
         let mut edges = Vec::with_capacity(params.couplings.len());
         for i in 0..n {
             let start = edges.len();
-            edges.extend(params.couplings.iter().filter(|c| c.to == i).map(|c| (c.from, c.weight, c.angle_weight)));
+            edges.extend(params.incoming(i).map(|c| (c.from, c.weight, c.angle_weight)));
             rows.push((start, edges.len()));
         }
         CharacterLanes { constants: (0..n).map(|i| Constants::of(params, i)).collect(), rows, edges }
@@ -95,7 +95,7 @@ impl ControllerLanes {
             mutual: lanes(|c| c.mutual),
             feedback: lanes(|c| c.feedback),
         });
-        let incoming: Vec<Vec<_>> = (0..n).map(|i| params.couplings.iter().filter(|c| c.to == i).collect()).collect();
+        let incoming: Vec<Vec<_>> = (0..n).map(|i| params.incoming(i).collect()).collect();
         let depth = incoming.iter().map(Vec::len).max().unwrap_or(0);
         let slots = (0..depth)
             .map(|k| {

@@ -134,11 +134,17 @@ impl Engine {
         Ok(())
     }
 
+    /// Index of the first record of character `ch`'s block, and its place in the block.
+    fn block_of(&self, ch: usize) -> (usize, usize) {
+        let per_block = self.layout.block_characters();
+        ((ch / per_block) * self.layout.block_records(self.n()), ch % per_block)
+    }
+
     /// Index of the record of controller `ctrl` of character `ch`, and its lane.
     fn record(&self, ch: usize, ctrl: usize) -> (usize, usize) {
-        let per_block = self.layout.block_characters();
-        let (r, l) = self.layout.place(ch % per_block, ctrl);
-        ((ch / per_block) * self.layout.block_records(self.n()) + r, l)
+        let (first, c) = self.block_of(ch);
+        let (r, l) = self.layout.place(c, ctrl);
+        (first + r, l)
     }
 
     /// The lane vector holding `control` in a controls record.
@@ -179,9 +185,10 @@ impl Engine {
     /// (theta, dtheta) of every controller of character `ch`, into `out` (shape (n,)).
     fn read_joints(&self, ch: usize, out: &mut [(f64, f64)]) -> Result<()> {
         self.check(ch, 0)?;
+        let (first, c) = self.block_of(ch);
         for (ctrl, o) in out.iter_mut().enumerate().take(self.n()) {
-            let (r, l) = self.record(ch, ctrl);
-            *o = Self::joint_of(&self.state[r], l);
+            let (r, l) = self.layout.place(c, ctrl);
+            *o = Self::joint_of(&self.state[first + r], l);
         }
         Ok(())
     }

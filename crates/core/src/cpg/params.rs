@@ -196,6 +196,12 @@ impl Controller {
 pub const MAX_CONTROLLERS: usize = 4096;
 
 impl NetworkParams {
+    /// The couplings into controller `i`, in the order given (the order every sum over
+    /// them keeps).
+    pub fn incoming(&self, i: usize) -> impl Iterator<Item = &Coupling> {
+        self.couplings.iter().filter(move |c| c.to == i)
+    }
+
     /// Checks every parameter; the error names the first offending one.
     pub fn validate(&self) -> Result<()> {
         positive(|| "dt".into(), self.dt)?;
