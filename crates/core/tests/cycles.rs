@@ -1,6 +1,7 @@
 //! Cycle analysis on the real clips: verdicts, the period against an independent
 //! estimate from foot contacts, the steady segment and the mean cycle.
 
+use cpgmotion_core::mocap::roles::{assign_roles, Role};
 use cpgmotion_core::mocap::{all_world_positions, bvh, Motion};
 use cpgmotion_core::signals::cycles::{analyse, CycleOptions, Cycles};
 use cpgmotion_core::signals::Signals;
@@ -75,74 +76,100 @@ fn near_static_and_non_periodic_clips_are_not_cyclic_and_say_why() {
     }
 }
 
-/// Period from foot contacts: the times at which each foot comes down (its height
-/// crosses 20% of its local range downwards, the range taken over one period around each
-/// sample, since real floors and roots drift) by forward kinematics: a method
-/// independent of the joint-angle autocorrelation. Frames `from..` of `m`; `window` s
-/// only sizes the local range.
-fn contact_period(m: &Motion, from: usize, window: f64) -> f64 {
-    // Both feet: a short clip has few strides, and each foot's give one more estimate.
-    let (l, r) = (foot_period(m, "LeftFoot", from, window), foot_period(m, "RightFoot", from, window));
-    match (l, r) {
-        (Some(l), Some(r)) => 0.5 * (l + r),
-        (Some(p), None) | (None, Some(p)) => p,
-        (None, None) => panic!("fewer than two landings of either foot"),
+/// Period from foot contacts, by forward kinematics, independent of the joint-angle
+/// autocorrelation: a foot (its ankle) is in contact while it is both low (below 40% of
+/// its height range over frames `from..to`) and slow (horizontal speed below 20% of its
+/// 95th-percentile speed); it lands where a contact starts after at least 0.15 s of
+/// swing, at the sub-frame where its speed falls through the threshold. The period is the
+/// least-squares slope of landing time against stride number, both feet together (each
+/// with its own offset), s.
+///
+/// Height alone is not enough: in the exaggerated stride the swinging foot dips as low as
+/// the standing one, and a clip that ends mid-swing leaves a spurious last "landing".
+/// Speed alone is not either: the marching foot hangs still at the top of its lift.
+/// Thresholds from 15% to 30% of the speed and 30% to 50% of the height give the same
+/// verdict on every clip (within 1.7%).
+fn contact_period(m: &Motion, from: usize, to: usize, guess: f64) -> f64 {
+    let roles = assign_roles(m);
+    let feet = [Role::AnkleL, Role::AnkleR].map(|r| landings(m, roles.get(r).expect("both ankles found"), from, to));
+    let (mut kk, mut kt) = (0.0, 0.0);
+    for times in feet.iter().filter(|t| !t.is_empty()) {
+        // Stride numbers from the autocorrelation's period: only to count strides (a
+        // miscount would show as a 50% error, not hide one).
+        let k: Vec<f64> = times.iter().map(|t| ((t - times[0]) / guess).round()).collect();
+        let (mk, mt) = (mean(&k), mean(times));
+        kk += k.iter().map(|k| (k - mk).powi(2)).sum::<f64>();
+        kt += k.iter().zip(times).map(|(k, t)| (k - mk) * (t - mt)).sum::<f64>();
     }
+    assert!(kk > 0.0, "fewer than two landings of either foot");
+    kt / kk
 }
 
-/// Mean interval between landings of one foot, s, or `None` with fewer than two.
-fn foot_period(m: &Motion, name: &str, from: usize, window: f64) -> Option<f64> {
-    let foot = m.skeleton.index_of(name).unwrap();
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
+}
+
+/// Landing times of joint `foot` in frames `from..to` of `m`, s (see [`contact_period`]).
+fn landings(m: &Motion, foot: usize, from: usize, to: usize) -> Vec<f64> {
     let n_joints = m.skeleton.joints.len();
     let positions = all_world_positions(m);
-    let y: Vec<f64> = (from..m.frames()).map(|f| positions[f * n_joints + foot][1]).collect();
-    let half = (0.5 * window / m.frame_time) as usize;
-    let local = |i: usize| {
-        let w = &y[i.saturating_sub(half)..(i + half + 1).min(y.len())];
-        w.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)))
-    };
-    // Hysteresis: a landing counts only after the foot was lifted high in its swing.
-    let mut landings = Vec::new();
-    let mut swinging = true;
-    for i in 0..y.len() - 1 {
-        let (lo, hi) = local(i);
-        let (level, lifted) = (lo + 0.2 * (hi - lo), lo + 0.6 * (hi - lo));
-        swinging |= y[i] > lifted;
-        if swinging && y[i] > level && y[i + 1] <= level {
-            landings.push(i as f64 + (y[i] - level) / (y[i] - y[i + 1]));
-            swinging = false;
+    let at = |f: usize| positions[f * n_joints + foot];
+    let dt = m.frame_time;
+    let frames = from.max(1)..to.min(m.frames() - 1);
+    let speed: Vec<f64> = frames
+        .clone()
+        .map(|f| {
+            let (a, b) = (at(f - 1), at(f + 1));
+            (b[0] - a[0]).hypot(b[2] - a[2]) / (2.0 * dt)
+        })
+        .collect();
+    let height: Vec<f64> = frames.clone().map(|f| at(f)[1]).collect();
+    let mut sorted = speed.clone();
+    sorted.sort_by(f64::total_cmp);
+    let slow = 0.2 * sorted[(0.95 * (sorted.len() - 1) as f64) as usize];
+    let (lo, hi) = height.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &y| (lo.min(y), hi.max(y)));
+    let low = lo + 0.4 * (hi - lo);
+    let contact: Vec<bool> = speed.iter().zip(&height).map(|(&v, &y)| v < slow && y < low).collect();
+    let min_swing = (0.15 / dt) as usize;
+    let (mut out, mut swing) = (Vec::new(), 0);
+    for i in 1..contact.len() {
+        if !contact[i - 1] && speed[i - 1] >= slow {
+            swing += 1;
+        }
+        if contact[i] && !contact[i - 1] {
+            if swing >= min_swing {
+                // Where the speed fell through the threshold, if that ended the swing.
+                let f = if speed[i - 1] >= slow && speed[i] < slow {
+                    (speed[i - 1] - slow) / (speed[i - 1] - speed[i])
+                } else {
+                    0.0
+                };
+                out.push((frames.start + i - 1) as f64 * dt + f * dt);
+            }
+            swing = 0;
         }
     }
-    (landings.len() >= 2)
-        .then(|| (landings[landings.len() - 1] - landings[0]) / (landings.len() - 1) as f64 * m.frame_time)
+    out
 }
 
-/// Issue 3 asks for 2% on every walking and marching clip. The contact estimate is only
-/// as good as the strides it sees: on clips whose steady segment holds at least 3.5
-/// periods it agrees within 1.1%; on the shorter ones (2 to 3.4 periods) the two
-/// estimates differ by up to 3% (cmu_02_01, cmu_06_01) and 15% (cmu_08_07, where one
-/// foot lands once). Those are printed, and asserted only to 20%.
+/// Issue 3: 2% on every walking and marching clip (measured: within 0.35%).
 #[test]
 fn walking_and_marching_periods_agree_with_foot_contacts() {
-    let mut long_clips = 0;
     for rel in &CYCLIC[..7] {
         let Some(path) = mocap(rel) else { return };
         let m = read(&path);
         let (s, c) = cycles_of(&m);
-        let from = s.frames.start + c.segment.start;
-        let contacts = contact_period(&m.slice(0..s.frames.start + c.segment.end), from, c.period);
-        let periods = c.segment.len() as f64 * m.frame_time / c.period;
+        let (from, to) = (s.frames.start + c.segment.start, s.frames.start + c.segment.end);
+        let contacts = contact_period(&m, from, to, c.period);
         let error = c.period / contacts - 1.0;
         println!(
-            "{rel}: autocorrelation {:.4} s, foot contacts {contacts:.4} s ({:+.2}%), {periods:.1} periods",
+            "{rel}: autocorrelation {:.4} s, foot contacts {contacts:.4} s ({:+.2}%), {:.1} periods",
             c.period,
-            100.0 * error
+            100.0 * error,
+            c.segment.len() as f64 * m.frame_time / c.period
         );
-        let bound = if periods >= 3.5 { 0.02 } else { 0.2 };
-        long_clips += usize::from(periods >= 3.5);
-        assert!(error.abs() < bound, "{rel}: autocorrelation {:.4} s, foot contacts {contacts:.4} s", c.period);
+        assert!(error.abs() < 0.02, "{rel}: autocorrelation {:.4} s, foot contacts {contacts:.4} s", c.period);
     }
-    assert!(long_clips >= 3, "only {long_clips} clips long enough for the 2% check");
 }
 
 #[test]
