@@ -126,9 +126,20 @@ fn speed_scales_the_period_and_keeps_amplitudes_and_stride() {
         // The period, from two cycles after the change.
         let g = gait(model, &mut faster(), 2.0 * model.period / speed, model.period / speed);
         assert!((g.period * speed / model.period - 1.0).abs() < 0.01, "speed {speed}: period {:.4}", g.period);
-        // Amplitudes and stride 6 cycles after the change: hips and knees within 1.2% at
-        // 1.5x and 0.25% at 0.7x (docs/player.md).
+        // Amplitudes and stride 6 cycles after the change (docs/player.md); printed also
+        // from two cycles on, where the 1.5x transient still shows.
+        let percent = |g: &Gait| -> Vec<f64> {
+            g.amplitudes.iter().zip(&reference.amplitudes).map(|(a, r)| 100.0 * (a / r - 1.0)).collect()
+        };
+        let early = percent(&g);
         let g = gait(model, &mut faster(), 6.0 * model.period / speed, model.period / speed);
+        eprintln!(
+            "speed {speed}: hip and knee amplitudes {:+.2?}% from 2 cycles after the change, {:+.2?}% from 6; \
+             stride {:+.2}%",
+            early,
+            percent(&g),
+            100.0 * (g.stride / reference.stride - 1.0)
+        );
         for (a, r) in g.amplitudes.iter().zip(&reference.amplitudes) {
             assert!(
                 (a / r - 1.0).abs() < 0.02,
@@ -240,33 +251,70 @@ fn peak_second_difference(frames: &[Vec<f64>], channels: usize, a: usize, b: usi
         .fold(0.0, f64::max)
 }
 
+/// Per cycle of `period` s from the first frame of `frames` (outputs at 120 fps), the
+/// largest deviation of any of `channels` from its settled cycle (cycles 10 to 12): of
+/// its amplitude (half its range in the cycle) or its mean, relative to the settled
+/// amplitude; cycles 0 to 9.
+fn settling(frames: &[Vec<f64>], channels: &[usize], period: f64) -> Vec<f64> {
+    let per_cycle = period * FPS;
+    let stats = |c: usize, k: usize| {
+        let cycle = &frames[(k as f64 * per_cycle) as usize..((k + 1) as f64 * per_cycle) as usize];
+        let (lo, hi) = cycle.iter().fold((f64::MAX, f64::MIN), |(l, h), f| (l.min(f[c]), h.max(f[c])));
+        (0.5 * (hi - lo), cycle.iter().map(|f| f[c]).sum::<f64>() / cycle.len() as f64)
+    };
+    (0..10)
+        .map(|k| {
+            channels
+                .iter()
+                .map(|&c| {
+                    let settled: Vec<(f64, f64)> = (10..13).map(|k| stats(c, k)).collect();
+                    let amplitude = settled.iter().map(|s| s.0).sum::<f64>() / 3.0;
+                    let mean = settled.iter().map(|s| s.1).sum::<f64>() / 3.0;
+                    let (a, m) = stats(c, k);
+                    ((a - amplitude).abs()).max((m - mean).abs()) / amplitude
+                })
+                .fold(0.0, f64::max)
+        })
+        .collect()
+}
+
+/// Issue 5: speed 1 to 1.5 in one frame, a tonic step and a style switch (and a
+/// slow-down): no jump in any output angle, peak angular jerk in the two cycles after
+/// the change at most 2x the steady state's, and settled within 2 cycles: from the third
+/// cycle of the new gait on, every hip and knee within 5% of its settled amplitude and
+/// mean.
 #[test]
 fn sudden_changes_stay_smooth_and_settle_within_two_cycles() {
     let (Some(model), Some(other)) = (walk(), march()) else { return };
     let rotations = 3 * model.skeleton.joints.len();
-    let cases: Vec<(&str, Action)> = vec![
-        ("speed 1 to 1.5", Action::Speed { factor: 1.5, ramp: 0.0 }),
-        ("speed 1 to 0.7", Action::Speed { factor: 0.7, ramp: 0.0 }),
-        ("tonic step on the hips", Action::Tonic { target: Target::Group(Group::Hips), c1: 1.3, c2: 0.8, ramp: 0.0 }),
-        ("style switch", Action::Blend { weight: 1.0, time_constant: 0.25 }),
+    let t = model.network_period;
+    let cases: Vec<(&str, Action, f64)> = vec![
+        ("speed 1 to 1.5", Action::Speed { factor: 1.5, ramp: 0.0 }, t / 1.5),
+        ("speed 1 to 0.7", Action::Speed { factor: 0.7, ramp: 0.0 }, t / 0.7),
+        (
+            "tonic step on the hips",
+            Action::Tonic { target: Target::Group(Group::Hips), c1: 1.3, c2: 0.8, ramp: 0.0 },
+            t,
+        ),
+        ("style switch", Action::Blend { weight: 1.0, time_constant: 0.25 }, other.network_period),
     ];
     // Output angles: each joint's rotation as a quaternion; the angular velocity between
     // frames (a rotation vector per frame, no wraps) and its second difference give the
-    // angular jerk.
+    // angular jerk. And every output channel, for the settling.
     let take = |p: &mut Player, seconds: f64| {
         (0..(seconds * FPS).round() as usize)
             .map(|_| {
                 p.advance(1.0 / FPS).unwrap();
-                p.rotations(0).to_vec()
+                (p.rotations(0).to_vec(), p.outputs(0).to_vec())
             })
-            .collect::<Vec<_>>()
+            .unzip::<_, _, Vec<_>, Vec<_>>()
     };
-    for (name, action) in cases {
+    let channels = hips_and_knees(model);
+    for (name, action, new_period) in cases {
         let mut p = Player::new(model, Some(other), 1, 0).unwrap();
-        let t = model.network_period;
-        let before = take(&mut p, 3.0 * t);
+        let (before, _) = take(&mut p, 3.0 * t);
         p.apply(0, &action).unwrap();
-        let after = take(&mut p, 4.0 * t);
+        let (after, outputs) = take(&mut p, 13.0 * new_period);
         let quaternions: Vec<Vec<glam::DQuat>> = before.iter().chain(&after).cloned().collect();
         // Angular velocity per joint and frame (rad/s): the frames' rotation vectors.
         let all: Vec<Vec<f64>> = quaternions
@@ -291,8 +339,11 @@ fn sudden_changes_stay_smooth_and_settle_within_two_cycles() {
                 .fold(0.0, f64::max)
         };
         assert!(step(change, change + 2) <= 1.5 * step(change - cycle, change), "{name}: a jump");
+        let off = settling(&outputs, &channels, new_period);
         eprintln!(
-            "{name}: peak jerk {steady:.0} before, {transition:.0} in the 2 cycles after, {settled:.0} later (rad/s^3)"
+            "{name}: peak jerk {steady:.0} before, {transition:.0} in the 2 cycles after, {settled:.0} later \
+             (rad/s^3); hips and knees off their settled cycle by {:.1?}% in cycles 1 to 6",
+            off[..6].iter().map(|x| 100.0 * x).collect::<Vec<_>>()
         );
         // The steady state after the change sets the scale (a faster or marching gait has
         // more jerk); the transition may not exceed twice it.
@@ -300,6 +351,7 @@ fn sudden_changes_stay_smooth_and_settle_within_two_cycles() {
             transition <= 2.0 * steady.max(settled),
             "{name}: jerk {transition:.0} against steady {steady:.0} / {settled:.0} rad/s^3"
         );
+        assert!(off[2..].iter().all(|&x| x < 0.05), "{name}: not settled after two cycles: {off:.3?}");
     }
 }
 

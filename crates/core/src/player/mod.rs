@@ -37,6 +37,15 @@ use crate::math;
 use crate::model::Model;
 use crate::signals::rotations;
 use character::{Character, CONTROL_TIME_CONSTANT};
+
+/// Fraction of a slow-down's change of time scale taken out of the PD velocities as it
+/// happens. All of it leaves the amplitude short once the speed has settled (11% at 0.5x
+/// in the third cycle after the change, decaying with the PD's envelope): the tonic
+/// compensation lowers the neurons' drive at once, while the slower PD's larger
+/// resonance gain builds up only over its envelope time. Three quarters leaves every hip
+/// and knee within 3% of its settled amplitude and mean from the third cycle on (five
+/// clips, speeds 0.5 to 0.85; 0.65 and 0.8 do best at 0.7x and 0.5x respectively).
+const SLOW_DOWN_WARP: f64 = 0.75;
 use glam::{DQuat, DVec3};
 use rig::{root_channels, Rig, MAX_CONTROLLERS};
 use script::{Action, Noise, Target};
@@ -367,18 +376,19 @@ impl Player {
         };
         self.characters[ch].gains = gains;
         // As the motion slows (its time scale omega falling at rate d ln(omega)/dt), the
-        // velocities slow with it: on the new cycle, at the same phase, they are
+        // velocities slow with it: on the new cycle, at the same phase, they are about
         // omega'/omega as fast. The PD's velocity gets + warp x dtheta, i.e. damping
         // - warp. Without it the excess velocity after a slow-down decays only as
-        // exp(-b t / 2) (5 s at 0.7x speed), the amplitude 2.3% off 6 cycles on; with it,
-        // 0.25%. Not when speeding up: the PD's stiffness brings the velocities up within
-        // a cycle, and warping them too makes the amplitude lead the conversions' gains
-        // (which follow the smoothed speed) into the range where a toe's 8-mode
-        // conversion jerks (1.7x more). A backward difference: one tick late, but the
-        // warps add up to the exact ln(omega_end / omega_start).
+        // exp(-b t / 2): 5 s at 0.7x. The warp removes SLOW_DOWN_WARP of the time
+        // scale's change, not all of it (see there). Not when speeding up: the PD's
+        // stiffness brings the velocities up within a cycle, and warping them too makes
+        // the amplitude lead the conversions' gains (which follow the smoothed speed)
+        // into the range where a toe's 8-mode conversion jerks (1.7x more). A backward
+        // difference: one tick late, but the warps add up to the exact
+        // SLOW_DOWN_WARP x ln(omega_end / omega_start).
         let (omega, tick) = (self.omega(ch), self.tick_length());
         let c = &mut self.characters[ch];
-        let warp = (math::ln(omega / c.written_omega) / tick).min(0.0);
+        let warp = SLOW_DOWN_WARP * (math::ln(omega / c.written_omega) / tick).min(0.0);
         c.written_omega = omega;
         // Once the time scale has settled, write once more with no warp.
         c.dirty |= warp != 0.0;
