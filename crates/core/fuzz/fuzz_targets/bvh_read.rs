@@ -3,7 +3,8 @@
 //! - a refusal is an `Error::Parse` naming a line of the input (1-based, at most the
 //!   number of lines an editor shows) with a one-line message, displayed `line N: message`;
 //! - an accepted file survives write-then-read with the same skeleton, frame time and
-//!   values (bit for bit);
+//!   values (bit for bit), but for the zero rotations the writer adds to a joint with
+//!   fewer than three;
 //! - reading under tighter `Limits` either refuses or gives the same motion.
 //!
 //! Set `BVH_FUZZ_ALLOW_EOF_LINE=1` to tolerate the reader naming the line *after* a final
@@ -11,6 +12,7 @@
 #![no_main]
 
 use cpgmotion_core::mocap::bvh::{self, read::read_with, Limits};
+use cpgmotion_core::mocap::{Channel, Motion};
 use cpgmotion_core::Error;
 use libfuzzer_sys::fuzz_target;
 use std::sync::LazyLock;
@@ -36,6 +38,38 @@ fn check_error(data: &[u8], e: &Error) {
     assert_eq!(e.to_string(), format!("line {line}: {message}"));
 }
 
+/// `again` (written then read) is `m` with the writer's padding: every joint the same
+/// but for the rotations it appends to a non-root joint with fewer than three, whose
+/// values are 0; every other value the same bits.
+fn check_round_trip(m: &Motion, again: &Motion) {
+    assert_eq!(again.frame_time.to_bits(), m.frame_time.to_bits(), "frame time changed");
+    assert_eq!(again.frames(), m.frames(), "frame count changed");
+    let (before, after) = (&m.skeleton.joints, &again.skeleton.joints);
+    assert_eq!(before.len(), after.len(), "joint count changed");
+    let (mut i, mut k) = (0, 0);
+    let mut pairs = Vec::new(); // (index in m's frame, index in again's frame or None if padded)
+    for (a, b) in before.iter().zip(after) {
+        assert_eq!((&a.name, a.parent, a.end_site), (&b.name, b.parent, b.end_site), "joint changed");
+        assert_eq!(a.offset.map(f64::to_bits), b.offset.map(f64::to_bits), "offset of {} changed", a.name);
+        let n = a.channels.len();
+        assert_eq!(&b.channels[..n], &a.channels[..], "channels of {} changed", a.name);
+        let added = &b.channels[n..];
+        assert!(added.is_empty() || a.parent.is_some(), "channels added to the root");
+        assert!(added.iter().all(|c| matches!(c, Channel::Rotation(_))), "non-rotation added to {}", a.name);
+        pairs.extend((0..n).map(|c| (Some(i + c), k + c)));
+        pairs.extend((n..b.channels.len()).map(|c| (None, k + c)));
+        i += n;
+        k += b.channels.len();
+    }
+    for f in 0..m.frames() {
+        let (x, y) = (m.frame(f), again.frame(f));
+        for &(from, to) in &pairs {
+            let want = from.map_or(0.0, |c| x[c]);
+            assert_eq!(y[to].to_bits(), want.to_bits(), "frame {f}, value {to}: {want} -> {}", y[to]);
+        }
+    }
+}
+
 fuzz_target!(|data: &[u8]| {
     let first = bvh::read(data);
     match &first {
@@ -43,12 +77,7 @@ fuzz_target!(|data: &[u8]| {
         Ok(m) => {
             let text = bvh::write(m);
             let again = bvh::read(text.as_bytes()).unwrap_or_else(|e| panic!("written file does not read back: {e}\n{text}"));
-            assert_eq!(again.skeleton, m.skeleton, "skeleton changed by write-then-read");
-            assert_eq!(again.frame_time.to_bits(), m.frame_time.to_bits(), "frame time changed");
-            assert_eq!(again.values.len(), m.values.len(), "value count changed");
-            for (i, (a, b)) in m.values.iter().zip(&again.values).enumerate() {
-                assert_eq!(a.to_bits(), b.to_bits(), "value {i} changed: {a} -> {b}");
-            }
+            check_round_trip(m, &again);
         }
     }
     match (read_with(data, &TIGHT), &first) {
