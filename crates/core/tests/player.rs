@@ -296,7 +296,7 @@ fn sudden_changes_stay_smooth_and_settle_within_two_cycles() {
             Action::Tonic { target: Target::Group(Group::Hips), c1: 1.3, c2: 0.8, ramp: 0.0 },
             t,
         ),
-        ("style switch", Action::Blend { weight: 1.0, time_constant: 0.25 }, other.network_period),
+        ("style switch", Action::Blend { weight: 1.0, time_constant: 0.01 }, other.network_period),
     ];
     // Output angles: each joint's rotation as a quaternion; the angular velocity between
     // frames (a rotation vector per frame, no wraps) and its second difference give the

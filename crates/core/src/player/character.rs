@@ -14,8 +14,9 @@ use crate::random::SplitMix64;
 pub const CONTROL_TIME_CONSTANT: f64 = 0.18;
 
 /// Shortest time constant of a blend (its three stages together), s: a style switch
-/// asked to be faster still takes this long, so the motion's jerk stays that of walking.
-pub const MIN_BLEND_TIME_CONSTANT: f64 = 0.5;
+/// asked to be faster still takes this long, so the motion's jerk stays within the two
+/// gaits' own (walk to march in 0.25 s: 0.94x the march's peak jerk).
+pub const MIN_BLEND_TIME_CONSTANT: f64 = 0.25;
 
 /// Stiffness and tonic fluctuation at noise scale 1: relative standard deviation.
 pub const NOISE_STIFFNESS: f64 = 0.04;
