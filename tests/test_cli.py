@@ -119,7 +119,7 @@ def test_demo_writes_outputs_and_prints_the_summary(tmp_path):
     result = cli("demo", "--out", str(out))
     assert result.returncode == 0, result.stderr
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["demo_script.toml", "demo_take.bvh", "demo_walk.bvh", "demo_walk.model.json",
+    assert names == ["demo_script.toml", "demo_take.bvh", "demo_take.png", "demo_walk.bvh", "demo_walk.model.json",
                      "demo_walk.report.json", "figure2a.png", "figure2b.png", "figure3_demo_walk.png", "figure5a.png",
                      "figure5b.png", "humanoid.csv", "summary.txt"]
     summary = (out / "summary.txt").read_text()

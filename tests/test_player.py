@@ -250,6 +250,34 @@ def test_synth_writes_a_take_on_the_clip_skeleton(files, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["script.toml", "take.bvh"]  # no temporary file left
 
 
+def test_the_take_plot_measures_what_each_event_did(files, tmp_path):
+    from cpgmotion.figures import take_plot
+    from cpgmotion.fitting import load_model
+    from cpgmotion.synth import synth
+
+    script = tmp_path / "script.toml"
+    script.write_text("[[event]]\ntime = 5.0\nspeed = 1.5\n\n[[event]]\ntime = 11.0\n"
+                      "tonic = { group = \"hips\", c1 = 1.3, c2 = 0.8 }\n\n[[event]]\ntime = 16.0\n"
+                      "push = { controller = \"hip_l\", theta = 0.5 }\n")
+    take = synth(files["walk"], tmp_path / "take.bvh", 21.0, 60.0, script=script)
+    model = load_model(files["walk"])
+    plot = take_plot(take, model, tmp_path / "take.png")
+    assert (tmp_path / "take.png").read_bytes().startswith(b"\x89PNG")
+    steady, faster, tonic, pushed = plot.stretches
+    assert [s.cause for s in plot.stretches] == ["start", "speed 1.5", "tonic hips 1.3/0.8",
+                                                 "push hip_l theta 0.5 dtheta 0"]
+    assert plot.degrees.shape == (take.motion.frames, 4) and plot.forward_speed.shape == (take.motion.frames,)
+    # The period follows the speed, the stride (forward speed x period) and amplitudes stay.
+    assert steady.period == pytest.approx(model.period, rel=0.01)
+    assert faster.period == pytest.approx(model.period / 1.5, rel=0.01)
+    assert faster.forward_speed * faster.period == pytest.approx(steady.forward_speed * steady.period, rel=0.03)
+    np.testing.assert_allclose(faster.amplitudes, steady.amplitudes, rtol=0.05)
+    # The hips' tonic reshapes the hips; after the push the motion is back on its cycle.
+    assert abs(tonic.amplitudes[0] / faster.amplitudes[0] - 1) > 0.05
+    np.testing.assert_allclose(pushed.amplitudes, tonic.amplitudes, rtol=0.03)
+    assert "per stretch" in plot.describe() and plot.describe().count(" deg, forward speed ") == 4
+
+
 @pytest.mark.skipif(shutil.which("node") is None, reason="Node.js is needed to run three.js")
 @pytest.mark.skipif(not (WEB / "node_modules" / "three").is_dir(), reason="run 'make setup' (npm ci in web/)")
 def test_three_js_reads_the_take(files, tmp_path):

@@ -12,9 +12,9 @@ from pathlib import Path
 
 from ._native import NetworkSpec, measure_oscillation, phase_lag, synthetic_walk
 from .engine import Trace, simulate
-from .figures import figure2, figure3, figure5
+from .figures import figure2, figure3, figure5, take_plot
 from .files import atomic_write, write_theta_csv
-from .fitting import fit, save_model, save_report
+from .fitting import fit, load_model, save_model, save_report
 from .synth import synth
 
 #: Simulated time, s.
@@ -107,20 +107,22 @@ def fit_embedded_clip(out_dir: Path) -> tuple[list[Path], list[str]]:
 
 
 def controlled_take(out_dir: Path, model_path: Path) -> tuple[list[Path], list[str]]:
-    """Writes ``demo_script.toml`` (:data:`DEMO_SCRIPT`) and the take of the model of
-    ``model_path`` played under it, ``demo_take.bvh`` (``cpgmotion synth``); then figure 5
-    of a paper-mode fit of the embedded clip (the paper's figure is of a two-mode model).
-    Returns the paths and the summary lines."""
+    """Writes ``demo_script.toml`` (:data:`DEMO_SCRIPT`), the take of the model of
+    ``model_path`` played under it, ``demo_take.bvh`` (``cpgmotion synth``), and its plot
+    ``demo_take.png`` (the gait measured between events); then figure 5 of a paper-mode
+    fit of the embedded clip (the paper's figure is of a two-mode model). Returns the
+    paths and the summary lines."""
     script = out_dir / "demo_script.toml"
     with atomic_write(script) as fh:
         fh.write(DEMO_SCRIPT)
     take = synth(model_path, out_dir / "demo_take.bvh", TAKE_DURATION, TAKE_FPS, script=script)
+    plot = take_plot(take, load_model(model_path), out_dir / "demo_take.png")
     paper = fit(synthetic_walk(seed=CLIP_SEED), paper=True)
     figure = figure5(paper, out_dir, "demo_walk.bvh, paper mode")
-    lines = [f"controlled take of {model_path.name} under {script.name}:", take.describe(),
+    lines = [f"controlled take of {model_path.name} under {script.name}:", take.describe(), plot.describe(),
              "figure 5 of a paper-mode fit of the embedded clip (7 hinge joints, 2 modes):",
              *(panel.describe() for panel in figure.panels)]
-    return [script, take.path, *figure.paths], lines
+    return [script, take.path, plot.path, *figure.paths], lines
 
 
 def run_demo(out_dir: Path) -> Demo:
