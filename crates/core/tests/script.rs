@@ -160,6 +160,10 @@ fn toml_syntax_errors_name_their_line() {
         ("[[event]]\ntime = 1\ntime = 2\nspeed = 1\n", 3, "duplicate key"),
         ("# a\n# b\n[[event]\ntime = 1\n", 3, "invalid TOML"),
         ("[[event]]\ntime = 1\nnoise = \"calibrated\n", 3, "invalid TOML"),
+        // Unclosed at the end of the file: the last line, not the one after the final
+        // line end (found by the script_parse fuzz target).
+        ("[[event]]\ntime = 1\nblend = { weight = \"\"\" 0.5 }\n", 3, "unclosed inline table"),
+        ("[[event]]\ntime = 1\nblend = { weight = \"\"\" 0.5 }", 3, "unclosed inline table"),
     ]);
 }
 

@@ -6,18 +6,12 @@
 //!   values (bit for bit), but for the zero rotations the writer adds to a joint with
 //!   fewer than three;
 //! - reading under tighter `Limits` either refuses or gives the same motion.
-//!
-//! Set `BVH_FUZZ_ALLOW_EOF_LINE=1` to tolerate the reader naming the line *after* a final
-//! line terminator at end of file (a known reader bug, so that a run can look past it).
 #![no_main]
 
 use cpgmotion_core::mocap::bvh::{self, read::read_with, Limits};
 use cpgmotion_core::mocap::{Channel, Motion};
 use cpgmotion_core::Error;
 use libfuzzer_sys::fuzz_target;
-use std::sync::LazyLock;
-
-static ALLOW_EOF_LINE: LazyLock<bool> = LazyLock::new(|| std::env::var_os("BVH_FUZZ_ALLOW_EOF_LINE").is_some_and(|v| v == "1"));
 
 const TIGHT: Limits = Limits { max_depth: 4, max_joints: 8, max_frames: 16, max_values: 64 };
 
@@ -29,10 +23,7 @@ fn line_count(data: &[u8]) -> usize {
 
 fn check_error(data: &[u8], e: &Error) {
     let Error::Parse { line, message } = e else { panic!("not an Error::Parse: {e:?}") };
-    let mut last = line_count(data);
-    if *ALLOW_EOF_LINE && data.last() == Some(&b'\n') {
-        last += 1;
-    }
+    let last = line_count(data);
     assert!((1..=last).contains(line), "line {line} outside 1..={last}: {message}");
     assert!(!message.is_empty() && !message.contains(['\n', '\r']), "not one line: {message:?}");
     assert_eq!(e.to_string(), format!("line {line}: {message}"));
@@ -76,7 +67,8 @@ fuzz_target!(|data: &[u8]| {
         Err(e) => check_error(data, e),
         Ok(m) => {
             let text = bvh::write(m);
-            let again = bvh::read(text.as_bytes()).unwrap_or_else(|e| panic!("written file does not read back: {e}\n{text}"));
+            let again =
+                bvh::read(text.as_bytes()).unwrap_or_else(|e| panic!("written file does not read back: {e}\n{text}"));
             check_round_trip(m, &again);
         }
     }

@@ -440,8 +440,11 @@ type Value<'i> = Spanned<DeValue<'i>>;
 struct Lines(Vec<usize>);
 
 impl Lines {
+    /// A final line terminator ends the last line rather than starting one, so an error
+    /// at the end of the text (an unclosed table) names the last line an editor shows.
     fn new(text: &str) -> Lines {
-        let starts = std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1));
+        let starts =
+            std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1).filter(|&start| start < text.len()));
         Lines(starts.collect())
     }
 
