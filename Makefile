@@ -93,6 +93,7 @@ demo: setup
 test: test-rust test-wasm test-python test-web
 
 test-rust:
+	cargo fmt --all --check
 	cargo test --release --locked --workspace --exclude cpgmotion-python
 	cargo clippy --release --locked --workspace --all-targets -- -D warnings
 
