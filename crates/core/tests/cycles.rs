@@ -90,8 +90,9 @@ fn near_static_and_non_periodic_clips_are_not_cyclic_and_say_why() {
 /// Thresholds from 15% to 30% of the speed and 30% to 50% of the height give the same
 /// verdict on every clip (within 1.7%).
 fn contact_period(m: &Motion, from: usize, to: usize, guess: f64) -> f64 {
-    let roles = assign_roles(m);
-    let feet = [Role::AnkleL, Role::AnkleR].map(|r| landings(m, roles.get(r).expect("both ankles found"), from, to));
+    let (roles, positions) = (assign_roles(m), all_world_positions(m));
+    let feet = [Role::AnkleL, Role::AnkleR]
+        .map(|r| landings(m, &positions, roles.get(r).expect("both ankles found"), from, to));
     let (mut kk, mut kt) = (0.0, 0.0);
     for times in feet.iter().filter(|t| !t.is_empty()) {
         // Stride numbers from the autocorrelation's period: only to count strides (a
@@ -109,10 +110,10 @@ fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }
 
-/// Landing times of joint `foot` in frames `from..to` of `m`, s (see [`contact_period`]).
-fn landings(m: &Motion, foot: usize, from: usize, to: usize) -> Vec<f64> {
+/// Landing times of joint `foot` in frames `from..to` of `m`, s (see [`contact_period`]);
+/// `positions` are the world positions of every joint, frame-major.
+fn landings(m: &Motion, positions: &[[f64; 3]], foot: usize, from: usize, to: usize) -> Vec<f64> {
     let n_joints = m.skeleton.joints.len();
-    let positions = all_world_positions(m);
     let at = |f: usize| positions[f * n_joints + foot];
     let dt = m.frame_time;
     let frames = from.max(1)..to.min(m.frames() - 1);

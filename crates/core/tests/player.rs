@@ -262,14 +262,20 @@ fn settling(frames: &[Vec<f64>], channels: &[usize], period: f64) -> Vec<f64> {
         let (lo, hi) = cycle.iter().fold((f64::MAX, f64::MIN), |(l, h), f| (l.min(f[c]), h.max(f[c])));
         (0.5 * (hi - lo), cycle.iter().map(|f| f[c]).sum::<f64>() / cycle.len() as f64)
     };
+    // Each channel's settled (amplitude, mean): the average over cycles 10 to 12.
+    let settled: Vec<(f64, f64)> = channels
+        .iter()
+        .map(|&c| {
+            let (a, m) = (10..13).map(|k| stats(c, k)).fold((0.0, 0.0), |(a, m), (x, y)| (a + x, m + y));
+            (a / 3.0, m / 3.0)
+        })
+        .collect();
     (0..10)
         .map(|k| {
             channels
                 .iter()
-                .map(|&c| {
-                    let settled: Vec<(f64, f64)> = (10..13).map(|k| stats(c, k)).collect();
-                    let amplitude = settled.iter().map(|s| s.0).sum::<f64>() / 3.0;
-                    let mean = settled.iter().map(|s| s.1).sum::<f64>() / 3.0;
+                .zip(&settled)
+                .map(|(&c, &(amplitude, mean))| {
                     let (a, m) = stats(c, k);
                     ((a - amplitude).abs()).max((m - mean).abs()) / amplitude
                 })

@@ -8,18 +8,13 @@
 //! - reading under tighter `Limits` either refuses or gives the same motion.
 #![no_main]
 
-use cpgmotion_core::mocap::asf_amc::{self, read_with, Limits, CMU_FRAME_TIME};
+use common::{assert_line_error, TIGHT};
+use cpgmotion_core::mocap::asf_amc::{self, read_with, CMU_FRAME_TIME};
 use cpgmotion_core::mocap::bvh;
 use cpgmotion_core::Error;
 use libfuzzer_sys::fuzz_target;
 
-const TIGHT: Limits = Limits { max_depth: 4, max_joints: 8, max_frames: 16, max_values: 64 };
-
-/// Lines as an editor counts them (a final terminator does not start one); at least 1.
-fn line_count(data: &[u8]) -> usize {
-    let newlines = data.iter().filter(|&&b| b == b'\n').count();
-    (newlines + usize::from(data.last().is_some_and(|&b| b != b'\n'))).max(1)
-}
+mod common;
 
 fn check_error(asf: &[u8], amc: &[u8], e: &Error) {
     let Error::Parse { line, message } = e else { panic!("not an Error::Parse: {e:?}") };
@@ -30,9 +25,7 @@ fn check_error(asf: &[u8], amc: &[u8], e: &Error) {
     } else {
         panic!("message names neither file: {message:?}")
     };
-    let last = line_count(file);
-    assert!((1..=last).contains(line), "line {line} outside 1..={last}: {message}");
-    assert!(!message.contains(['\n', '\r']), "not one line: {message:?}");
+    assert_line_error(file, *line, message);
 }
 
 fuzz_target!(|data: &[u8]| {

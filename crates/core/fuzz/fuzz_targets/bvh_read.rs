@@ -8,24 +8,17 @@
 //! - reading under tighter `Limits` either refuses or gives the same motion.
 #![no_main]
 
-use cpgmotion_core::mocap::bvh::{self, read::read_with, Limits};
+use common::{assert_line_error, TIGHT};
+use cpgmotion_core::mocap::bvh::{self, read::read_with};
 use cpgmotion_core::mocap::{Channel, Motion};
 use cpgmotion_core::Error;
 use libfuzzer_sys::fuzz_target;
 
-const TIGHT: Limits = Limits { max_depth: 4, max_joints: 8, max_frames: 16, max_values: 64 };
-
-/// Lines as an editor counts them (a final terminator does not start a line); at least 1.
-fn line_count(data: &[u8]) -> usize {
-    let newlines = data.iter().filter(|&&b| b == b'\n').count();
-    (newlines + usize::from(data.last().is_some_and(|&b| b != b'\n'))).max(1)
-}
+mod common;
 
 fn check_error(data: &[u8], e: &Error) {
     let Error::Parse { line, message } = e else { panic!("not an Error::Parse: {e:?}") };
-    let last = line_count(data);
-    assert!((1..=last).contains(line), "line {line} outside 1..={last}: {message}");
-    assert!(!message.is_empty() && !message.contains(['\n', '\r']), "not one line: {message:?}");
+    assert_line_error(data, *line, message);
     assert_eq!(e.to_string(), format!("line {line}: {message}"));
 }
 

@@ -11,19 +11,13 @@ use cpgmotion_core::player::script::Script;
 use cpgmotion_core::Error;
 use libfuzzer_sys::fuzz_target;
 
-fn line_count(text: &str) -> usize {
-    let newlines = text.bytes().filter(|&b| b == b'\n').count();
-    (newlines + usize::from(!text.is_empty() && !text.ends_with('\n'))).max(1)
-}
+mod common;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let last = line_count(text);
+    let last = common::line_count(data);
     match Script::parse(text) {
-        Err(Error::Parse { line, message }) => {
-            assert!((1..=last).contains(&line), "line {line} outside 1..={last}: {message}");
-            assert!(!message.is_empty() && !message.contains(['\n', '\r']), "not one line: {message:?}");
-        }
+        Err(Error::Parse { line, message }) => common::assert_line_error(data, line, &message),
         Err(e) => panic!("not an Error::Parse: {e:?}"),
         Ok(script) => {
             for pair in script.events.windows(2) {

@@ -37,15 +37,6 @@ use crate::math;
 use crate::model::Model;
 use crate::signals::rotations;
 use character::{Character, CONTROL_TIME_CONSTANT};
-
-/// Fraction of a slow-down's change of time scale taken out of the PD velocities as it
-/// happens. All of it leaves the amplitude short once the speed has settled (11% at 0.5x
-/// in the third cycle after the change, decaying with the PD's envelope): the tonic
-/// compensation lowers the neurons' drive at once, while the slower PD's larger
-/// resonance gain builds up only over its envelope time. Three quarters leaves every hip
-/// and knee within 3% of its settled amplitude and mean from the third cycle on (five
-/// clips, speeds 0.5 to 0.85; 0.65 and 0.8 do best at 0.7x and 0.5x respectively).
-const SLOW_DOWN_WARP: f64 = 0.75;
 use glam::{DQuat, DVec3};
 use rig::{root_channels, Rig, MAX_CONTROLLERS};
 use script::{Action, Noise, Target};
@@ -55,6 +46,15 @@ pub const CONTROL_TICK: f64 = 1.0 / 60.0;
 
 /// Largest noise scale the calibration may choose.
 pub const MAX_CALIBRATED_NOISE: f64 = 10.0;
+
+/// Fraction of a slow-down's change of time scale taken out of the PD velocities as it
+/// happens. All of it leaves the amplitude short once the speed has settled (11% at 0.5x
+/// in the third cycle after the change, decaying with the PD's envelope): the tonic
+/// compensation lowers the neurons' drive at once, while the slower PD's larger
+/// resonance gain builds up only over its envelope time. Three quarters leaves every hip
+/// and knee within 3% of its settled amplitude and mean from the third cycle on (five
+/// clips, speeds 0.5 to 0.85; 0.65 and 0.8 do best at 0.7x and 0.5x respectively).
+const SLOW_DOWN_WARP: f64 = 0.75;
 
 /// Most characters one player may hold.
 pub const MAX_CHARACTERS: usize = 1_000_000;
@@ -478,10 +478,8 @@ impl Player {
         let a = &self.rigs[0];
         a.lanes.evaluate(&states[..n], outputs);
         let joint = |rig: &Rig, outputs: &[f64], j: usize| {
-            rig.constant_rotations[j].unwrap_or_else(|| {
-                let r = DVec3::new(outputs[3 * j], outputs[3 * j + 1], outputs[3 * j + 2]);
-                rig.mean_rotations[j] * rotations::exp(r)
-            })
+            rig.constant_rotations[j]
+                .unwrap_or_else(|| rig.mean_rotations[j] * rotations::exp(rotation_vector(outputs, j)))
         };
         match self.rigs.get(1).filter(|_| w > 0.0) {
             None => {
@@ -499,7 +497,7 @@ impl Player {
                 // lock): there the arc's axis swings with every small change of either.
                 let motion = |rig: &Rig, outputs: &[f64], j: usize| match rig.constant_rotations[j] {
                     Some(_) => DVec3::ZERO,
-                    None => DVec3::new(outputs[3 * j], outputs[3 * j + 1], outputs[3 * j + 2]),
+                    None => rotation_vector(outputs, j),
                 };
                 for (j, q) in rotations.iter_mut().enumerate() {
                     let mean = mean_rotation(a, j) * rotations::exp(w * self.blend_arcs[j]);
@@ -557,6 +555,12 @@ impl Player {
     pub fn state(&self, ch: usize, i: usize) -> Result<ControllerState> {
         self.network.state(ch, i)
     }
+}
+
+/// Joint `j`'s rotation vector about its mean rotation among a pose's `outputs` (three
+/// channels per joint, in joint order).
+fn rotation_vector(outputs: &[f64], j: usize) -> DVec3 {
+    DVec3::new(outputs[3 * j], outputs[3 * j + 1], outputs[3 * j + 2])
 }
 
 /// The rotation joint `j` of `rig` oscillates about: its mean, or its fixed rotation.
