@@ -8,6 +8,7 @@ use cpgmotion_core::fit::{fit, FitOptions, Silent};
 use cpgmotion_core::mocap::bvh;
 use cpgmotion_core::mocap::roles::{assign_roles, Role};
 use cpgmotion_core::model::Model;
+use cpgmotion_core::player::rig::Rig;
 use cpgmotion_core::player::script::{Action, Group, Noise, Target};
 use cpgmotion_core::player::Player;
 use std::sync::OnceLock;
@@ -111,6 +112,29 @@ fn gait(model: &Model, player: &mut Player, settle: f64, period: f64) -> Gait {
         hips_and_knees(model).iter().map(|&c| measure(&column(&frames, c), 1.0 / FPS).unwrap().amplitude).collect();
     let distance = ((b.x - a.x).powi(2) + (b.z - a.z).powi(2)).sqrt();
     Gait { period: 1.0 / o.frequency, amplitudes, stride: distance / (6.0 * period) / o.frequency }
+}
+
+/// The steady motion plays every conversion exactly: at every step of ten cycles of a
+/// walk and a march, each channel's argument stays within its soft limits (the sampled
+/// cycle's largest plus LIMIT_MARGIN; without the margin the played cycle crosses them
+/// by up to 0.11%).
+#[test]
+fn the_steady_cycle_stays_within_every_soft_limit() {
+    for model in [walk(), march()] {
+        let Some(model) = model else { return };
+        let rig = Rig::new(model).unwrap();
+        let mut player = Player::new(model, None, 1, 0).unwrap();
+        let mut limited = 0;
+        for _ in 0..(10.0 * model.network_period / model.network.dt).round() as usize {
+            player.advance(model.network.dt).unwrap();
+            for conv in &rig.conversions {
+                let s = player.state(0, conv.controller).unwrap();
+                let k = rig.inverse_scale[conv.controller];
+                limited += usize::from(!conv.within_limits(s.theta * k, s.dtheta / rig.omega * k));
+            }
+        }
+        assert_eq!(limited, 0, "{}: {limited} channel-steps softly limited", model.skeleton.joints[0].name);
+    }
 }
 
 #[test]

@@ -21,10 +21,18 @@ pub struct CompiledConversion {
     cos_sin: [(f64, f64); MAX_HARMONICS],
     /// a_0..a_N.
     coefficients: [f64; MAX_HARMONICS + 1],
-    /// Largest |m_h / s| over the fitted cycle, per mode: beyond it the argument of
-    /// modes 3 and up is softly limited (see [`soft_limit`]).
+    /// Largest |m_h / s| over the fitted cycle, per mode, raised by [`LIMIT_MARGIN`]:
+    /// beyond it the argument of modes 3 and up is softly limited (see [`soft_limit`]).
     limits: [f64; MAX_HARMONICS],
 }
+
+/// Share by which a mode's soft limit lies beyond the largest argument among the fitted
+/// cycle's samples. The steady motion's peaks fall between the samples and its played
+/// cycle differs slightly from the recorded one (up to 0.11% beyond on two walks and the
+/// march, 100 samples a cycle); without the margin the steady motion was softly limited
+/// a few times a frame, which bent it slightly and took every such lane group down the
+/// scalar path.
+pub const LIMIT_MARGIN: f64 = 0.01;
 
 /// Share of a mode's fitted range by which its argument may exceed it.
 pub const EXTRAPOLATION: f64 = 0.1;
@@ -48,7 +56,7 @@ pub fn soft_limit(z: f64, limit: f64) -> f64 {
 
 impl CompiledConversion {
     /// Channel `c` of `model`, compiled: its modes' limits are the largest |m_h / s| over
-    /// the model's fitted cycle.
+    /// the model's fitted cycle, plus [`LIMIT_MARGIN`].
     pub fn compile(model: &Model, c: usize) -> CompiledConversion {
         let conv = &model.channels[c].conversion;
         let n_ctrl = model.network.controllers.len();
@@ -63,7 +71,8 @@ impl CompiledConversion {
                     let (theta, dtheta) = (model.cycle_theta[s * n_ctrl + i], model.cycle_dtheta[s * n_ctrl + i]);
                     mode(theta / conv.scale, dtheta / (conv.omega * conv.scale), cos_sin[h]).abs()
                 })
-                .fold(0.0, f64::max);
+                .fold(0.0, f64::max)
+                * (1.0 + LIMIT_MARGIN);
         }
         coefficients[..conv.coefficients.len()].copy_from_slice(&conv.coefficients);
         CompiledConversion {
@@ -79,6 +88,12 @@ impl CompiledConversion {
     /// Number of modes (0: a constant).
     pub fn modes(&self) -> usize {
         self.modes
+    }
+
+    /// Whether the normalised state (u, v) (see [`apply_normalised`](Self::apply_normalised))
+    /// is within every soft limit, so the conversion is exact there.
+    pub fn within_limits(&self, u: f64, v: f64) -> bool {
+        (2..self.modes).all(|h| mode(u, v, self.cos_sin[h]).abs() <= self.limits[h])
     }
 
     /// The output for controller state (theta, dtheta) at angular frequency `omega`, the
@@ -336,8 +351,7 @@ mod tests {
                     "channel {c}, trial {trial}: {} vs {want}",
                     outputs[c]
                 );
-                let beyond = (2..conv.modes).any(|h| mode(u, v, conv.cos_sin[h]).abs() > conv.limits[h]);
-                limited += usize::from(beyond);
+                limited += usize::from(!conv.within_limits(u, v));
             }
         }
         assert!(limited > 100, "only {limited} evaluations reached a soft limit");

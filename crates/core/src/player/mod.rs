@@ -419,25 +419,51 @@ impl Player {
 
     /// (forward speed, heading rate) of character `ch` now: the root channels times s.
     fn root_velocity(&self, ch: usize) -> Result<(f64, f64)> {
-        let first = root_channels(self.model().skeleton.joints.len());
-        let s = self.characters[ch].speed_now.0;
-        Ok((s * self.channel_output(ch, first + 2)?, s * self.channel_output(ch, first + 3)?))
+        let n = self.model().network.controllers.len();
+        let c = &self.characters[ch];
+        let (s, w) = (c.speed_now.0, c.blend_now.0);
+        let mut states = [[(0.0, 0.0); MAX_CONTROLLERS]; 2];
+        let blending = self.normalised_states(ch, self.omega_at(s, w), w, &c.gains, &mut states)?;
+        let mut velocity = [0.0; 2];
+        self.rigs[0].root_velocity_lanes.evaluate(&states[0][..n], &mut velocity);
+        if blending {
+            let mut other = [0.0; 2];
+            self.rigs[1].root_velocity_lanes.evaluate(&states[1][..n], &mut other);
+            for (v, o) in velocity.iter_mut().zip(other) {
+                *v = (1.0 - w) * *v + w * o;
+            }
+        }
+        Ok((s * velocity[0], s * velocity[1]))
     }
 
-    /// Output of channel `c` of character `ch` at the current state (blended).
-    fn channel_output(&self, ch: usize, c: usize) -> Result<f64> {
-        let omega = self.omega(ch);
-        let w = self.characters[ch].blend_now.0;
-        let gains = &self.characters[ch].gains;
-        let conv = &self.rigs[0].conversions[c];
-        let (theta, dtheta) = self.network.joint_state(ch, conv.controller)?;
-        let mut q = conv.apply(theta, dtheta, omega, gains[conv.controller]);
-        if let Some(b) = self.rigs.get(1).filter(|_| w > 0.0) {
-            let conv = &b.conversions[c];
-            let (theta, dtheta) = self.network.joint_state(ch, conv.controller)?;
-            q = (1.0 - w) * q + w * conv.apply(theta, dtheta, omega, gains[conv.controller]);
+    /// Each controller's normalised state (u, v) of character `ch` into `states[r]` for
+    /// each rig r (the second only while blending, at weight `w` > 0): its angle and
+    /// velocity divided by its amplitude gain (`gains`, shape (n_controllers,)) and by
+    /// its conversions' fitted scale, the velocity also by `omega` (rad/s). Returns
+    /// whether the second rig's states were written.
+    fn normalised_states(
+        &self,
+        ch: usize,
+        omega: f64,
+        w: f64,
+        gains: &[f64],
+        states: &mut [[(f64, f64); MAX_CONTROLLERS]; 2],
+    ) -> Result<bool> {
+        let n = self.model().network.controllers.len();
+        let blending = self.rigs.len() > 1 && w > 0.0;
+        let mut joints = [(0.0, 0.0); MAX_CONTROLLERS];
+        self.network.joint_states(ch, &mut joints[..n])?;
+        for (i, &(theta, dtheta)) in joints[..n].iter().enumerate() {
+            let g = 1.0 / gains[i];
+            let (theta, velocity) = (theta * g, dtheta * g / omega);
+            let k = self.rigs[0].inverse_scale[i];
+            states[0][i] = (theta * k, velocity * k);
+            if blending {
+                let k = self.rigs[1].inverse_scale[i];
+                states[1][i] = (theta * k, velocity * k);
+            }
         }
-        Ok(q)
+        Ok(blending)
     }
 
     /// Every output, rotation and the root position of character `ch` now.
@@ -456,27 +482,12 @@ impl Player {
         for (g, (&before, &now)) in gains.iter_mut().zip(c.gains_before.iter().zip(&c.gains)) {
             *g = lerp(before, now);
         }
-        // Each controller's normalised state (u, v) for each model: its amplitude change
-        // divided out, and its fitted scale (one per controller).
-        let mut states = [(0.0, 0.0); MAX_CONTROLLERS];
-        let mut states_b = [(0.0, 0.0); MAX_CONTROLLERS];
-        let blending = self.rigs.len() > 1 && w > 0.0;
-        let mut joints = [(0.0, 0.0); MAX_CONTROLLERS];
-        self.network.joint_states(ch, &mut joints[..n])?;
-        for (i, &(theta, dtheta)) in joints[..n].iter().enumerate() {
-            let g = 1.0 / gains[i];
-            let (theta, velocity) = (theta * g, dtheta * g / omega);
-            let k = self.rigs[0].inverse_scale[i];
-            states[i] = (theta * k, velocity * k);
-            if blending {
-                let k = self.rigs[1].inverse_scale[i];
-                states_b[i] = (theta * k, velocity * k);
-            }
-        }
+        let mut states = [[(0.0, 0.0); MAX_CONTROLLERS]; 2];
+        self.normalised_states(ch, omega, w, &gains[..n], &mut states)?;
         let outputs = &mut self.outputs[ch * n_channels..(ch + 1) * n_channels];
         let rotations = &mut self.rotations[ch * n_joints..(ch + 1) * n_joints];
         let a = &self.rigs[0];
-        a.lanes.evaluate(&states[..n], outputs);
+        a.lanes.evaluate(&states[0][..n], outputs);
         let joint = |rig: &Rig, outputs: &[f64], j: usize| {
             rig.constant_rotations[j]
                 .unwrap_or_else(|| rig.mean_rotations[j] * rotations::exp(rotation_vector(outputs, j)))
@@ -489,7 +500,7 @@ impl Player {
             }
             Some(b) => {
                 let other = &mut self.other[ch * n_channels..(ch + 1) * n_channels];
-                b.lanes.evaluate(&states_b[..n], other);
+                b.lanes.evaluate(&states[1][..n], other);
                 // Each joint's mean rotation moves along the fixed arc from the first
                 // model's to the second's, and its motion about the mean (a rotation
                 // vector) blends linearly. Slerping the two live rotations instead whips

@@ -20,6 +20,9 @@ pub struct Rig {
     pub conversions: Vec<CompiledConversion>,
     /// The same conversions laid out for evaluation four channels at a time.
     pub lanes: ConversionLanes,
+    /// The root's two velocity channels (forward speed, heading rate) alone, laid out
+    /// the same way: the control tick integrates the root with them.
+    pub root_velocity_lanes: ConversionLanes,
     /// The fitted angular frequency, rad/s.
     pub omega: f64,
     /// The compensation at each of [`COMPENSATION_SPEEDS`] the model's network keeps
@@ -93,12 +96,14 @@ impl Rig {
                 channel.map(|ch| conversions[ch]).filter(|conv: &CompiledConversion| conv.modes() > 0)
             })
             .collect();
+        let root = root_channels(model.skeleton.joints.len());
         Ok(Rig {
             amplitude,
             inverse_scale,
             constant_rotations,
             compensation: measure_compensation(&model.network, &model.start_state, model.network_period, &main)?,
             lanes: ConversionLanes::new(&conversions),
+            root_velocity_lanes: ConversionLanes::new(&conversions[root + 2..root + 4]),
             conversions,
             omega,
             mean_rotations: model.mean_rotations.clone(),
