@@ -151,14 +151,13 @@ pub struct Character {
     pub tonic_now: Vec<[Smoothed; 2]>,
     /// Smoothed blend weight.
     pub blend_now: Smoothed,
-    /// The smoothed speed, blend weight and gains of the tick before: a pose between two
-    /// ticks moves from them to the current ones, so the outputs, which follow these
-    /// directly, never step at a tick (the network's controls may: it integrates them).
+    /// The smoothed speed and blend weight of the tick before (and the player's
+    /// `gains_before`): a pose between two ticks moves from them to the current ones, so
+    /// the outputs, which follow these directly, never step at a tick (the network's
+    /// controls may: it integrates them).
     pub speed_before: f64,
     /// See [`speed_before`](Self::speed_before).
     pub blend_before: f64,
-    /// See [`speed_before`](Self::speed_before); shape (n_controllers,).
-    pub gains_before: Vec<f64>,
     /// Natural variation.
     pub variation: Variation,
     /// Heading: yaw of the root's twist, rad.
@@ -167,9 +166,6 @@ pub struct Character {
     pub path: [f64; 2],
     /// (forward speed, heading rate) at the last tick.
     pub velocity: (f64, f64),
-    /// Each controller's amplitude at the current speed over the fitted one (after the
-    /// tonic compensation), which the conversions divide out, shape (n_controllers,).
-    pub gains: Vec<f64>,
     /// The conversions' angular frequency when the controls were last written, rad/s.
     pub written_omega: f64,
     /// The network's controls still need writing (noise just turned off).
@@ -192,12 +188,10 @@ impl Character {
             blend_now: Smoothed::at(0.0),
             speed_before: 1.0,
             blend_before: 0.0,
-            gains_before: vec![1.0; tonic.len()],
             variation: Variation::new(tonic.len(), seed, index),
             yaw,
             path: start,
             velocity: (0.0, 0.0),
-            gains: vec![1.0; tonic.len()],
             written_omega: omega,
             dirty: false,
             settled: true,
@@ -209,7 +203,6 @@ impl Character {
     pub fn follow(&mut self, t: f64, alpha: f64, tick: f64) -> bool {
         self.speed_before = self.speed_now.0;
         self.blend_before = self.blend_now.0;
-        self.gains_before.copy_from_slice(&self.gains);
         let changed = !self.settled && self.follow_controls(t, alpha, tick);
         changed || self.variation.scale != 0.0 || self.dirty
     }

@@ -76,6 +76,14 @@ pub struct Player {
     /// Steps taken in all.
     steps: u64,
     alpha: f64,
+    /// Per character, each controller's amplitude at the current speed over the fitted
+    /// one (after the tonic compensation), which its conversions divide out, shape
+    /// (n_characters, n_controllers). Here, not in [`Character`], so that the pose reads
+    /// them in one sweep: one heap vector per character cost a cache miss each (6% of a
+    /// 10,000-character frame).
+    gains: Vec<f64>,
+    /// The same at the tick before (see [`Character::speed_before`]).
+    gains_before: Vec<f64>,
     /// Per character, every channel's output at the current step.
     outputs: Vec<f64>,
     /// Per character, the second model's outputs (blends only).
@@ -151,6 +159,8 @@ impl Player {
             since_tick: 0,
             steps: 0,
             alpha: 1.0 - math::exp(-tick / CONTROL_TIME_CONSTANT),
+            gains: vec![1.0; n_characters * model.network.controllers.len()],
+            gains_before: vec![1.0; n_characters * model.network.controllers.len()],
             outputs: vec![0.0; n_characters * n_channels],
             other: if rigs.len() > 1 { vec![0.0; n_characters * n_channels] } else { Vec::new() },
             blend_arcs: match rigs.get(1) {
@@ -339,6 +349,7 @@ impl Player {
         let (t, tick, alpha) = (self.time(), self.tick_length(), self.alpha);
         let tau = self.model().network_period;
         let travel_yaw = self.rigs[0].model.root_frame.travel_yaw;
+        self.gains_before.copy_from_slice(&self.gains);
         for ch in 0..self.characters.len() {
             let velocity = self.root_velocity(ch)?;
             let c = &mut self.characters[ch];
@@ -359,9 +370,10 @@ impl Player {
     fn write_controls(&mut self, ch: usize) -> Result<()> {
         let (s, w) = (self.characters[ch].speed_now.0, self.characters[ch].blend_now.0);
         let a = &self.rigs[0];
-        let mut gains = std::mem::take(&mut self.characters[ch].gains);
+        let n = a.model.network.controllers.len();
+        let gains = &mut self.gains[ch * n..(ch + 1) * n];
         let (stiffness, compensation) = {
-            let fa = a.speed_factors(s, &mut gains);
+            let fa = a.speed_factors(s, gains);
             match self.rigs.get(1).filter(|_| w > 0.0) {
                 Some(b) => {
                     let mut other = [1.0; MAX_CONTROLLERS];
@@ -374,7 +386,6 @@ impl Player {
                 None => fa,
             }
         };
-        self.characters[ch].gains = gains;
         // As the motion slows (its time scale omega falling at rate d ln(omega)/dt), the
         // velocities slow with it: on the new cycle, at the same phase, they are about
         // omega'/omega as fast. The PD's velocity gets + warp x dtheta, i.e. damping
@@ -423,7 +434,8 @@ impl Player {
         let c = &self.characters[ch];
         let (s, w) = (c.speed_now.0, c.blend_now.0);
         let mut states = [[(0.0, 0.0); MAX_CONTROLLERS]; 2];
-        let blending = self.normalised_states(ch, self.omega_at(s, w), w, &c.gains, &mut states)?;
+        let gains = &self.gains[ch * n..(ch + 1) * n];
+        let blending = self.normalised_states(ch, self.omega_at(s, w), w, gains, &mut states)?;
         let mut velocity = [0.0; 2];
         self.rigs[0].root_velocity_lanes.evaluate(&states[0][..n], &mut velocity);
         if blending {
@@ -479,7 +491,8 @@ impl Player {
         let (s, w) = (lerp(c.speed_before, c.speed_now.0), lerp(c.blend_before, c.blend_now.0));
         let omega = self.omega_at(s, w);
         let mut gains = [1.0; MAX_CONTROLLERS];
-        for (g, (&before, &now)) in gains.iter_mut().zip(c.gains_before.iter().zip(&c.gains)) {
+        let (before, now) = (&self.gains_before[ch * n..(ch + 1) * n], &self.gains[ch * n..(ch + 1) * n]);
+        for (g, (&before, &now)) in gains.iter_mut().zip(before.iter().zip(now)) {
             *g = lerp(before, now);
         }
         let mut states = [[(0.0, 0.0); MAX_CONTROLLERS]; 2];
