@@ -6,12 +6,14 @@
 
 use cpgmotion_core::fit::{fit, FitOptions, Silent};
 use cpgmotion_core::mocap::{bvh, roles::assign_roles};
+use cpgmotion_core::player::script::Action;
 use cpgmotion_core::player::Player;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::path::Path;
 
 fn play(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/mocap/walk/cmu_05_01_walk.bvh");
+    let mocap = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/mocap");
+    let path = mocap.join("walk/cmu_05_01_walk.bvh");
     let Ok(bytes) = std::fs::read(&path) else {
         eprintln!("skipped: {} not found (the bench needs ../shared/mocap)", path.display());
         return;
@@ -24,6 +26,24 @@ fn play(c: &mut Criterion) {
         g.throughput(Throughput::Elements(n as u64));
         g.sample_size(if n > 1 { 10 } else { 100 });
         g.bench_function(format!("{n} characters, one 60 fps frame"), |b| {
+            b.iter(|| player.advance(1.0 / 60.0).unwrap())
+        });
+    }
+    // A crowd halfway through a walk-to-march blend: every joint's rotation is then
+    // two exponentials (its mean along the arc, its motion about it), every channel
+    // two conversions.
+    if let Ok(bytes) = std::fs::read(mocap.join("march/cmu_138_01_march.bvh")) {
+        let motion = bvh::read(&bytes).unwrap();
+        let march = fit(&motion, assign_roles(&motion), &FitOptions::default(), &mut Silent).unwrap();
+        let n = 10_000;
+        let mut player = Player::new(&model, Some(&march), n, 0).unwrap();
+        for ch in 0..n {
+            player.apply(ch, &Action::Blend { weight: 0.5, time_constant: 0.5 }).unwrap();
+        }
+        // Under way: its weights still move, so every tick writes the controls.
+        player.advance(1.0).unwrap();
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_function(format!("{n} characters blending walk and march, one 60 fps frame"), |b| {
             b.iter(|| player.advance(1.0 / 60.0).unwrap())
         });
     }

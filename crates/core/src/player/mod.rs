@@ -27,6 +27,7 @@ pub mod character;
 pub mod compensation;
 pub mod conversions;
 pub mod euler;
+pub mod joint_lanes;
 pub mod rig;
 pub mod script;
 pub mod take;
@@ -38,6 +39,7 @@ use crate::model::Model;
 use crate::signals::rotations;
 use character::{Character, CONTROL_TIME_CONSTANT};
 use glam::{DQuat, DVec3};
+use joint_lanes::multiply_exp_in_place;
 use rig::{root_channels, Rig, MAX_CONTROLLERS};
 use script::{Action, Noise, Target};
 
@@ -91,6 +93,8 @@ pub struct Player {
     /// Per joint, the rotation vector from the first model's mean rotation to the
     /// second's, the shorter way (blends only).
     blend_arcs: Vec<DVec3>,
+    /// Scratch of a blended pose: a rotation vector per joint.
+    blend_vectors: Vec<DVec3>,
     /// Per character, every joint's local rotation.
     rotations: Vec<DQuat>,
     /// Per character, the root's position.
@@ -169,6 +173,7 @@ impl Player {
                     .collect(),
                 None => Vec::new(),
             },
+            blend_vectors: vec![DVec3::ZERO; n_joints],
             rotations: vec![DQuat::IDENTITY; n_characters * n_joints],
             root_positions: vec![DVec3::ZERO; n_characters],
             calibrated_noise: None,
@@ -501,15 +506,14 @@ impl Player {
         let rotations = &mut self.rotations[ch * n_joints..(ch + 1) * n_joints];
         let a = &self.rigs[0];
         a.lanes.evaluate(&states[0][..n], outputs);
-        let joint = |rig: &Rig, outputs: &[f64], j: usize| {
-            rig.constant_rotations[j]
-                .unwrap_or_else(|| rig.mean_rotations[j] * rotations::exp(rotation_vector(outputs, j)))
-        };
         match self.rigs.get(1).filter(|_| w > 0.0) {
             None => {
-                for (j, q) in rotations.iter_mut().enumerate() {
-                    *q = joint(a, outputs, j);
+                for (q, constant) in rotations.iter_mut().zip(&a.constant_rotations) {
+                    if let Some(c) = constant {
+                        *q = *c;
+                    }
                 }
+                a.joint_lanes.evaluate(outputs, rotations);
             }
             Some(b) => {
                 let other = &mut self.other[ch * n_channels..(ch + 1) * n_channels];
@@ -523,10 +527,16 @@ impl Player {
                     Some(_) => DVec3::ZERO,
                     None => rotation_vector(outputs, j),
                 };
-                for (j, q) in rotations.iter_mut().enumerate() {
-                    let mean = mean_rotation(a, j) * rotations::exp(w * self.blend_arcs[j]);
-                    *q = mean * rotations::exp((1.0 - w) * motion(a, outputs, j) + w * motion(b, other, j));
+                let vectors = &mut self.blend_vectors;
+                for (j, (q, r)) in rotations.iter_mut().zip(vectors.iter_mut()).enumerate() {
+                    *q = mean_rotation(a, j);
+                    *r = w * self.blend_arcs[j];
                 }
+                multiply_exp_in_place(rotations, vectors);
+                for (j, r) in vectors.iter_mut().enumerate() {
+                    *r = (1.0 - w) * motion(a, outputs, j) + w * motion(b, other, j);
+                }
+                multiply_exp_in_place(rotations, vectors);
                 for (o, x) in outputs.iter_mut().zip(other.iter()) {
                     *o = (1.0 - w) * *o + w * x;
                 }

@@ -3,6 +3,7 @@
 
 use super::compensation::{measure_compensation, SpeedCompensation};
 use super::conversions::{CompiledConversion, ConversionLanes};
+use super::joint_lanes::JointLanes;
 use crate::error::{Error, Result};
 use crate::math;
 use crate::mocap::roles::Role;
@@ -37,6 +38,8 @@ pub struct Rig {
     /// Per joint, its rotation if none of its three channels moves (helper joints,
     /// fingers the capture never moved): computed once instead of every frame.
     pub constant_rotations: Vec<Option<DQuat>>,
+    /// The other joints with their mean rotations, laid out to be posed four at a time.
+    pub joint_lanes: JointLanes,
 }
 
 /// Index of the first root channel (after three per joint).
@@ -73,7 +76,7 @@ impl Rig {
         for c in &model.channels {
             inverse_scale[c.conversion.controller] = 1.0 / c.conversion.scale;
         }
-        let constant_rotations = (0..model.skeleton.joints.len())
+        let constant_rotations: Vec<Option<DQuat>> = (0..model.skeleton.joints.len())
             .map(|j| {
                 let chans = &model.channels[3 * j..3 * j + 3];
                 chans.iter().all(|c| c.conversion.phases.is_empty()).then(|| {
@@ -97,7 +100,9 @@ impl Rig {
             })
             .collect();
         let root = root_channels(model.skeleton.joints.len());
+        let moving: Vec<usize> = (0..constant_rotations.len()).filter(|&j| constant_rotations[j].is_none()).collect();
         Ok(Rig {
+            joint_lanes: JointLanes::new(&model.mean_rotations, &moving),
             amplitude,
             inverse_scale,
             constant_rotations,
