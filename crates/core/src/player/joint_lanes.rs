@@ -1,7 +1,8 @@
 //! Joint rotations four at a time: a left rotation times the exponential of a rotation
 //! vector, `left * exp(r)`, in the four lanes of a `wide::f64x4`, with the same IEEE
 //! operations per lane as [`rotations::exp`] and glam's quaternion product, so the same
-//! bits as the scalar `left * rotations::exp(r)`. A joint's libm sine and cosine, square
+//! bits as the scalar `left * rotations::exp(r)`. [`JointLanes`] poses a rig's moving
+//! joints, [`BlendLanes`] every joint of a blend. A joint's libm sine and cosine, square
 //! root and division made up about a third of the player's pose.
 
 use crate::signals::rotations::{self, half_angle_series, SERIES_MAX_SQUARED};
@@ -32,6 +33,20 @@ fn multiply_exp_lanes(left: [f64x4; 4], r: [f64x4; 3]) -> Option<[f64x4; 4]> {
     ])
 }
 
+/// `left * exp(r)` in every lane: four at a time, or lane by lane through the scalar
+/// functions where some lane needs libm.
+#[inline(always)]
+fn multiply_exp(left: [f64x4; 4], r: [f64x4; 3]) -> [f64x4; 4] {
+    if let Some(q) = multiply_exp_lanes(left, r) {
+        return q;
+    }
+    let ([x, y, z, w], [rx, ry, rz]) = (left.map(|v| v.to_array()), r.map(|v| v.to_array()));
+    let q: [DQuat; LANES] = std::array::from_fn(|l| {
+        DQuat::from_xyzw(x[l], y[l], z[l], w[l]) * rotations::exp(DVec3::new(rx[l], ry[l], rz[l]))
+    });
+    quaternion_lanes(q)
+}
+
 /// Lanes of four quaternions (x, y, z, w).
 fn quaternion_lanes(q: [DQuat; LANES]) -> [f64x4; 4] {
     [f64x4::new(q.map(|q| q.x)), f64x4::new(q.map(|q| q.y)), f64x4::new(q.map(|q| q.z)), f64x4::new(q.map(|q| q.w))]
@@ -42,83 +57,113 @@ fn vector_lanes(r: [DVec3; LANES]) -> [f64x4; 3] {
     [f64x4::new(r.map(|r| r.x)), f64x4::new(r.map(|r| r.y)), f64x4::new(r.map(|r| r.z))]
 }
 
-/// The group's `used` lanes of `left * exp(r)` into `out(lane, q)`: four at a time,
-/// or lane by lane through the scalar functions where some lane needs libm.
+/// The rotation vectors of `joints` in a pose's `outputs` (three channels per joint, in
+/// joint order), as lanes.
 #[inline(always)]
-fn multiply_exp_group(
-    left: [f64x4; 4],
-    r: [DVec3; LANES],
-    used: usize,
-    scalar_left: impl Fn(usize) -> DQuat,
-    mut out: impl FnMut(usize, DQuat),
-) {
-    match multiply_exp_lanes(left, vector_lanes(r)) {
-        Some(q) => {
-            let [x, y, z, w] = q.map(|v| v.to_array());
-            for l in 0..used {
-                out(l, DQuat::from_xyzw(x[l], y[l], z[l], w[l]));
-            }
-        }
-        None => {
-            for (l, &r) in r.iter().enumerate().take(used) {
-                out(l, scalar_left(l) * rotations::exp(r));
-            }
-        }
+fn rotation_vector_lanes(outputs: &[f64], joints: &[usize; LANES]) -> [f64x4; 3] {
+    [0, 1, 2].map(|axis| f64x4::new(joints.map(|j| outputs[3 * j + axis])))
+}
+
+/// The first `used` lanes of `q` into `rotations` at `joints`.
+#[inline(always)]
+fn store(q: [f64x4; 4], joints: &[usize; LANES], used: usize, rotations: &mut [DQuat]) {
+    let [x, y, z, w] = q.map(|v| v.to_array());
+    for (l, &j) in joints.iter().enumerate().take(used) {
+        rotations[j] = DQuat::from_xyzw(x[l], y[l], z[l], w[l]);
     }
 }
 
-/// Up to [`LANES`] joints with their fixed left rotations.
+/// Up to [`LANES`] joints (padding lanes repeat lane 0's).
 #[derive(Debug, Clone)]
-struct JointGroup {
-    /// Joint of each used lane (`len` of them; padding lanes repeat lane 0's).
+struct Joints {
     joints: [usize; LANES],
     len: usize,
-    /// The joints' left rotations, (x, y, z, w) lanes.
-    left: [f64x4; 4],
-    /// The same, for the lanes that fall back to the scalar product.
-    scalar: [DQuat; LANES],
+}
+
+/// `joints` in groups of [`LANES`].
+fn groups(joints: &[usize]) -> impl Iterator<Item = Joints> + '_ {
+    joints
+        .chunks(LANES)
+        .map(|chunk| Joints { joints: std::array::from_fn(|l| chunk[l.min(chunk.len() - 1)]), len: chunk.len() })
 }
 
 /// A fixed set of joints with fixed left rotations (a rig's moving joints and their mean
-/// rotations), laid out four at a time.
+/// rotations), four at a time.
 #[derive(Debug, Clone)]
 pub struct JointLanes {
-    groups: Vec<JointGroup>,
+    /// Each group with its joints' left rotations, (x, y, z, w) lanes.
+    groups: Vec<(Joints, [f64x4; 4])>,
 }
 
 impl JointLanes {
     /// Joints `joints` (indices into `left`, shape (n_joints,)) with left rotations
     /// `left[j]`.
     pub fn new(left: &[DQuat], joints: &[usize]) -> JointLanes {
-        let groups = joints
-            .chunks(LANES)
-            .map(|chunk| {
-                let joints: [usize; LANES] = std::array::from_fn(|l| chunk[l.min(chunk.len() - 1)]);
-                let scalar = joints.map(|j| left[j]);
-                JointGroup { joints, len: chunk.len(), left: quaternion_lanes(scalar), scalar }
-            })
-            .collect();
-        JointLanes { groups }
+        JointLanes {
+            groups: groups(joints).map(|g| (g.clone(), quaternion_lanes(g.joints.map(|j| left[j])))).collect(),
+        }
     }
 
-    /// `rotations[j] = left_j * exp(r_j)` for every joint j of the set, r_j the rotation
-    /// vector in `outputs[3 j..3 j + 3]` (three channels per joint, in joint order).
+    /// `rotations[j] = left_j * exp(r_j)` for every joint j of the set, r_j its rotation
+    /// vector in `outputs` (three channels per joint, in joint order).
     pub fn evaluate(&self, outputs: &[f64], rotations: &mut [DQuat]) {
-        for g in &self.groups {
-            let r = g.joints.map(|j| DVec3::new(outputs[3 * j], outputs[3 * j + 1], outputs[3 * j + 2]));
-            multiply_exp_group(g.left, r, g.len, |l| g.scalar[l], |l, q| rotations[g.joints[l]] = q);
+        for (g, left) in &self.groups {
+            let q = multiply_exp(*left, rotation_vector_lanes(outputs, &g.joints));
+            store(q, &g.joints, g.len, rotations);
         }
     }
 }
 
-/// `rotations[j] = rotations[j] * exp(vectors[j])` for every j, four at a time (both
-/// shape (n_joints,)).
-pub fn multiply_exp_in_place(rotations: &mut [DQuat], vectors: &[DVec3]) {
-    for (q, r) in rotations.chunks_mut(LANES).zip(vectors.chunks(LANES)) {
-        let last = q.len() - 1;
-        let left: [DQuat; LANES] = std::array::from_fn(|l| q[l.min(last)]);
-        let r: [DVec3; LANES] = std::array::from_fn(|l| r[l.min(last)]);
-        multiply_exp_group(quaternion_lanes(left), r, q.len(), |l| left[l], |l, x| q[l] = x);
+/// Every joint of a blend between two rigs, four at a time: its first rig's mean rotation
+/// moved along the fixed arc to the second's, times its motion about it blended linearly.
+#[derive(Debug, Clone)]
+pub struct BlendLanes {
+    groups: Vec<BlendGroup>,
+}
+
+#[derive(Debug, Clone)]
+struct BlendGroup {
+    joints: Joints,
+    /// The first rig's mean rotations, (x, y, z, w) lanes.
+    left: [f64x4; 4],
+    /// The arcs to the second rig's (rotation vectors), (x, y, z) lanes.
+    arc: [f64x4; 3],
+    /// Per rig, 1 in the lanes whose joint moves in it, 0 where it is fixed (its
+    /// rotation is then the mean and its channels' constants are not a motion about it).
+    moving: [f64x4; 2],
+}
+
+impl BlendLanes {
+    /// All `left.len()` joints, with the first rig's mean rotations `left`, the arcs
+    /// `arcs` from them to the second rig's, and whether each moves in each rig
+    /// (`moving[r][j]`); all shape (n_joints,).
+    pub fn new(left: &[DQuat], arcs: &[DVec3], moving: [&[bool]; 2]) -> BlendLanes {
+        let all: Vec<usize> = (0..left.len()).collect();
+        let groups = groups(&all)
+            .map(|g| {
+                let mask = |rig: &[bool]| f64x4::new(g.joints.map(|j| if rig[j] { 1.0 } else { 0.0 }));
+                BlendGroup {
+                    left: quaternion_lanes(g.joints.map(|j| left[j])),
+                    arc: vector_lanes(g.joints.map(|j| arcs[j])),
+                    moving: moving.map(mask),
+                    joints: g,
+                }
+            })
+            .collect();
+        BlendLanes { groups }
+    }
+
+    /// `rotations[j] = left_j exp(w arc_j) exp((1 - w) m_j + w n_j)` for every joint j,
+    /// m_j and n_j its rotation vectors in the two rigs' `outputs` (zero where it is fixed),
+    /// at blend weight `w`.
+    pub fn evaluate(&self, w: f64, outputs: [&[f64]; 2], rotations: &mut [DQuat]) {
+        let (w, rest) = (f64x4::splat(w), f64x4::splat(1.0 - w));
+        for g in &self.groups {
+            let mean = multiply_exp(g.left, g.arc.map(|v| v * w));
+            let [m, n] = [0, 1].map(|r| rotation_vector_lanes(outputs[r], &g.joints.joints).map(|v| v * g.moving[r]));
+            let motion = [0, 1, 2].map(|axis| rest * m[axis] + w * n[axis]);
+            store(multiply_exp(mean, motion), &g.joints.joints, g.joints.len, rotations);
+        }
     }
 }
 
@@ -163,15 +208,35 @@ mod tests {
             let outputs: Vec<f64> = vectors.iter().flat_map(|r| r.to_array()).collect();
             let mut rotations = vec![DQuat::IDENTITY; 23];
             lanes.evaluate(&outputs, &mut rotations);
-            let mut in_place = left.clone();
-            multiply_exp_in_place(&mut in_place, &vectors);
             for j in 0..23 {
-                let want = left[j] * rotations::exp(vectors[j]);
-                let expected = if moving.contains(&j) { want } else { DQuat::IDENTITY };
-                assert!(same_bits(rotations[j], expected), "joint {j}: {} vs {expected}", rotations[j]);
-                assert!(same_bits(in_place[j], want), "joint {j} in place: {} vs {want}", in_place[j]);
+                let want = if moving.contains(&j) { left[j] * rotations::exp(vectors[j]) } else { DQuat::IDENTITY };
+                assert!(same_bits(rotations[j], want), "joint {j}: {} vs {want}", rotations[j]);
             }
         }
         assert!(beyond > 100, "only {beyond} vectors beyond half a turn");
+    }
+
+    #[test]
+    fn a_blend_gives_every_joint_the_bits_of_the_scalar_products() {
+        let mut rng = SplitMix64(12);
+        let n = 14;
+        let left: Vec<DQuat> = (0..n).map(|_| random_rotation(&mut rng)).collect();
+        let arcs: Vec<DVec3> = (0..n).map(|j| random_vector(&mut rng, j + 1)).collect();
+        let moving: [Vec<bool>; 2] = [(0..n).map(|j| j % 3 != 0).collect(), (0..n).map(|j| j % 5 != 2).collect()];
+        let lanes = BlendLanes::new(&left, &arcs, [&moving[0], &moving[1]]);
+        for trial in 0..200 {
+            let w = [0.0, 1.0, 0.37, rng.uniform(0.0, 1.0)][trial % 4];
+            let vectors: [Vec<DVec3>; 2] =
+                [0, 1].map(|r| (0..n).map(|j| random_vector(&mut rng, trial * 2 * n + r * n + j)).collect());
+            let outputs = vectors.each_ref().map(|v| v.iter().flat_map(|r| r.to_array()).collect::<Vec<f64>>());
+            let mut rotations = vec![DQuat::IDENTITY; n];
+            lanes.evaluate(w, [&outputs[0], &outputs[1]], &mut rotations);
+            for j in 0..n {
+                let masked = |r: usize| vectors[r][j] * if moving[r][j] { 1.0 } else { 0.0 };
+                let motion = (1.0 - w) * masked(0) + w * masked(1);
+                let want = left[j] * rotations::exp(w * arcs[j]) * rotations::exp(motion);
+                assert!(same_bits(rotations[j], want), "trial {trial}, joint {j}: {} vs {want}", rotations[j]);
+            }
+        }
     }
 }

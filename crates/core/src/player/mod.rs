@@ -39,7 +39,7 @@ use crate::model::Model;
 use crate::signals::rotations;
 use character::{Character, CONTROL_TIME_CONSTANT};
 use glam::{DQuat, DVec3};
-use joint_lanes::multiply_exp_in_place;
+use joint_lanes::BlendLanes;
 use rig::{root_channels, Rig, MAX_CONTROLLERS};
 use script::{Action, Noise, Target};
 
@@ -90,11 +90,8 @@ pub struct Player {
     outputs: Vec<f64>,
     /// Per character, the second model's outputs (blends only).
     other: Vec<f64>,
-    /// Per joint, the rotation vector from the first model's mean rotation to the
-    /// second's, the shorter way (blends only).
-    blend_arcs: Vec<DVec3>,
-    /// Scratch of a blended pose: a rotation vector per joint.
-    blend_vectors: Vec<DVec3>,
+    /// Every joint's rotation in a blend (blends only).
+    blend_lanes: Option<BlendLanes>,
     /// Per character, every joint's local rotation.
     rotations: Vec<DQuat>,
     /// Per character, the root's position.
@@ -167,13 +164,15 @@ impl Player {
             gains_before: vec![1.0; n_characters * model.network.controllers.len()],
             outputs: vec![0.0; n_characters * n_channels],
             other: if rigs.len() > 1 { vec![0.0; n_characters * n_channels] } else { Vec::new() },
-            blend_arcs: match rigs.get(1) {
-                Some(b) => (0..n_joints)
-                    .map(|j| rotations::log(mean_rotation(&rigs[0], j).inverse() * mean_rotation(b, j)))
-                    .collect(),
-                None => Vec::new(),
-            },
-            blend_vectors: vec![DVec3::ZERO; n_joints],
+            blend_lanes: rigs.get(1).map(|b| {
+                let a = &rigs[0];
+                let means: Vec<DQuat> = (0..n_joints).map(|j| mean_rotation(a, j)).collect();
+                // The shorter way from the first model's mean rotation to the second's.
+                let arcs: Vec<DVec3> =
+                    (0..n_joints).map(|j| rotations::log(means[j].inverse() * mean_rotation(b, j))).collect();
+                let moving = |rig: &Rig| rig.constant_rotations.iter().map(Option::is_none).collect::<Vec<bool>>();
+                BlendLanes::new(&means, &arcs, [&moving(a), &moving(b)])
+            }),
             rotations: vec![DQuat::IDENTITY; n_characters * n_joints],
             root_positions: vec![DVec3::ZERO; n_characters],
             calibrated_noise: None,
@@ -506,7 +505,7 @@ impl Player {
         let rotations = &mut self.rotations[ch * n_joints..(ch + 1) * n_joints];
         let a = &self.rigs[0];
         a.lanes.evaluate(&states[0][..n], outputs);
-        match self.rigs.get(1).filter(|_| w > 0.0) {
+        match self.rigs.get(1).zip(self.blend_lanes.as_ref()).filter(|_| w > 0.0) {
             None => {
                 for (q, constant) in rotations.iter_mut().zip(&a.constant_rotations) {
                     if let Some(c) = constant {
@@ -515,7 +514,7 @@ impl Player {
                 }
                 a.joint_lanes.evaluate(outputs, rotations);
             }
-            Some(b) => {
+            Some((b, blend)) => {
                 let other = &mut self.other[ch * n_channels..(ch + 1) * n_channels];
                 b.lanes.evaluate(&states[1][..n], other);
                 // Each joint's mean rotation moves along the fixed arc from the first
@@ -523,20 +522,7 @@ impl Player {
                 // vector) blends linearly. Slerping the two live rotations instead whips
                 // round where they are nearly half a turn apart (a clip's foot near gimbal
                 // lock): there the arc's axis swings with every small change of either.
-                let motion = |rig: &Rig, outputs: &[f64], j: usize| match rig.constant_rotations[j] {
-                    Some(_) => DVec3::ZERO,
-                    None => rotation_vector(outputs, j),
-                };
-                let vectors = &mut self.blend_vectors;
-                for (j, (q, r)) in rotations.iter_mut().zip(vectors.iter_mut()).enumerate() {
-                    *q = mean_rotation(a, j);
-                    *r = w * self.blend_arcs[j];
-                }
-                multiply_exp_in_place(rotations, vectors);
-                for (j, r) in vectors.iter_mut().enumerate() {
-                    *r = (1.0 - w) * motion(a, outputs, j) + w * motion(b, other, j);
-                }
-                multiply_exp_in_place(rotations, vectors);
+                blend.evaluate(w, [outputs, other], rotations);
                 for (o, x) in outputs.iter_mut().zip(other.iter()) {
                     *o = (1.0 - w) * *o + w * x;
                 }
@@ -589,12 +575,6 @@ impl Player {
     pub fn state(&self, ch: usize, i: usize) -> Result<ControllerState> {
         self.network.state(ch, i)
     }
-}
-
-/// Joint `j`'s rotation vector about its mean rotation among a pose's `outputs` (three
-/// channels per joint, in joint order).
-fn rotation_vector(outputs: &[f64], j: usize) -> DVec3 {
-    DVec3::new(outputs[3 * j], outputs[3 * j + 1], outputs[3 * j + 2])
 }
 
 /// The rotation joint `j` of `rig` oscillates about: its mean, or its fixed rotation.
