@@ -137,6 +137,9 @@ fn the_steady_cycle_stays_within_every_soft_limit() {
     }
 }
 
+/// Issue 5: speed 1.5 and 0.7 asked in one frame; from two cycles after the change the
+/// period scales within 1%, hip and knee amplitudes stay within 2% of the unscaled take
+/// and the stride within 3%.
 #[test]
 fn speed_scales_the_period_and_keeps_amplitudes_and_stride() {
     let Some(model) = walk() else { return };
@@ -147,21 +150,19 @@ fn speed_scales_the_period_and_keeps_amplitudes_and_stride() {
             player.apply(0, &Action::Speed { factor: speed, ramp: 0.0 }).unwrap();
             player
         };
-        // The period, from two cycles after the change.
+        // Everything from two cycles after the change (the issue's "after two cycles");
+        // the amplitudes also from six, where the transient has gone.
         let g = gait(model, &mut faster(), 2.0 * model.period / speed, model.period / speed);
         assert!((g.period * speed / model.period - 1.0).abs() < 0.01, "speed {speed}: period {:.4}", g.period);
-        // Amplitudes and stride 6 cycles after the change (docs/player.md); printed also
-        // from two cycles on, where the 1.5x transient still shows.
         let percent = |g: &Gait| -> Vec<f64> {
             g.amplitudes.iter().zip(&reference.amplitudes).map(|(a, r)| 100.0 * (a / r - 1.0)).collect()
         };
-        let early = percent(&g);
-        let g = gait(model, &mut faster(), 6.0 * model.period / speed, model.period / speed);
+        let later = gait(model, &mut faster(), 6.0 * model.period / speed, model.period / speed);
         eprintln!(
             "speed {speed}: hip and knee amplitudes {:+.2?}% from 2 cycles after the change, {:+.2?}% from 6; \
-             stride {:+.2}%",
-            early,
+             stride {:+.2}% from 2",
             percent(&g),
+            percent(&later),
             100.0 * (g.stride / reference.stride - 1.0)
         );
         for (a, r) in g.amplitudes.iter().zip(&reference.amplitudes) {

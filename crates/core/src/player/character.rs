@@ -168,6 +168,8 @@ pub struct Character {
     pub velocity: (f64, f64),
     /// The conversions' angular frequency when the controls were last written, rad/s.
     pub written_omega: f64,
+    /// Tonic compensation factor when the controls were last written.
+    pub written_compensation: f64,
     /// The network's controls still need writing (noise just turned off).
     pub dirty: bool,
     /// Every control has reached what was asked and no ramp is running: [`follow`](Self::follow)
@@ -193,6 +195,7 @@ impl Character {
             path: start,
             velocity: (0.0, 0.0),
             written_omega: omega,
+            written_compensation: 1.0,
             dirty: false,
             settled: true,
         }

@@ -58,6 +58,20 @@ pub const MAX_CALIBRATED_NOISE: f64 = 10.0;
 /// clips, speeds 0.5 to 0.85; 0.65 and 0.8 do best at 0.7x and 0.5x respectively).
 const SLOW_DOWN_WARP: f64 = 0.75;
 
+/// Fraction of a speed-up's tonic compensation that also moves the neurons' states (x
+/// and adaptation) as it happens: each tick that raises the compensation by a factor r
+/// scales them by r^SPEED_UP_NEURON_WARP. By the network's homogeneity the new cycle's
+/// neuron states are about r times the old, but the adaptation gets there only with its
+/// time constant (2 s, several cycles at 1.5x), and meanwhile the neurons overdrive the
+/// PD: the amplitude overshot and rang, 3.95% off two cycles after a step to 1.5x. All
+/// of r overshoots the other way, because the stiffness moves the neurons' operating
+/// point too. Swept 0 to 0.5 on three walks, the march and a run at 1.5x and 2x: 0.3
+/// keeps every hip and knee within 4.1% of its settled cycle from the third cycle on at
+/// 1.5x (without: 3.6%) and the amplitude two cycles after the step within 1.6%; at 2x
+/// the walks' and the march's worst third-to-sixth cycles go from 8.6% to 6.7%, the run's
+/// third from 15.9% to 18.4%. Slow-downs move the PD velocities instead (SLOW_DOWN_WARP).
+const SPEED_UP_NEURON_WARP: f64 = 0.3;
+
 /// Most characters one player may hold.
 pub const MAX_CHARACTERS: usize = 1_000_000;
 
@@ -407,9 +421,20 @@ impl Player {
         c.written_omega = omega;
         // Once the time scale has settled, write once more with no warp.
         c.dirty |= warp != 0.0;
+        // The neurons' share of a speed-up: see SPEED_UP_NEURON_WARP.
+        let raised = compensation / c.written_compensation;
+        c.written_compensation = compensation;
+        let neuron_scale = if raised > 1.0 { math::exp(SPEED_UP_NEURON_WARP * math::ln(raised)) } else { 1.0 };
         let a = &self.rigs[0];
         let c = &self.characters[ch];
         for i in 0..a.model.network.controllers.len() {
+            if neuron_scale != 1.0 {
+                let mut state = self.network.state(ch, i)?;
+                for v in [&mut state.x1, &mut state.x2, &mut state.a1, &mut state.a2] {
+                    *v *= neuron_scale;
+                }
+                self.network.set_state(ch, i, state)?;
+            }
             let ca = &a.model.network.controllers[i];
             let (mut k, mut b) = (ca.stiffness, ca.damping);
             if let Some(rb) = self.rigs.get(1) {
