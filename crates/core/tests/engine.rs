@@ -230,6 +230,39 @@ fn runs_are_bit_identical_and_batches_match_single_networks() {
     }
 }
 
+/// The player's speed-up warp: scaling one character's neurons multiplies exactly its
+/// x and adaptation, in both layouts, and leaves its joints and every other character's
+/// bits alone; a factor or result out of range is refused and changes nothing.
+#[test]
+fn scaling_a_characters_neurons_touches_nothing_else() {
+    let p = NetworkParams::humanoid(DEFAULT_STIFFNESS);
+    for n_chars in [1, 3, 11] {
+        let mut batch = NetworkBatch::new(&p, n_chars).unwrap();
+        batch.step(1234);
+        let before: Vec<Vec<ControllerState>> =
+            (0..n_chars).map(|ch| (0..7).map(|i| batch.state(ch, i).unwrap()).collect()).collect();
+        let target = n_chars / 2;
+        batch.scale_neurons(target, 1.25).unwrap();
+        for (ch, states) in before.iter().enumerate() {
+            for (i, b) in states.iter().enumerate() {
+                let a = batch.state(ch, i).unwrap();
+                let factor = if ch == target { 1.25 } else { 1.0 };
+                for (x, y) in [(a.x1, b.x1), (a.x2, b.x2), (a.a1, b.a1), (a.a2, b.a2)] {
+                    assert_eq!(x.to_bits(), (y * factor).to_bits(), "{n_chars} characters: {ch} controller {i}");
+                }
+                assert_eq!((a.theta.to_bits(), a.dtheta.to_bits()), (b.theta.to_bits(), b.dtheta.to_bits()));
+            }
+        }
+        let now: Vec<ControllerState> = (0..7).map(|i| batch.state(target, i).unwrap()).collect();
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e300] {
+            let message = batch.scale_neurons(target, bad).unwrap_err().to_string();
+            assert!(message.contains("neuron"), "{bad}: {message}");
+            assert_eq!((0..7).map(|i| batch.state(target, i).unwrap()).collect::<Vec<_>>(), now, "{bad}");
+        }
+        assert!(batch.scale_neurons(n_chars, 1.1).unwrap_err().to_string().contains("out of range"));
+    }
+}
+
 #[test]
 fn invalid_parameters_name_the_parameter() {
     let expect_err = |p: NetworkParams, needle: &str| {

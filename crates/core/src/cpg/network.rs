@@ -193,6 +193,45 @@ impl Engine {
         Ok(())
     }
 
+    /// Scales the neurons' states (x1, x2, a1, a2) of every controller of character `ch`
+    /// by `factor`, or refuses (changing nothing) a factor or result out of range.
+    fn scale_neurons(&mut self, ch: usize, factor: f64) -> Result<()> {
+        self.check(ch, 0)?;
+        if !(factor.is_finite() && factor > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "neuron scale".into(),
+                value: factor,
+                expected: "must be finite and positive".into(),
+            });
+        }
+        let (first, c) = self.block_of(ch);
+        // Lane l times the factor, every other lane times exactly 1 (bit for bit): one
+        // vector product per neuron variable, and the records' other characters keep
+        // their bits.
+        let scaled = |v: &Vars, l: usize| {
+            let by = with_lane(V::splat(1.0), l, factor);
+            [v.x.0[0], v.x.0[1], v.a.0[0], v.a.0[1]].map(|var| var * by)
+        };
+        let within = |vars: &[V; 4]| vars.iter().all(|v| v.abs().simd_le(V::splat(MAX_STATE)).all());
+        let too_large = (0..self.n()).any(|ctrl| {
+            let (r, l) = self.layout.place(c, ctrl);
+            !within(&scaled(&self.state[first + r], l))
+        });
+        if too_large {
+            return Err(Error::Invalid(format!(
+                "scaling character {ch}'s neurons by {factor} takes a state beyond {MAX_STATE}"
+            )));
+        }
+        for ctrl in 0..self.n() {
+            let (r, l) = self.layout.place(c, ctrl);
+            let v = &mut self.state[first + r];
+            let [x1, x2, a1, a2] = scaled(v, l);
+            v.x = Two([x1, x2]);
+            v.a = Two([a1, a2]);
+        }
+        Ok(())
+    }
+
     fn write_state(&mut self, ch: usize, ctrl: usize, st: ControllerState) {
         let (r, l) = self.record(ch, ctrl);
         let mut vars = self.state[r].unpack();
@@ -401,6 +440,14 @@ impl NetworkBatch {
     /// Replaces the state of one controller of one character.
     pub fn set_state(&mut self, ch: usize, ctrl: usize, state: ControllerState) -> Result<()> {
         self.inner.set_state(ch, ctrl, state)
+    }
+
+    /// Scales the neurons' states (x1, x2, a1, a2) of every controller of character `ch`
+    /// by `factor` (> 0). By the network's positive homogeneity the limit cycle at every
+    /// tonic scaled by s has s times the states: this moves the neurons with such a
+    /// scaling at once instead of over their adaptation time.
+    pub fn scale_neurons(&mut self, ch: usize, factor: f64) -> Result<()> {
+        self.inner.scale_neurons(ch, factor)
     }
 
     /// (theta, dtheta) of controller `ctrl` of character `ch`.

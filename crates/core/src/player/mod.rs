@@ -424,17 +424,12 @@ impl Player {
         // The neurons' share of a speed-up: see SPEED_UP_NEURON_WARP.
         let raised = compensation / c.written_compensation;
         c.written_compensation = compensation;
-        let neuron_scale = if raised > 1.0 { math::exp(SPEED_UP_NEURON_WARP * math::ln(raised)) } else { 1.0 };
+        if raised > 1.0 {
+            self.network.scale_neurons(ch, math::exp(SPEED_UP_NEURON_WARP * math::ln(raised)))?;
+        }
         let a = &self.rigs[0];
         let c = &self.characters[ch];
         for i in 0..a.model.network.controllers.len() {
-            if neuron_scale != 1.0 {
-                let mut state = self.network.state(ch, i)?;
-                for v in [&mut state.x1, &mut state.x2, &mut state.a1, &mut state.a2] {
-                    *v *= neuron_scale;
-                }
-                self.network.set_state(ch, i, state)?;
-            }
             let ca = &a.model.network.controllers[i];
             let (mut k, mut b) = (ca.stiffness, ca.damping);
             if let Some(rb) = self.rigs.get(1) {
