@@ -29,6 +29,22 @@ fn play(c: &mut Criterion) {
             b.iter(|| player.advance(1.0 / 60.0).unwrap())
         });
     }
+    // A crowd whose every character is always changing speed (asked anew each frame,
+    // alternately 1.4 and 1.5): every tick filters and writes every character's controls.
+    let n = 10_000;
+    let mut player = Player::new(&model, None, n, 0).unwrap();
+    let mut frame = 0usize;
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function(format!("{n} characters changing speed, one 60 fps frame"), |b| {
+        b.iter(|| {
+            frame += 1;
+            let factor = if frame % 2 == 0 { 1.4 } else { 1.5 };
+            for ch in 0..n {
+                player.apply(ch, &Action::Speed { factor, ramp: 0.0 }).unwrap();
+            }
+            player.advance(1.0 / 60.0).unwrap()
+        })
+    });
     // A crowd halfway through a walk-to-march blend: every joint's rotation is then
     // two exponentials (its mean along the arc, its motion about it), every channel
     // two conversions.

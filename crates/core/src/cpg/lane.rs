@@ -47,6 +47,11 @@ pub fn lane(v: V, l: usize) -> f64 {
     v.as_array()[l]
 }
 
+/// Replaces lane `l` of `v` by `x` in place.
+pub fn set_lane(v: &mut V, l: usize, x: f64) {
+    v.as_mut_array()[l] = x;
+}
+
 /// `v` with lane `l` replaced by `x`.
 pub fn with_lane(v: V, l: usize, x: f64) -> V {
     let mut a = v.to_array();

@@ -5,7 +5,7 @@
 
 use super::clock::Accumulator;
 use super::dynamics::{rk4_steps, Controls, Rk4Scratch, Vars, N_VARS};
-use super::lane::{lane, pos, with_lane, Two, V, WIDTH};
+use super::lane::{lane, pos, set_lane, with_lane, Two, V, WIDTH};
 use super::layout::{AnyLayout, CharacterLanes, ControllerLanes};
 use super::params::{validate_control, Control, NetworkParams, MAX_DT_TIMES_OMEGA};
 use crate::error::{Error, Result};
@@ -159,8 +159,7 @@ impl Engine {
 
     fn write_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) {
         let (r, l) = self.record(ch, ctrl);
-        let lanes = Self::control_lanes(&mut self.controls[r], control);
-        *lanes = with_lane(*lanes, l, value);
+        set_lane(Self::control_lanes(&mut self.controls[r], control), l, value);
     }
 
     fn read_state(&self, ch: usize, ctrl: usize) -> Result<ControllerState> {
@@ -205,29 +204,31 @@ impl Engine {
             });
         }
         let (first, c) = self.block_of(ch);
-        // Lane l times the factor, every other lane times exactly 1 (bit for bit): one
-        // vector product per neuron variable, and the records' other characters keep
-        // their bits.
-        let scaled = |v: &Vars, l: usize| {
-            let by = with_lane(V::splat(1.0), l, factor);
-            [v.x.0[0], v.x.0[1], v.a.0[0], v.a.0[1]].map(|var| var * by)
-        };
-        let within = |vars: &[V; 4]| vars.iter().all(|v| v.abs().simd_le(V::splat(MAX_STATE)).all());
         let too_large = (0..self.n()).any(|ctrl| {
             let (r, l) = self.layout.place(c, ctrl);
-            !within(&scaled(&self.state[first + r], l))
+            let v = &self.state[first + r];
+            [v.x.0[0], v.x.0[1], v.a.0[0], v.a.0[1]].iter().any(|&var| {
+                let scaled = lane(var, l) * factor;
+                !scaled.is_finite() || scaled.abs() > MAX_STATE
+            })
         });
         if too_large {
             return Err(Error::Invalid(format!(
                 "scaling character {ch}'s neurons by {factor} takes a state beyond {MAX_STATE}"
             )));
         }
+        // Lane l times the factor, every other lane times exactly 1 (bit for bit): one
+        // vector product per neuron variable, and the record's other characters (or
+        // controllers) keep their bits.
+        let mut by = (usize::MAX, V::splat(1.0));
         for ctrl in 0..self.n() {
             let (r, l) = self.layout.place(c, ctrl);
+            if by.0 != l {
+                by = (l, with_lane(V::splat(1.0), l, factor));
+            }
             let v = &mut self.state[first + r];
-            let [x1, x2, a1, a2] = scaled(v, l);
-            v.x = Two([x1, x2]);
-            v.a = Two([a1, a2]);
+            v.x = Two([v.x.0[0] * by.1, v.x.0[1] * by.1]);
+            v.a = Two([v.a.0[0] * by.1, v.a.0[1] * by.1]);
         }
         Ok(())
     }
@@ -265,8 +266,14 @@ impl Engine {
     fn control(&self, ch: usize, ctrl: usize, control: Control) -> Result<f64> {
         self.check(ch, ctrl)?;
         let (r, l) = self.record(ch, ctrl);
-        let mut c = self.controls[r];
-        Ok(lane(*Self::control_lanes(&mut c, control), l))
+        let c = &self.controls[r];
+        let lanes = match control {
+            Control::Stiffness => c.pd.0[0],
+            Control::Damping => c.pd.0[1],
+            Control::Tonic1 => c.tonic.0[0],
+            Control::Tonic2 => c.tonic.0[1],
+        };
+        Ok(lane(lanes, l))
     }
 
     fn set_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) -> Result<()> {
@@ -471,25 +478,33 @@ impl NetworkBatch {
         self.inner.set_control(ch, ctrl, control, value)
     }
 
-    /// Sets the damping of one controller of one character to `damping` (checked as any
-    /// damping) while the motion's time scale changes at `warp` = d ln(omega)/dt, 1/s:
-    /// the PD's velocity then grows with the time scale (d dtheta/dt gains
-    /// `warp x dtheta`), i.e. it integrates with damping `damping - warp`, which may be
-    /// negative while the motion speeds up.
-    pub fn set_damping_with_warp(&mut self, ch: usize, ctrl: usize, damping: f64, warp: f64) -> Result<()> {
+    /// Sets every runtime control of one controller of one character, `values` in the
+    /// order of [`Control::ALL`] (stiffness, damping, tonic 1, tonic 2), each checked as
+    /// [`set_control`](Self::set_control) checks it, while the motion's time scale changes
+    /// at `warp` = d ln(omega)/dt, 1/s: the PD's velocity then grows with the time scale
+    /// (d dtheta/dt gains `warp x dtheta`), i.e. it integrates with damping
+    /// `damping - warp`, which may be negative while the motion speeds up. One check of
+    /// the indices and one record for all four: the player writes every moving
+    /// character's controls each tick. Nothing changes if any value is refused.
+    pub fn set_controls_with_warp(&mut self, ch: usize, ctrl: usize, values: [f64; 4], warp: f64) -> Result<()> {
         let inner = &mut self.inner;
         inner.check(ch, ctrl)?;
-        validate_control(&inner.params.controllers[ctrl].name, Control::Damping, damping, inner.params.dt)?;
-        let effective = damping - warp;
-        if effective.is_nan() || effective.abs() * inner.params.dt > MAX_DT_TIMES_OMEGA {
+        let (name, dt) = (&inner.params.controllers[ctrl].name, inner.params.dt);
+        for (control, value) in Control::ALL.into_iter().zip(values) {
+            validate_control(name, control, value, dt)?;
+        }
+        let effective = values[1] - warp;
+        if effective.is_nan() || effective.abs() * dt > MAX_DT_TIMES_OMEGA {
             return Err(Error::InvalidParameter {
-                name: format!("time warp of controller {}", inner.params.controllers[ctrl].name),
+                name: format!("time warp of controller {name}"),
                 value: warp,
-                expected: format!("|damping - warp| must be at most {}", MAX_DT_TIMES_OMEGA / inner.params.dt),
+                expected: format!("|damping - warp| must be at most {}", MAX_DT_TIMES_OMEGA / dt),
             });
         }
-        if inner.control(ch, ctrl, Control::Damping)? != effective {
-            inner.write_control(ch, ctrl, Control::Damping, effective);
+        let (r, l) = inner.record(ch, ctrl);
+        let record = &mut inner.controls[r];
+        for (control, value) in Control::ALL.into_iter().zip([values[0], effective, values[2], values[3]]) {
+            set_lane(Engine::control_lanes(record, control), l, value);
         }
         Ok(())
     }

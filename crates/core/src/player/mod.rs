@@ -32,7 +32,7 @@ pub mod rig;
 pub mod script;
 pub mod take;
 
-use crate::cpg::{Control, ControllerState, NetworkBatch};
+use crate::cpg::{ControllerState, NetworkBatch};
 use crate::error::{Error, Result};
 use crate::math;
 use crate::model::Model;
@@ -441,13 +441,7 @@ impl Player {
             let scale = stiffness * nk;
             let tonic = c.tonic_now[i];
             let values = [k * scale, b * scale, tonic[0].0 * compensation * nc, tonic[1].0 * compensation * nc];
-            for (control, value) in Control::ALL.into_iter().zip(values) {
-                if control == Control::Damping {
-                    self.network.set_damping_with_warp(ch, i, value, warp)?;
-                } else if self.network.control(ch, i, control)? != value {
-                    self.network.set_control(ch, i, control, value)?;
-                }
-            }
+            self.network.set_controls_with_warp(ch, i, values, warp)?;
         }
         Ok(())
     }
