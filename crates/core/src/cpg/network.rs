@@ -220,15 +220,12 @@ impl Engine {
         // Lane l times the factor, every other lane times exactly 1 (bit for bit): one
         // vector product per neuron variable, and the record's other characters (or
         // controllers) keep their bits.
-        let mut by = (usize::MAX, V::splat(1.0));
         for ctrl in 0..self.n() {
             let (r, l) = self.layout.place(c, ctrl);
-            if by.0 != l {
-                by = (l, with_lane(V::splat(1.0), l, factor));
-            }
+            let by = with_lane(V::splat(1.0), l, factor);
             let v = &mut self.state[first + r];
-            v.x = Two([v.x.0[0] * by.1, v.x.0[1] * by.1]);
-            v.a = Two([v.a.0[0] * by.1, v.a.0[1] * by.1]);
+            v.x = Two([v.x.0[0] * by, v.x.0[1] * by]);
+            v.a = Two([v.a.0[0] * by, v.a.0[1] * by]);
         }
         Ok(())
     }
@@ -266,14 +263,8 @@ impl Engine {
     fn control(&self, ch: usize, ctrl: usize, control: Control) -> Result<f64> {
         self.check(ch, ctrl)?;
         let (r, l) = self.record(ch, ctrl);
-        let c = &self.controls[r];
-        let lanes = match control {
-            Control::Stiffness => c.pd.0[0],
-            Control::Damping => c.pd.0[1],
-            Control::Tonic1 => c.tonic.0[0],
-            Control::Tonic2 => c.tonic.0[1],
-        };
-        Ok(lane(lanes, l))
+        let mut c = self.controls[r];
+        Ok(lane(*Self::control_lanes(&mut c, control), l))
     }
 
     fn set_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) -> Result<()> {
