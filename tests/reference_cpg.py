@@ -8,7 +8,8 @@ independently and plainly. Per controller i, neuron j in {1, 2}, [u]+ = max(u, 0
     f = (theta - sum_k g_ik theta_k) / (1 + sum_k |g_ik|)
     tau_a aj' = [xj]+ - aj
     y = [x1]+ - [x2]+
-    theta'' = k (y - theta) - b theta'
+    v = theta' + sum_k (|e_ik| theta' + e_ik theta_k')
+    theta'' = k (y - theta) - b v
 
 integrated by classical RK4 at the spec's fixed step. A schedule change at time t takes
 effect from step ceil(t / dt - 1/2), the step starting nearest to t (the core's rule).
@@ -35,7 +36,7 @@ def pos(u: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class Model:
     """Parameters as arrays of shape (n,); coupling matrices (n, n) indexed [to, from]:
-    ``inhibition`` (w_ik) and ``angle`` (g_ik)."""
+    ``inhibition`` (w_ik), ``angle`` (g_ik) and ``damper`` (e_ik)."""
 
     names: tuple[str, ...]
     tau_x: np.ndarray
@@ -45,6 +46,7 @@ class Model:
     feedback: np.ndarray
     inhibition: np.ndarray
     angle: np.ndarray
+    damper: np.ndarray
     dt: float
 
     @classmethod
@@ -59,11 +61,14 @@ class Model:
 
         inhibition = np.zeros((len(names), len(names)))
         angle = np.zeros((len(names), len(names)))
-        for source, target, weight, angle_weight in spec.couplings:
+        damper = np.zeros((len(names), len(names)))
+        for source, target, weight, angle_weight, damping_weight in spec.couplings:
             inhibition[names.index(target), names.index(source)] += weight
             angle[names.index(target), names.index(source)] += angle_weight
+            damper[names.index(target), names.index(source)] += damping_weight
         return cls(names, column("tau_x"), column("tau_a"), column("beta"),
-                   column("mutual_inhibition"), column("feedback_gain"), inhibition, angle, spec.dt)
+                   column("mutual_inhibition"), column("feedback_gain"), inhibition, angle, damper,
+                   spec.dt)
 
 
 def derivative(model: Model, controls: dict[str, np.ndarray], state: np.ndarray) -> np.ndarray:
@@ -78,7 +83,8 @@ def derivative(model: Model, controls: dict[str, np.ndarray], state: np.ndarray)
            - model.inhibition @ p2 - model.feedback * pos(-fed)) / model.tau_x
     da1 = (p1 - a1) / model.tau_a
     da2 = (p2 - a2) / model.tau_a
-    ddtheta = controls["stiffness"] * (y - theta) - controls["damping"] * dtheta
+    damped = dtheta * (1.0 + np.abs(model.damper).sum(axis=1)) + model.damper @ dtheta
+    ddtheta = controls["stiffness"] * (y - theta) - controls["damping"] * damped
     return np.column_stack([dx1, dx2, da1, da2, dtheta, ddtheta])
 
 

@@ -57,18 +57,20 @@ def test_comparison_fails_when_the_reference_differs(override):
     assert differences["theta"] > 1e3 * TOLERANCE, differences
 
 
-def test_angle_coupling_matches_reference_and_matters():
+def test_angle_coupling_and_dampers_match_reference_and_matter():
     humanoid = NetworkSpec.humanoid()
-    # Both signs, and an edge with only an angle path.
-    couplings = [(f, t, w, 0.7 * g) for f, t, w, g in humanoid.couplings] + [("knee_l", "knee_r", 0.0, -0.5)]
+    # Both signs, and an edge with only an angle path and a damper.
+    couplings = [(f, t, w, 0.7 * g, 0.8 * e) for f, t, w, g, e in humanoid.couplings]
+    couplings.append(("knee_l", "knee_r", 0.0, -0.5, -0.3))
     spec = NetworkSpec(humanoid.controllers(), couplings, humanoid.dt)
     initial = spec.start_state() + np.random.default_rng(3).normal(0.0, 0.2, (7, 6))
     differences = max_differences(spec, DURATION, initial=initial)
     assert max(differences.values()) <= TOLERANCE, differences
     neurons_only = NetworkSpec(humanoid.controllers(), [c[:3] for c in couplings], humanoid.dt)
-    runs = [simulate(s, DURATION, initial=initial).theta for s in (neurons_only, spec)]
-    apart = np.max(np.abs(runs[0] - runs[1]))
-    assert apart > 0.1, apart
+    no_dampers = NetworkSpec(humanoid.controllers(), [c[:4] for c in couplings], humanoid.dt)
+    runs = [simulate(s, DURATION, initial=initial).theta for s in (neurons_only, no_dampers, spec)]
+    apart = [np.max(np.abs(run - runs[2])) for run in runs[:2]]
+    assert min(apart) > 0.1, apart
 
 
 @pytest.mark.parametrize("n", [8, 11])
@@ -77,7 +79,7 @@ def test_networks_of_a_full_vector_and_beyond_match_reference(n):
     # fit, and run one character per lane instead.
     template = NetworkSpec.humanoid().controllers()[0]
     controllers = [{**template, "name": f"c{i}", "start_bias": 0.05 * (-1) ** i} for i in range(n)]
-    ring = [(f"c{i}", f"c{(i + 1) % n}", 1.5, 0.4) for i in range(n)]
+    ring = [(f"c{i}", f"c{(i + 1) % n}", 1.5, 0.4, 0.6) for i in range(n)]
     couplings = ring + [(f"c{i}", f"c{(i + 3) % n}", -0.5, 0.0) for i in range(0, n, 2)]
     spec = NetworkSpec(controllers, couplings, NetworkSpec.humanoid().dt)
     initial = spec.start_state() + np.random.default_rng(n).normal(0.0, 0.2, (n, 6))
@@ -88,8 +90,9 @@ def test_networks_of_a_full_vector_and_beyond_match_reference(n):
 @pytest.mark.parametrize(
     "coupling, message",
     [
-        (("hip_l", "hip_r", 1.0, 2.0, 3.0), "a coupling is (from, to, weight) or (from, to, weight, angle_weight)"),
+        (("hip_l", "hip_r", 1.0, 2.0, 3.0, 4.0), "a coupling is (from, to, weight), (from, to, weight, angle_weight)"),
         (("hip_l", "hip_r", 1.0, float("nan")), "angle_weight of coupling hip_l -> hip_r"),
+        (("hip_l", "hip_r", 1.0, 0.0, float("inf")), "damping_weight of coupling hip_l -> hip_r"),
     ],
 )
 def test_bad_couplings_are_refused(coupling, message):

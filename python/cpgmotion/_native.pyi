@@ -12,7 +12,7 @@ import numpy.typing as npt
 FloatArray = npt.NDArray[np.float64]
 
 DEFAULT_DT: float
-"""Default fixed integration step, s (1/600)."""
+"""Default fixed integration step, s (1/480)."""
 DEFAULT_STIFFNESS: float
 """Default stiffness, 1/s^2: the PD resonance at 1 Hz."""
 DEFAULT_DAMPING_RATIO: float
@@ -35,16 +35,21 @@ class NetworkSpec:
 
     ``controllers``: dicts with at least ``name`` and ``stiffness``; missing keys take the
     defaults (damping = DEFAULT_DAMPING_RATIO * stiffness, tonic 1/1, default oscillator).
-    ``couplings``: (from, to, weight) or (from, to, weight, angle_weight) by controller
-    name; neuron j of ``to`` is inhibited by ``weight * [x_j of from]+`` (a negative weight
-    excites), and ``to`` feeds back ``(theta_to - sum g theta_from) / (1 + sum |g|)`` over
-    its incoming angle weights g (positive: anti-phase partner; docs/engine.md).
+    ``couplings``: (from, to, weight), optionally followed by angle_weight and then
+    damping_weight, by controller name; neuron j of ``to`` is inhibited by
+    ``weight * [x_j of from]+`` (a negative weight excites), ``to`` feeds back
+    ``(theta_to - sum g theta_from) / (1 + sum |g|)`` over its incoming angle weights g
+    (positive: anti-phase partner), and its PD damps the velocity
+    ``dtheta_to + sum (|e| dtheta_to + e dtheta_from)`` over its incoming damping weights
+    e (same signs; docs/engine.md).
     """
 
     def __init__(
         self,
         controllers: Sequence[dict[str, float | str]],
-        couplings: Sequence[tuple[str, str, float] | tuple[str, str, float, float]] = (),
+        couplings: Sequence[
+            tuple[str, str, float] | tuple[str, str, float, float] | tuple[str, str, float, float, float]
+        ] = (),
         dt: float = ...,
     ) -> None: ...
     @staticmethod
@@ -59,8 +64,8 @@ class NetworkSpec:
     @property
     def dt(self) -> float: ...
     @property
-    def couplings(self) -> list[tuple[str, str, float, float]]:
-        """Every coupling as (from, to, weight, angle_weight)."""
+    def couplings(self) -> list[tuple[str, str, float, float, float]]:
+        """Every coupling as (from, to, weight, angle_weight, damping_weight)."""
     def controllers(self) -> list[dict[str, float | str]]:
         """Every controller as a dict with all of CONTROLLER_KEYS."""
     def with_parameter(self, controller: str, parameter: str, value: float) -> NetworkSpec:

@@ -20,13 +20,15 @@ fn main() {
     ];
     let trace = simulate(&p, None, 10.0, &schedule).expect("valid run");
     let mut out = Vec::new();
-    out.extend(trace.theta.iter().step_by(97).map(|v| v.to_bits()));
-    out.extend(trace.x2.iter().step_by(89).map(|v| v.to_bits()));
+    out.extend(trace.theta.iter().step_by(73).map(|v| v.to_bits()));
+    out.extend(trace.x2.iter().step_by(67).map(|v| v.to_bits()));
     let hip_l = trace.column(&trace.theta, 0);
     let hip_r = trace.column(&trace.theta, 1);
-    let o = measure(&hip_l[4000..], p.dt).expect("oscillates");
+    // The last 3.5 s, after the tonic change.
+    let tail = (6.5 / p.dt).round() as usize;
+    let o = measure(&hip_l[tail..], p.dt).expect("oscillates");
     out.extend([o.frequency, o.amplitude, o.mean].map(f64::to_bits));
-    out.push(phase_lag(&hip_l[4000..], &hip_r[4000..], p.dt).expect("oscillates").to_bits());
+    out.push(phase_lag(&hip_l[tail..], &hip_r[tail..], p.dt).expect("oscillates").to_bits());
 
     let mut batch = NetworkBatch::new(&p, 6).expect("valid batch");
     for ch in 0..6 {

@@ -115,8 +115,10 @@ fn gait_error_degrees(p: &NetworkParams, trace: &cpgmotion_core::cpg::Trace, fro
 }
 
 /// Issue 2: from 10 random starts near rest, one common frequency and the anti-phase
-/// gait within 5 cycles. The angle coupling does it (over 100 seeded starts all were
-/// within 10 degrees by cycle 5, the worst 9.0; docs/engine.md).
+/// gait (within 10 degrees) within 5 cycles. The angle coupling and the dampers do it:
+/// over 100 seeded starts (this loop widened) the worst was 0.68 degrees by cycle 5,
+/// the median 0.45 (with the angle coupling alone 9.0; docs/engine.md), so 2 degrees
+/// is asserted.
 #[test]
 fn humanoid_locks_into_the_anti_phase_gait_from_random_starts_near_rest() {
     let p = NetworkParams::humanoid(DEFAULT_STIFFNESS);
@@ -141,9 +143,11 @@ fn humanoid_locks_into_the_anti_phase_gait_from_random_starts_near_rest() {
             let f = oscillation(&trace, ctrl, 5.0, 10.0).frequency;
             assert!((f / f0 - 1.0).abs() < 0.01, "trial {trial}: controller {ctrl} at {f:.4} Hz, hip_l {f0:.4} Hz");
         }
-        if gait_error_degrees(&p, &trace, 5.0, 10.0) < 10.0 {
+        let by_cycle_5 = gait_error_degrees(&p, &trace, 5.0, 10.0);
+        if by_cycle_5 < 10.0 {
             locked_by_cycle_5 += 1;
         }
+        assert!(by_cycle_5 < 2.0, "trial {trial}: gait {by_cycle_5:.2} degrees from anti-phase in cycles 5 to 10");
         let late = gait_error_degrees(&p, &trace, 50.0, 60.0);
         assert!(late < 2.0, "trial {trial}: gait {late:.1} degrees from anti-phase after 50 cycles");
     }
@@ -295,12 +299,19 @@ fn invalid_parameters_name_the_parameter() {
     expect_err(with(&|p| p.couplings[3].weight = -1e300), "weight of coupling");
     expect_err(with(&|p| p.couplings[0].weight = f64::NAN), "weight of coupling hip_l -> hip_r");
     expect_err(with(&|p| p.couplings[0].to = 99), "coupling 0");
+    expect_err(with(&|p| p.couplings[1].damping_weight = f64::NAN), "damping_weight of coupling hip_r -> hip_l");
+    // The dampers multiply the damping a step must stay stable under: hip_l's two
+    // (e = 2 from hip_r) allow 2 / (dt x 5) = 192 1/s at 1/480 s, knee_l's 240.
+    expect_err(with(&|p| p.controllers[0].damping = 200.0), "damping of controller hip_l: 200 (with dt");
+    assert!(Network::new(&with(&|p| p.controllers[2].damping = 200.0)).is_ok());
     // A step too coarse for the stiffness would not be stable.
     expect_err(with(&|p| p.dt = 0.09), "dt");
 
     let mut net = Network::new(&NetworkParams::humanoid(DEFAULT_STIFFNESS)).unwrap();
     let e = net.set_control(0, Control::Stiffness, f64::NAN).unwrap_err().to_string();
     assert!(e.contains("stiffness of controller hip_l"), "{e}");
+    let e = net.set_control(0, Control::Damping, 200.0).unwrap_err().to_string();
+    assert!(e.contains("must be at most 192"), "{e}");
     assert!(net.set_control(9, Control::Stiffness, 1.0).is_err());
     assert!(net.state(9).is_err());
 }
@@ -316,6 +327,50 @@ fn extreme_valid_parameters_never_produce_nan() {
     }
     let trace = run(&p, 20.0, &[]);
     assert!(trace.theta.iter().chain(&trace.x1).chain(&trace.dtheta).all(|v| v.is_finite()));
+    // Every damping at the largest its dampers allow, from a start off the gait.
+    let mut p = NetworkParams::humanoid(DEFAULT_STIFFNESS);
+    for i in 0..p.controllers.len() {
+        p.controllers[i].damping = cpgmotion_core::cpg::params::max_damping(p.dt, p.damping_spread(i));
+    }
+    let mut start = p.start_state();
+    start[0].theta = 1.0;
+    let trace = simulate(&p, Some(&start), 20.0, &[]).unwrap();
+    assert!(trace.dtheta.iter().all(|v| v.is_finite() && v.abs() < 1e3), "the damped step stays stable");
+}
+
+/// The dampers between the PDs (docs/engine.md) act only off the gait: from the
+/// start state (in the gait's pattern) the humanoid runs the same with and without
+/// them, and a pushed hip comes back to its partner's mirror many times faster.
+#[test]
+fn dampers_are_silent_in_the_gait_and_pull_a_pushed_hip_back() {
+    let with = NetworkParams::humanoid(DEFAULT_STIFFNESS);
+    let mut without = with.clone();
+    without.couplings.iter_mut().for_each(|c| c.damping_weight = 0.0);
+    assert!(with.couplings.iter().any(|c| c.damping_weight != 0.0));
+    let (a, b) = (run(&with, 20.0, &[]), run(&without, 20.0, &[]));
+    let apart = a.theta.iter().zip(&b.theta).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert!(apart < 1e-9, "the gait differs by {apart:e} rad");
+    // Push hip_l by half its amplitude at 20 s; 2 s later (about two cycles), how far
+    // are the hips from mirror images (theta_l + theta_r), relative to the amplitude?
+    let amplitude = oscillation(&a, 0, 10.0, 20.0).amplitude;
+    let mismatch = |p: &NetworkParams| {
+        let mut net = Network::new(p).unwrap();
+        net.step((20.0 / p.dt).round() as u64);
+        let mut hip = net.state(0).unwrap();
+        hip.theta += 0.5 * amplitude;
+        net.set_state(0, hip).unwrap();
+        net.step((2.0 / p.dt).round() as u64);
+        let mut worst = 0.0f64;
+        for _ in 0..(1.0 / p.dt) as usize {
+            net.step(1);
+            worst = worst.max((net.state(0).unwrap().theta + net.state(1).unwrap().theta).abs());
+        }
+        worst / amplitude
+    };
+    let (damped, undamped) = (mismatch(&with), mismatch(&without));
+    eprintln!("hips off their mirror 2 to 3 s after a push: {damped:.4} with dampers, {undamped:.4} without");
+    // Measured 0.0012 against 0.17.
+    assert!(damped < 0.1 * undamped, "{damped:.4} against {undamped:.4}");
 }
 
 #[test]

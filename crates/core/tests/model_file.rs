@@ -39,32 +39,37 @@ fn a_saved_model_loads_identical_with_identical_output() {
     assert_eq!(loaded.to_json(), text, "saving again gives the same bytes");
     let v: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["format"], "cpgmotion-model");
-    assert_eq!(v["version"], 2);
+    assert_eq!(v["version"], 3);
     assert_eq!(v["channels"].as_array().unwrap().len(), 3 * model.skeleton.joints.len() + 4);
 }
 
-/// Loads `model` after `edit` of its JSON and returns the error's message.
-/// A version 1 file (before the angle coupling) loads with no angle coupling, and its
-/// network then runs as the paper's coupling alone.
+/// Files of version 1 (before the angle coupling) and 2 (before the dampers) load
+/// without what they lacked, and their networks then run without it.
 #[test]
-fn a_version_1_file_loads_without_angle_coupling() {
+fn older_files_load_without_the_couplings_they_lacked() {
     let Some(model) = model() else { return };
-    let mut v: Value = serde_json::from_str(&model.to_json()).unwrap();
-    v["version"] = 1.into();
-    for c in v["network"]["couplings"].as_array_mut().unwrap() {
-        c.as_object_mut().unwrap().remove("angle_weight").unwrap();
-    }
-    let old = Model::from_json(&serde_json::to_string_pretty(&v).unwrap()).unwrap();
-    assert!(old.network.couplings.iter().all(|c| c.angle_weight == 0.0));
-    assert!(model.network.couplings.iter().any(|c| c.angle_weight != 0.0));
+    let older = |version: u64, removed: &[&str]| {
+        let mut v: Value = serde_json::from_str(&model.to_json()).unwrap();
+        v["version"] = version.into();
+        for c in v["network"]["couplings"].as_array_mut().unwrap() {
+            for key in removed {
+                c.as_object_mut().unwrap().remove(*key).unwrap();
+            }
+        }
+        Model::from_json(&serde_json::to_string_pretty(&v).unwrap()).unwrap().network
+    };
+    assert!(model.network.couplings.iter().any(|c| c.angle_weight != 0.0 && c.damping_weight != 0.0));
     let mut without = model.network.clone();
+    without.couplings.iter_mut().for_each(|c| c.damping_weight = 0.0);
+    assert_eq!(older(2, &["damping_weight"]), without);
     without.couplings.iter_mut().for_each(|c| c.angle_weight = 0.0);
-    assert_eq!(old.network, without);
+    assert_eq!(older(1, &["angle_weight", "damping_weight"]), without);
 }
 
 /// A change to a model file's JSON.
 type Edit = Box<dyn FnOnce(&mut Value)>;
 
+/// Loads the model after `edit` of its JSON and returns the error's message.
 fn error_after(edit: impl FnOnce(&mut Value)) -> String {
     let mut v: Value = serde_json::from_str(&model().unwrap().to_json()).unwrap();
     edit(&mut v);
@@ -81,8 +86,8 @@ fn malformed_model_files_give_clear_errors() {
     }
     let cases: Vec<(Edit, &str)> = vec![
         (
-            Box::new(|v| v["version"] = 3.into()),
-            "version: unsupported version 3 (this cpgmotion reads versions 1 to 2)",
+            Box::new(|v| v["version"] = 4.into()),
+            "version: unsupported version 4 (this cpgmotion reads versions 1 to 3)",
         ),
         (Box::new(|v| v["version"] = "one".into()), "version: missing or not a whole number"),
         (Box::new(|v| v["format"] = "something-else".into()), "format: `something-else` is not `cpgmotion-model`"),
@@ -102,6 +107,10 @@ fn malformed_model_files_give_clear_errors() {
         (Box::new(|v| v["ex\rtra\n"] = 1.into()), "unknown field `ex\\rtra\\n`"),
         (Box::new(|v| v["network"]["dt"] = (-1.0).into()), "invalid model: network: invalid dt"),
         (Box::new(|v| v["network"]["controllers"][0]["stiffness"] = 0.0.into()), "stiffness"),
+        (
+            Box::new(|v| v["network"]["couplings"][0]["damping_weight"] = 1e7.into()),
+            "damping_weight of coupling hip_l -> hip_r: 10000000 (must be finite, within +/-1e6)",
+        ),
         (
             Box::new(|v| v["network"]["couplings"][0]["from"] = "tail".into()),
             "network.couplings[0]: no controller `tail`",

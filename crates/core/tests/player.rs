@@ -209,13 +209,14 @@ fn the_same_take_at_30_60_and_144_fps() {
     }
 }
 
-/// Controller angles of character 0 (one row per frame of `frame` s) over `seconds`.
-fn controller_angles(p: &mut Player, seconds: f64, frame: f64) -> Vec<Vec<f64>> {
+/// Controllers' (theta, dtheta) of character 0, one row per frame of `frame` s, over
+/// `seconds`.
+fn controller_states(p: &mut Player, seconds: f64, frame: f64) -> Vec<Vec<(f64, f64)>> {
     let n = p.model().network.controllers.len();
     (0..(seconds / frame).round() as usize)
         .map(|_| {
             p.advance(frame).unwrap();
-            (0..n).map(|i| p.state(0, i).unwrap().theta).collect()
+            (0..n).map(|i| p.state(0, i).map(|s| (s.theta, s.dtheta)).unwrap()).collect()
         })
         .collect()
 }
@@ -223,46 +224,60 @@ fn controller_angles(p: &mut Player, seconds: f64, frame: f64) -> Vec<Vec<f64>> 
 /// Issue 5: a push of half the angle amplitude on one hip, back within 5% of the limit
 /// cycle within 3 cycles, limbs in their phase relation. Distance to the limit cycle:
 /// for each frame, the smallest over the unpushed orbit (one period sampled at 1/1200 s)
-/// of the largest controller-angle difference in units of each controller's amplitude.
+/// of the largest controller difference in units of each controller's amplitude: of
+/// the angles (as the issue words it), and of the PD's whole state, the angle and the
+/// velocity / omega (the distance in the phase plane).
 #[test]
 fn a_push_on_a_hip_returns_to_the_limit_cycle() {
     let Some(model) = walk() else { return };
     let t = model.network_period;
+    let omega = std::f64::consts::TAU / t;
     let mut calm = Player::new(model, None, 1, 0).unwrap();
     play(&mut calm, 8.0 * t);
-    let orbit = controller_angles(&mut calm, t, 1.0 / 1200.0);
+    let orbit = controller_states(&mut calm, t, 1.0 / 1200.0);
     let n = orbit[0].len();
     let amplitude: Vec<f64> = (0..n)
         .map(|i| {
-            let (lo, hi) = orbit.iter().fold((f64::MAX, f64::MIN), |(l, h), r| (l.min(r[i]), h.max(r[i])));
+            let (lo, hi) = orbit.iter().fold((f64::MAX, f64::MIN), |(l, h), r| (l.min(r[i].0), h.max(r[i].0)));
             0.5 * (hi - lo)
         })
         .collect();
-    let distance = |row: &[f64]| {
+    let distance = |row: &[(f64, f64)], with_velocity: bool| {
+        let off = |(a, da): (f64, f64), (b, db): (f64, f64)| {
+            if with_velocity {
+                (a - b).hypot((da - db) / omega)
+            } else {
+                (a - b).abs()
+            }
+        };
         orbit
             .iter()
-            .map(|o| (0..n).map(|i| (row[i] - o[i]).abs() / amplitude[i]).fold(0.0, f64::max))
+            .map(|o| (0..n).map(|i| off(row[i], o[i]) / amplitude[i]).fold(0.0, f64::max))
             .fold(f64::MAX, f64::min)
     };
     let per_cycle = (t * FPS).round() as usize;
-    let mut worst = [0.0f64; 6];
+    let (mut angles, mut states) = ([0.0f64; 6], [0.0f64; 6]);
     for quarter in 0..4 {
         let mut p = Player::new(model, None, 1, 0).unwrap();
         play(&mut p, (8.0 + 0.25 * quarter as f64) * t);
         p.apply(0, &Action::Push { controller: "hip_l".into(), theta: 0.5, dtheta: 0.0 }).unwrap();
-        let after = controller_angles(&mut p, 6.0 * t + 0.1, 1.0 / FPS);
-        for (c, w) in worst.iter_mut().enumerate() {
-            let cycle = after[c * per_cycle..(c + 1) * per_cycle].iter().map(|r| distance(r)).fold(0.0, f64::max);
-            *w = w.max(cycle);
+        let after = controller_states(&mut p, 6.0 * t + 0.1, 1.0 / FPS);
+        for c in 0..6 {
+            let cycle = &after[c * per_cycle..(c + 1) * per_cycle];
+            angles[c] = cycle.iter().map(|r| distance(r, false)).fold(angles[c], f64::max);
+            states[c] = cycle.iter().map(|r| distance(r, true)).fold(states[c], f64::max);
         }
     }
-    eprintln!("push: largest distance to the limit cycle per cycle after it {worst:.3?}");
-    // Measured 0.40 0.22 0.14 0.10 0.075 0.057 (without the angle coupling 0.40 0.24 0.24
-    // 0.23 0.22 0.22): the slowest modes now decay at 0.7 per cycle, near the PD's own
-    // envelope exp(-b T / 2) = 0.59 (docs/engine.md). Issue 5's 5% within 3 cycles is
-    // not reached: 14% in the third cycle, 5.7% in the sixth.
-    assert!(worst[2] < 0.15 && worst[5] < 0.06, "{worst:.3?}");
-    assert!(worst.windows(2).all(|w| w[1] < w[0]), "the distance shrinks every cycle: {worst:.3?}");
+    eprintln!("push: largest distance to the limit cycle per cycle after it, angles {angles:.3?}, states {states:.3?}");
+    // Measured: angles 0.41 0.10 0.042 0.020 0.011 0.008, states 0.41 0.12 0.055 0.029
+    // 0.015 0.010. Without the dampers the angles were 0.40 0.22 0.14 0.10 0.075 0.057:
+    // the PD's own damping relaxes a limb's deviation from its partners at only 0.6 to
+    // 0.7 per cycle (docs/engine.md).
+    assert!(angles[2] < 0.05, "issue 5: within 5% of the limit cycle in the third cycle: {angles:.3?}");
+    assert!(states[3] < 0.05, "the whole PD state within 5% once three cycles are over: {states:.3?}");
+    for d in [angles, states] {
+        assert!(d.windows(2).all(|w| w[1] < w[0]), "the distance shrinks every cycle: {d:.3?}");
+    }
 }
 
 /// Largest |second difference| / frame^2 over the channels of `frames[a..b]` (of angular

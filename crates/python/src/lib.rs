@@ -186,16 +186,23 @@ impl NetworkSpec {
         let controllers = controllers.iter().map(controller_from_dict).collect::<PyResult<Vec<_>>>()?;
         let mut params = NetworkParams { controllers, couplings: Vec::new(), dt };
         for edge in couplings {
-            // (from, to, weight) or (from, to, weight, angle_weight)
-            let (from, to, weight, angle_weight) = match edge.extract::<(String, String, f64)>() {
-                Ok((from, to, weight)) => (from, to, weight, 0.0),
-                Err(_) => edge.extract::<(String, String, f64, f64)>().map_err(|_| {
-                    invalid("a coupling is (from, to, weight) or (from, to, weight, angle_weight)".to_string())
-                })?,
+            // (from, to, weight), with optionally angle_weight and then damping_weight
+            let (from, to, weight, angle_weight, damping_weight) = if let Ok((f, t, w)) = edge.extract() {
+                (f, t, w, 0.0, 0.0)
+            } else if let Ok((f, t, w, g)) = edge.extract::<(String, String, f64, f64)>() {
+                (f, t, w, g, 0.0)
+            } else {
+                edge.extract::<(String, String, f64, f64, f64)>().map_err(|_| {
+                    invalid(
+                        "a coupling is (from, to, weight), (from, to, weight, angle_weight) or (from, to, weight, \
+                         angle_weight, damping_weight)"
+                            .to_string(),
+                    )
+                })?
             };
             let from = params.index_of(&from).map_err(py_err)?;
             let to = params.index_of(&to).map_err(py_err)?;
-            params.couplings.push(Coupling { from, to, weight, angle_weight });
+            params.couplings.push(Coupling { from, to, weight, angle_weight, damping_weight });
         }
         Self::checked(params)
     }
@@ -223,9 +230,10 @@ impl NetworkSpec {
     }
 
     #[getter]
-    fn couplings(&self) -> Vec<(String, String, f64, f64)> {
+    fn couplings(&self) -> Vec<(String, String, f64, f64, f64)> {
         let name = |i: usize| self.params.controllers[i].name.clone();
-        self.params.couplings.iter().map(|c| (name(c.from), name(c.to), c.weight, c.angle_weight)).collect()
+        let edge = |c: &Coupling| (name(c.from), name(c.to), c.weight, c.angle_weight, c.damping_weight);
+        self.params.couplings.iter().map(edge).collect()
     }
 
     fn controllers<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {

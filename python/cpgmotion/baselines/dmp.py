@@ -30,10 +30,11 @@ and each weight is the psi_i-weighted mean of f_target / r over the cycle's samp
 
 Playing: the phase is integrated exactly (tau is constant between control changes) and
 (y, z) by classical fourth-order Runge-Kutta with a fixed step: each frame time 1 / fps
-is split into the fewest equal steps of at most ``max_step`` (default 1/600 s, the
-core's). Controls (speed: tau; amplitude: r; pushes on y and z) take effect at the first
-step boundary at or after their time; a speed change leaves z continuous, so the
-velocity ``z / tau`` jumps by the speed ratio, as the model prescribes.
+is split into the fewest equal steps of at most ``max_step`` (default the core's fixed
+step, ``DEFAULT_DT``). Controls (speed: tau; amplitude: r; pushes on y and z) take
+effect at the first step boundary at or after their time; a speed change leaves z
+continuous, so the velocity ``z / tau`` jumps by the speed ratio, as the model
+prescribes.
 
 Parameters (for equal-parameter comparisons): per channel N weights and the anchor g
 (N + 1); shared by the channels, the period. alpha_z, beta_z, the centres and the width
@@ -49,7 +50,7 @@ from typing import Sequence
 import numpy as np
 import numpy.typing as npt
 
-from .._native import CpgmotionError
+from .._native import DEFAULT_DT, CpgmotionError
 from .controls import Push, Timeline, frame_times
 from .cycle import amplitudes, as_cycle, as_period, as_positive
 
@@ -61,7 +62,7 @@ BETA_Z = ALPHA_Z / 4.0
 """alpha_z / 4: critically damped."""
 DERIVATIVES = ("spectral", "differences")
 """How the demonstration's derivatives are taken, the default first."""
-DEFAULT_MAX_STEP = 1.0 / 600.0
+DEFAULT_MAX_STEP = DEFAULT_DT
 """Largest integration step, s (the core's fixed step)."""
 
 

@@ -10,7 +10,8 @@
 //! f = (theta - sum_k g_ik theta_k) / (1 + sum_k |g_ik|)
 //! tau_a a_j' = [x_j]+ - a_j
 //! y = [x1]+ - [x2]+
-//! theta'' = k (y - theta) - b theta'
+//! v = theta' + sum_k (|e_ik| theta' + e_ik theta_k')
+//! theta'' = k (y - theta) - b v
 //! ```
 
 use super::lane::{Arith, Pair, Two, V};
@@ -33,6 +34,8 @@ pub struct Constants<T> {
     pub mutual: T,
     /// h_f / (1 + sum_k |g_ik|): the feedback gain with the angle coupling's normalisation.
     pub feedback: T,
+    /// 1 + sum_k |e_ik|: the share of the controller's own velocity in the damped one.
+    pub damper: T,
 }
 
 impl Constants<f64> {
@@ -40,12 +43,14 @@ impl Constants<f64> {
     pub fn of(params: &NetworkParams, i: usize) -> Self {
         let o = &params.controllers[i].oscillator;
         let angle_weights: f64 = params.incoming(i).map(|c| c.angle_weight.abs()).sum();
+        let damping_weights: f64 = params.incoming(i).map(|c| c.damping_weight.abs()).sum();
         Constants {
             inv_tau_x: 1.0 / o.tau_x,
             inv_tau_a: 1.0 / o.tau_a,
             beta: o.beta,
             mutual: o.mutual_inhibition,
             feedback: o.feedback_gain / (1.0 + angle_weights),
+            damper: 1.0 + damping_weights,
         }
     }
 
@@ -58,6 +63,7 @@ impl Constants<f64> {
             beta: V::splat(self.beta),
             mutual: V::splat(self.mutual),
             feedback: V::splat(self.feedback),
+            damper: V::splat(self.damper),
         }
     }
 }
@@ -121,12 +127,38 @@ impl Controls {
     }
 }
 
-/// The time derivative of one record, given what its couplings read from the others:
-/// `inh` = sum_k w_ik ([x_k1]+, [x_k2]+) and `partners` = sum_k g_ik theta_k, each summed
-/// in the order of the incoming edges. `rates` = ([x1]+, [x2]+) of the record.
+/// What a record's couplings read from the others, each summed in the order of the
+/// incoming edges.
+#[derive(Debug, Clone, Copy)]
+pub struct Inputs {
+    /// sum_k w_ik ([x_k1]+, [x_k2]+).
+    pub inhibition: Pair,
+    /// (sum_k g_ik theta_k, sum_k e_ik dtheta_k).
+    pub partners: Pair,
+}
+
+impl Inputs {
+    /// Nothing read yet.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        Inputs { inhibition: Two::splat(V::ZERO), partners: Two::splat(V::ZERO) }
+    }
+
+    /// Adds one edge: its weights (w, w), (g, e) times the source's rates and joint.
+    #[inline(always)]
+    pub fn add(&mut self, weight: Pair, angle_and_damping: Pair, rates: Pair, joint: Pair) {
+        self.inhibition += weight * rates;
+        self.partners += angle_and_damping * joint;
+    }
+}
+
+/// The time derivative of one record, given what its couplings read from the others.
+/// `rates` = ([x1]+, [x2]+) of the record.
 #[inline(always)]
-pub fn slope(s: &Vars, ctl: &Controls, c: &Constants<V>, rates: Pair, inh: Pair, partners: V) -> Vars {
+pub fn slope(s: &Vars, ctl: &Controls, c: &Constants<V>, rates: Pair, inputs: &Inputs) -> Vars {
     let Two([theta, dtheta]) = s.joint;
+    let Two([partners, partner_velocities]) = inputs.partners;
+    let inh = inputs.inhibition;
     // The fed-back angle. With every g zero, partners is +0 (+0 plus any signed zero
     // is +0) and theta - 0 is theta: models without angle coupling keep their bits.
     let fed = theta - partners;
@@ -138,7 +170,9 @@ pub fn slope(s: &Vars, ctl: &Controls, c: &Constants<V>, rates: Pair, inh: Pair,
     Vars {
         x: drive * Two::splat(c.inv_tau_x),
         a: (rates - s.a) * Two::splat(c.inv_tau_a),
-        joint: Two([dtheta, k * ((p1 - p2) - theta) - b * dtheta]),
+        // With every e zero, damper is 1 and the partners' velocities +0: the damped
+        // velocity is dtheta, and models without dampers keep their bits.
+        joint: Two([dtheta, k * ((p1 - p2) - theta) - b * (c.damper * dtheta + partner_velocities)]),
     }
 }
 

@@ -10,18 +10,19 @@
 //! Both sum each controller's incoming edges in the order given, so the two give the
 //! same bits.
 
-use super::dynamics::{slope, Constants, Controls, Layout, Vars};
+use super::dynamics::{slope, Constants, Controls, Inputs, Layout, Vars};
 use super::lane::{Pair, Two, V, WIDTH};
-use super::params::NetworkParams;
+use super::params::{Coupling, NetworkParams};
 
 /// Eight characters per record: one record per controller in a block.
 #[derive(Debug, Clone)]
 pub struct CharacterLanes {
     constants: Vec<Constants<f64>>,
-    /// Incoming edges (source, w_ik, g_ik) of controller i are `edges[rows[i].0..rows[i].1]`.
-    /// One list for both paths: a second loop costs more than a multiply by a zero g.
+    /// Incoming edges (source, w_ik, g_ik, e_ik) of controller i are
+    /// `edges[rows[i].0..rows[i].1]`. One list for every path: a second loop costs more
+    /// than a multiply by a zero weight.
     rows: Vec<(usize, usize)>,
-    edges: Vec<(usize, f64, f64)>,
+    edges: Vec<(usize, f64, f64, f64)>,
 }
 
 impl CharacterLanes {
@@ -32,7 +33,7 @@ impl CharacterLanes {
         let mut edges = Vec::with_capacity(params.couplings.len());
         for i in 0..n {
             let start = edges.len();
-            edges.extend(params.incoming(i).map(|c| (c.from, c.weight, c.angle_weight)));
+            edges.extend(params.incoming(i).map(|c| (c.from, c.weight, c.angle_weight, c.damping_weight)));
             rows.push((start, edges.len()));
         }
         CharacterLanes { constants: (0..n).map(|i| Constants::of(params, i)).collect(), rows, edges }
@@ -44,13 +45,12 @@ impl Layout for CharacterLanes {
     fn derivative(&self, controls: &[Controls], state: &[Vars], rates: &[Pair], mut emit: impl FnMut(usize, Vars)) {
         let per_controller = state.iter().zip(controls).zip(&self.constants).zip(&self.rows).zip(rates);
         for (i, ((((s, ctl), c), &(e0, e1)), &p)) in per_controller.enumerate() {
-            let mut inh = Two::splat(V::ZERO);
-            let mut partners = V::ZERO;
-            for &(from, weight, g) in &self.edges[e0..e1] {
-                inh += Two::splat(V::splat(weight)) * rates[from];
-                partners += V::splat(g) * state[from].joint.0[0];
+            let mut inputs = Inputs::zero();
+            for &(from, weight, g, e) in &self.edges[e0..e1] {
+                let weight = Two::splat(V::splat(weight));
+                inputs.add(weight, Two([V::splat(g), V::splat(e)]), rates[from], state[from].joint);
             }
-            emit(i, slope(s, ctl, &c.splat(), p, inh, partners));
+            emit(i, slope(s, ctl, &c.splat(), p, &inputs));
         }
     }
 }
@@ -63,8 +63,8 @@ struct Slot {
     source: [u64; WIDTH],
     /// (w_ik, w_ik).
     weight: Pair,
-    /// g_ik.
-    angle: V,
+    /// (g_ik, e_ik).
+    angle_and_damping: Pair,
 }
 
 /// Every controller of one character per record (networks of up to [`WIDTH`]).
@@ -94,17 +94,18 @@ impl ControllerLanes {
             beta: lanes(|c| c.beta),
             mutual: lanes(|c| c.mutual),
             feedback: lanes(|c| c.feedback),
+            damper: lanes(|c| c.damper),
         });
         let incoming: Vec<Vec<_>> = (0..n).map(|i| params.incoming(i).collect()).collect();
         let depth = incoming.iter().map(Vec::len).max().unwrap_or(0);
         let slots = (0..depth)
             .map(|k| {
                 let edge = |l: usize| incoming.get(l).and_then(|edges| edges.get(k));
-                let weight = V::new(std::array::from_fn(|l| edge(l).map_or(0.0, |c| c.weight)));
+                let lanes = |f: fn(&Coupling) -> f64| V::new(std::array::from_fn(|l| edge(l).map_or(0.0, |c| f(c))));
                 Slot {
                     source: std::array::from_fn(|l| edge(l).map_or(l, |c| c.from) as u64),
-                    weight: Two::splat(weight),
-                    angle: V::new(std::array::from_fn(|l| edge(l).map_or(0.0, |c| c.angle_weight))),
+                    weight: Two::splat(lanes(|c| c.weight)),
+                    angle_and_damping: Two([lanes(|c| c.angle_weight), lanes(|c| c.damping_weight)]),
                 }
             })
             .collect();
@@ -116,15 +117,12 @@ impl Layout for ControllerLanes {
     #[inline(always)]
     fn derivative(&self, controls: &[Controls], state: &[Vars], rates: &[Pair], mut emit: impl FnMut(usize, Vars)) {
         for (r, ((s, ctl), &p)) in state.iter().zip(controls).zip(rates).enumerate() {
-            let Two([p1, p2]) = p;
-            let theta = s.joint.0[0];
-            let mut inh = Two::splat(V::ZERO);
-            let mut partners = V::ZERO;
+            let mut inputs = Inputs::zero();
             for slot in &self.slots {
-                inh += slot.weight * Two([gather(p1, &slot.source), gather(p2, &slot.source)]);
-                partners += slot.angle * gather(theta, &slot.source);
+                let from = |v: Pair| Two(v.0.map(|lanes| gather(lanes, &slot.source)));
+                inputs.add(slot.weight, slot.angle_and_damping, from(p), from(s.joint));
             }
-            emit(r, slope(s, ctl, &self.constants, p, inh, partners));
+            emit(r, slope(s, ctl, &self.constants, p, &inputs));
         }
     }
 }

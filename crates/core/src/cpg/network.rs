@@ -7,7 +7,7 @@ use super::clock::Accumulator;
 use super::dynamics::{rk4_steps, Controls, Rk4Scratch, Vars, N_VARS};
 use super::lane::{lane, pos, set_lane, with_lane, Two, V, WIDTH};
 use super::layout::{AnyLayout, CharacterLanes, ControllerLanes};
-use super::params::{validate_control, Control, NetworkParams, MAX_DT_TIMES_OMEGA};
+use super::params::{max_damping, validate_control, Control, NetworkParams};
 use crate::error::{Error, Result};
 
 /// Largest number of characters in one batch.
@@ -85,6 +85,9 @@ struct Engine {
     controls: Vec<Controls>,
     scratch: Rk4Scratch,
     clock: Accumulator,
+    /// [`NetworkParams::damping_spread`] of each controller, for the checks of the
+    /// player's per-tick control writes.
+    damping_spread: Vec<f64>,
 }
 
 impl Engine {
@@ -106,6 +109,7 @@ impl Engine {
             state: vec![Vars::zero(); n_blocks * records],
             controls: vec![Controls::zero(); n_blocks * records],
             scratch: Rk4Scratch::new(records),
+            damping_spread: (0..params.controllers.len()).map(|i| params.damping_spread(i)).collect(),
             clock: Accumulator::new(params.dt),
         };
         let start = params.start_state();
@@ -269,7 +273,8 @@ impl Engine {
 
     fn set_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) -> Result<()> {
         self.check(ch, ctrl)?;
-        validate_control(&self.params.controllers[ctrl].name, control, value, self.params.dt)?;
+        let spread = self.damping_spread[ctrl];
+        validate_control(&self.params.controllers[ctrl].name, control, value, self.params.dt, spread)?;
         self.write_control(ch, ctrl, control, value);
         Ok(())
     }
@@ -480,16 +485,16 @@ impl NetworkBatch {
     pub fn set_controls_with_warp(&mut self, ch: usize, ctrl: usize, values: [f64; 4], warp: f64) -> Result<()> {
         let inner = &mut self.inner;
         inner.check(ch, ctrl)?;
-        let (name, dt) = (&inner.params.controllers[ctrl].name, inner.params.dt);
+        let (name, dt, spread) = (&inner.params.controllers[ctrl].name, inner.params.dt, inner.damping_spread[ctrl]);
         for (control, value) in Control::ALL.into_iter().zip(values) {
-            validate_control(name, control, value, dt)?;
+            validate_control(name, control, value, dt, spread)?;
         }
         let effective = values[1] - warp;
-        if effective.is_nan() || effective.abs() * dt > MAX_DT_TIMES_OMEGA {
+        if effective.is_nan() || effective.abs() > max_damping(dt, spread) {
             return Err(Error::InvalidParameter {
                 name: format!("time warp of controller {name}"),
                 value: warp,
-                expected: format!("|damping - warp| must be at most {}", MAX_DT_TIMES_OMEGA / dt),
+                expected: format!("|damping - warp| must be at most {}", max_damping(dt, spread)),
             });
         }
         let (r, l) = inner.record(ch, ctrl);

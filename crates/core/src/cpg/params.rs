@@ -49,7 +49,13 @@ pub struct Controller {
 ///   `angle_weight`s g. A positive g reads the source as a mirror image (anti-phase), a
 ///   negative one as a copy (in phase). In the locked relation the fed-back signal is the
 ///   target's own angle, so the limit cycle keeps its shape; off it, the partner's angle
-///   pulls the target's neurons back in step, which the neuron path does only weakly.
+///   pulls the target's neurons back in step, which the neuron path does only weakly;
+/// - damper (beyond the paper, docs/engine.md): the velocity the target's PD damps
+///   becomes `dtheta_to + sum (|e| dtheta_to + e dtheta_from)` over its incoming
+///   `damping_weight`s e, with the same signs as g. In the locked relation each term is
+///   zero, so the limit cycle is untouched; off it, the damper removes a limb's
+///   deviation from its partner's mirror (or copy) within a cycle, where the PD's own
+///   damping takes several.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coupling {
     /// Index of the source controller.
@@ -60,6 +66,8 @@ pub struct Coupling {
     pub weight: f64,
     /// Angle-coupling weight g (positive: anti-phase partner; 0: no angle path).
     pub angle_weight: f64,
+    /// Damper weight e (positive: anti-phase partner; 0: no damper).
+    pub damping_weight: f64,
 }
 
 /// A whole network: controllers, coupling graph and the fixed integration step.
@@ -147,7 +155,20 @@ impl Oscillator {
 }
 
 /// Checks one runtime control value of controller `who`, given the step `dt`.
-pub(crate) fn validate_control(who: &str, control: Control, value: f64, dt: f64) -> Result<()> {
+/// Largest dt x (damping x its dampers' spread): the damping rate of the fastest
+/// deviation the dampers remove. RK4 is stable on the negative real axis up to 2.78;
+/// accuracy of such a deviation matters less, as it is gone within a few steps.
+pub const MAX_DT_TIMES_DAMPED_RATE: f64 = 2.0;
+
+/// The largest damping (1/s) a controller with [`NetworkParams::damping_spread`]
+/// `damping_spread` may integrate with at step `dt`.
+pub fn max_damping(dt: f64, damping_spread: f64) -> f64 {
+    (MAX_DT_TIMES_OMEGA / dt).min(MAX_DT_TIMES_DAMPED_RATE / (dt * damping_spread))
+}
+
+/// Checks a runtime control's value. `damping_spread` is the controller's
+/// [`NetworkParams::damping_spread`].
+pub(crate) fn validate_control(who: &str, control: Control, value: f64, dt: f64, damping_spread: f64) -> Result<()> {
     let name = || format!("{} of controller {who}", control.name());
     bounded_positive(name, value)?;
     if control == Control::Stiffness && dt * value.sqrt() > MAX_DT_TIMES_OMEGA {
@@ -160,11 +181,11 @@ pub(crate) fn validate_control(who: &str, control: Control, value: f64, dt: f64)
             ),
         });
     }
-    if control == Control::Damping && dt * value > MAX_DT_TIMES_OMEGA {
+    if control == Control::Damping && value > max_damping(dt, damping_spread) {
         return Err(Error::InvalidParameter {
             name: name(),
             value,
-            expected: format!("with dt = {dt} s it must be at most {}", MAX_DT_TIMES_OMEGA / dt),
+            expected: format!("with dt = {dt} s it must be at most {}", max_damping(dt, damping_spread)),
         });
     }
     Ok(())
@@ -202,6 +223,13 @@ impl NetworkParams {
         self.couplings.iter().filter(move |c| c.to == i)
     }
 
+    /// The factor by which controller `i`'s dampers can multiply the damping its PD
+    /// feels, 1 + 2 sum_k |e_ik| (a bound on the damping matrix's row by Gershgorin):
+    /// the RK4 step's stability limit on the damping divides by it ([`max_damping`]).
+    pub fn damping_spread(&self, i: usize) -> f64 {
+        1.0 + 2.0 * self.incoming(i).map(|c| c.damping_weight.abs()).sum::<f64>()
+    }
+
     /// Checks every parameter; the error names the first offending one.
     pub fn validate(&self) -> Result<()> {
         positive(|| "dt".into(), self.dt)?;
@@ -215,6 +243,27 @@ impl NetworkParams {
         let n = self.controllers.len();
         if n == 0 || n > MAX_CONTROLLERS {
             return Err(Error::Invalid(format!("a network needs 1 to {MAX_CONTROLLERS} controllers, got {n}")));
+        }
+        // Couplings first: a controller's damping check reads their damping weights.
+        for (e, cp) in self.couplings.iter().enumerate() {
+            if cp.from >= n || cp.to >= n {
+                return Err(Error::Invalid(format!(
+                    "coupling {e} joins controllers {} -> {}, but the network has {n}",
+                    cp.from, cp.to
+                )));
+            }
+            if cp.from == cp.to {
+                return Err(Error::Invalid(format!(
+                    "coupling {e} joins controller {} to itself (self-inhibition is mutual_inhibition)",
+                    self.controllers[cp.from].name
+                )));
+            }
+            let (from, to) = (&self.controllers[cp.from].name, &self.controllers[cp.to].name);
+            for (what, value) in
+                [("weight", cp.weight), ("angle_weight", cp.angle_weight), ("damping_weight", cp.damping_weight)]
+            {
+                bounded(|| format!("{what} of coupling {from} -> {to}"), value)?;
+            }
         }
         for (i, c) in self.controllers.iter().enumerate() {
             if c.name.is_empty() {
@@ -236,7 +285,7 @@ impl NetworkParams {
                 });
             }
             for control in Control::ALL {
-                validate_control(&c.name, control, c.control(control), self.dt)?;
+                validate_control(&c.name, control, c.control(control), self.dt, self.damping_spread(i))?;
             }
             if !(c.start_bias.is_finite() && c.start_bias.abs() <= 1.0) {
                 return Err(Error::InvalidParameter {
@@ -245,33 +294,6 @@ impl NetworkParams {
                     expected: "must be within -1..=1".into(),
                 });
             }
-        }
-        for (e, cp) in self.couplings.iter().enumerate() {
-            if cp.from >= n || cp.to >= n {
-                return Err(Error::Invalid(format!(
-                    "coupling {e} joins controllers {} -> {}, but the network has {n}",
-                    cp.from, cp.to
-                )));
-            }
-            if cp.from == cp.to {
-                return Err(Error::Invalid(format!(
-                    "coupling {e} joins controller {} to itself (self-inhibition is mutual_inhibition)",
-                    self.controllers[cp.from].name
-                )));
-            }
-            bounded(
-                || format!("weight of coupling {} -> {}", self.controllers[cp.from].name, self.controllers[cp.to].name),
-                cp.weight,
-            )?;
-            bounded(
-                || {
-                    format!(
-                        "angle_weight of coupling {} -> {}",
-                        self.controllers[cp.from].name, self.controllers[cp.to].name
-                    )
-                },
-                cp.angle_weight,
-            )?;
         }
         Ok(())
     }

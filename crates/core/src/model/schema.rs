@@ -21,9 +21,10 @@ use std::collections::BTreeMap;
 /// The `format` field of every model file.
 pub const FORMAT: &str = "cpgmotion-model";
 /// The schema version this build writes and reads.
-pub const VERSION: u64 = 2;
+pub const VERSION: u64 = 3;
 
-/// The oldest version this build reads (version 1 had no `angle_weight`).
+/// The oldest version this build reads (version 1 had no `angle_weight`, versions 1
+/// and 2 no `damping_weight`).
 pub const OLDEST_VERSION: u64 = 1;
 
 #[derive(Serialize, Deserialize)]
@@ -100,6 +101,9 @@ struct CouplingRecord {
     /// Absent in version 1 files (which had no angle coupling).
     #[serde(default)]
     angle_weight: f64,
+    /// Absent in version 1 and 2 files (which had no dampers).
+    #[serde(default)]
+    damping_weight: f64,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -285,6 +289,7 @@ pub fn to_json(model: &Model) -> String {
                     to: names[c.to].into(),
                     weight: c.weight,
                     angle_weight: c.angle_weight,
+                    damping_weight: c.damping_weight,
                 })
                 .collect(),
         },
@@ -445,6 +450,7 @@ fn from_file(f: File) -> Result<Model> {
                 to: index(&c.to, &field)?,
                 weight: c.weight,
                 angle_weight: c.angle_weight,
+                damping_weight: c.damping_weight,
             })
         })
         .collect::<Result<Vec<_>>>()?;
