@@ -400,3 +400,41 @@ fn humanoid_keeps_a_clean_limit_cycle_from_half_to_twice_the_speed() {
         assert!((f0 / speed - 1.0).abs() < 0.06, "speed {speed}: network at {f0:.3} Hz");
     }
 }
+
+/// The player's per-tick write: four controls at once, checked as `set_control` checks
+/// them (its fast comparison against precomputed limits must refuse exactly what the
+/// full check refuses), and nothing changes when one is refused.
+#[test]
+fn writing_a_controllers_controls_at_once_checks_each_and_is_all_or_nothing() {
+    let p = NetworkParams::humanoid(DEFAULT_STIFFNESS);
+    let mut batch = NetworkBatch::new(&p, 3).unwrap();
+    let read = |b: &NetworkBatch, ctrl: usize| Control::ALL.map(|c| b.control(1, ctrl, c).unwrap());
+    batch.set_controls_with_warp(1, 2, [50.0, 1.5, 1.2, 0.8], 0.0).unwrap();
+    assert_eq!(read(&batch, 2), [50.0, 1.5, 1.2, 0.8]);
+    // The warp lowers the damping the step integrates with.
+    batch.set_controls_with_warp(1, 2, [50.0, 1.5, 1.2, 0.8], 0.5).unwrap();
+    assert_eq!(read(&batch, 2)[1], 1.0);
+    let before = read(&batch, 0);
+    let refused = [
+        ([50.0, 1.5, 1.2, f64::NAN], 0.0, "tonic2 of controller hip_l"),
+        ([-1.0, 1.5, 1.2, 0.8], 0.0, "stiffness of controller hip_l"),
+        ([(0.5 / p.dt).powi(2) * 1.0001, 1.5, 1.2, 0.8], 0.0, "dt * sqrt(stiffness) <= 0.5"),
+        // hip_l's dampers (e = 2) allow 2 / (dt x 5) = 192 1/s.
+        (
+            [50.0, 193.0, 1.2, 0.8],
+            0.0,
+            "damping of controller hip_l: 193 (with dt = 0.0020833333333333333 s it must be at most 192",
+        ),
+        ([50.0, 1.5, 1.2, 0.8], -200.0, "time warp of controller hip_l"),
+        ([50.0, 1.5, 1.2, 2e6], 0.0, "tonic2 of controller hip_l: 2000000 (must be > 0 and <= 1e6)"),
+    ];
+    for (values, warp, needle) in refused {
+        let e = batch.set_controls_with_warp(1, 0, values, warp).unwrap_err().to_string();
+        assert!(e.contains(needle), "{values:?}, warp {warp}: '{e}' should contain '{needle}'");
+        assert_eq!(read(&batch, 0), before, "nothing changes when a value is refused");
+    }
+    // At the limits exactly: accepted.
+    let largest_damping = cpgmotion_core::cpg::params::max_damping(p.dt, p.damping_spread(0));
+    batch.set_controls_with_warp(1, 0, [(0.5 / p.dt).powi(2), largest_damping, 1e6, 1e-300], 0.0).unwrap();
+    assert_eq!(read(&batch, 0)[1], largest_damping);
+}

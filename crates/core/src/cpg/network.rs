@@ -7,8 +7,8 @@ use super::clock::Accumulator;
 use super::dynamics::{rk4_steps, Controls, Rk4Scratch, Vars, N_VARS};
 use super::lane::{lane, pos, set_lane, with_lane, Two, V, WIDTH};
 use super::layout::{AnyLayout, CharacterLanes, ControllerLanes};
-use super::params::{max_damping, validate_control, Control, NetworkParams};
-use crate::error::{Error, Result};
+use super::params::{control_limit, max_damping, validate_control, Control, NetworkParams};
+use crate::error::{Error, Result, MAX_MAGNITUDE};
 
 /// Largest number of characters in one batch.
 pub const MAX_CHARACTERS: usize = 1 << 20;
@@ -85,9 +85,13 @@ struct Engine {
     controls: Vec<Controls>,
     scratch: Rk4Scratch,
     clock: Accumulator,
-    /// [`NetworkParams::damping_spread`] of each controller, for the checks of the
-    /// player's per-tick control writes.
+    /// [`NetworkParams::damping_spread`] of each controller, for the checks of its
+    /// controls.
     damping_spread: Vec<f64>,
+    /// Per controller, the largest value of each control ([`Control::ALL`] order) that
+    /// [`validate_control`] accepts: the player's per-tick writes compare against them
+    /// (one division and a square root per check were 3% of a blending crowd's frame).
+    control_limits: Vec<[f64; 4]>,
 }
 
 impl Engine {
@@ -110,6 +114,9 @@ impl Engine {
             controls: vec![Controls::zero(); n_blocks * records],
             scratch: Rk4Scratch::new(records),
             damping_spread: (0..params.controllers.len()).map(|i| params.damping_spread(i)).collect(),
+            control_limits: (0..params.controllers.len())
+                .map(|i| Control::ALL.map(|c| control_limit(c, params.dt, params.damping_spread(i)).min(MAX_MAGNITUDE)))
+                .collect(),
             clock: Accumulator::new(params.dt),
         };
         let start = params.start_state();
@@ -485,12 +492,16 @@ impl NetworkBatch {
     pub fn set_controls_with_warp(&mut self, ch: usize, ctrl: usize, values: [f64; 4], warp: f64) -> Result<()> {
         let inner = &mut self.inner;
         inner.check(ch, ctrl)?;
+        let limits = &inner.control_limits[ctrl];
         let (name, dt, spread) = (&inner.params.controllers[ctrl].name, inner.params.dt, inner.damping_spread[ctrl]);
-        for (control, value) in Control::ALL.into_iter().zip(values) {
-            validate_control(name, control, value, dt, spread)?;
+        // validate_control accepts exactly (0, limit]: it runs only to word the error.
+        if !values.iter().zip(limits).all(|(&v, &limit)| v > 0.0 && v <= limit) {
+            for (control, value) in Control::ALL.into_iter().zip(values) {
+                validate_control(name, control, value, dt, spread)?;
+            }
         }
         let effective = values[1] - warp;
-        if effective.is_nan() || effective.abs() > max_damping(dt, spread) {
+        if effective.is_nan() || effective.abs() > limits[1] {
             return Err(Error::InvalidParameter {
                 name: format!("time warp of controller {name}"),
                 value: warp,

@@ -154,7 +154,6 @@ impl Oscillator {
     }
 }
 
-/// Checks one runtime control value of controller `who`, given the step `dt`.
 /// Largest dt x (damping x its dampers' spread): the damping rate of the fastest
 /// deviation the dampers remove. RK4 is stable on the negative real axis up to 2.78;
 /// accuracy of such a deviation matters less, as it is gone within a few steps.
@@ -166,26 +165,33 @@ pub fn max_damping(dt: f64, damping_spread: f64) -> f64 {
     (MAX_DT_TIMES_OMEGA / dt).min(MAX_DT_TIMES_DAMPED_RATE / (dt * damping_spread))
 }
 
+/// The largest value of `control` a controller with [`NetworkParams::damping_spread`]
+/// `damping_spread` may run with at step `dt` (besides [`crate::error::MAX_MAGNITUDE`]): stiffness
+/// keeps dt x sqrt(k) within [`MAX_DT_TIMES_OMEGA`], damping within [`max_damping`].
+pub fn control_limit(control: Control, dt: f64, damping_spread: f64) -> f64 {
+    match control {
+        Control::Stiffness => (MAX_DT_TIMES_OMEGA / dt).powi(2),
+        Control::Damping => max_damping(dt, damping_spread),
+        Control::Tonic1 | Control::Tonic2 => f64::INFINITY,
+    }
+}
+
 /// Checks a runtime control's value. `damping_spread` is the controller's
-/// [`NetworkParams::damping_spread`].
+/// [`NetworkParams::damping_spread`]. Accepts exactly the values in
+/// (0, min([`control_limit`], [`crate::error::MAX_MAGNITUDE`])].
 pub(crate) fn validate_control(who: &str, control: Control, value: f64, dt: f64, damping_spread: f64) -> Result<()> {
     let name = || format!("{} of controller {who}", control.name());
     bounded_positive(name, value)?;
-    if control == Control::Stiffness && dt * value.sqrt() > MAX_DT_TIMES_OMEGA {
+    let limit = control_limit(control, dt, damping_spread);
+    if value > limit {
+        let why = match control {
+            Control::Stiffness => format!(" (dt * sqrt(stiffness) <= {MAX_DT_TIMES_OMEGA})"),
+            _ => String::new(),
+        };
         return Err(Error::InvalidParameter {
             name: name(),
             value,
-            expected: format!(
-                "with dt = {dt} s it must be at most {} (dt * sqrt(stiffness) <= {MAX_DT_TIMES_OMEGA})",
-                (MAX_DT_TIMES_OMEGA / dt).powi(2)
-            ),
-        });
-    }
-    if control == Control::Damping && value > max_damping(dt, damping_spread) {
-        return Err(Error::InvalidParameter {
-            name: name(),
-            value,
-            expected: format!("with dt = {dt} s it must be at most {}", max_damping(dt, damping_spread)),
+            expected: format!("with dt = {dt} s it must be at most {limit}{why}"),
         });
     }
     Ok(())

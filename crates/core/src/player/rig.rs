@@ -29,6 +29,9 @@ pub struct Rig {
     /// The compensation at each of [`COMPENSATION_SPEEDS`] the model's network keeps
     /// oscillating at (a contiguous run around 1, in increasing speed).
     pub compensation: Vec<SpeedCompensation>,
+    /// (ln speed, ln stiffness factor) of each compensation entry: the tick
+    /// interpolates in logs, and computing them there was 4% of a blending crowd's frame.
+    log_compensation: Vec<(f64, f64)>,
     /// Each joint's mean rotation.
     pub mean_rotations: Vec<DQuat>,
     /// Each controller's amplitude over the fitted cycle (half its range), rad.
@@ -101,12 +104,14 @@ impl Rig {
             .collect();
         let root = root_channels(model.skeleton.joints.len());
         let moving: Vec<usize> = (0..constant_rotations.len()).filter(|&j| constant_rotations[j].is_none()).collect();
+        let compensation = measure_compensation(&model.network, &model.start_state, model.network_period, &main)?;
         Ok(Rig {
+            log_compensation: compensation.iter().map(|c| (math::ln(c.speed), math::ln(c.stiffness))).collect(),
+            compensation,
             joint_lanes: JointLanes::new(&model.mean_rotations, &moving),
             amplitude,
             inverse_scale,
             constant_rotations,
-            compensation: measure_compensation(&model.network, &model.start_state, model.network_period, &main)?,
             lanes: ConversionLanes::new(&conversions),
             root_velocity_lanes: ConversionLanes::new(&conversions[root + 2..root + 4]),
             conversions,
@@ -127,20 +132,20 @@ impl Rig {
     /// speed between the measured speeds (log stiffness, tonic, amplitudes). Returns
     /// (stiffness factor, tonic factor).
     pub fn speed_factors(&self, speed: f64, amplitude: &mut [f64]) -> (f64, f64) {
-        let c = &self.compensation;
+        let (c, logs) = (&self.compensation, &self.log_compensation);
         if c.len() == 1 {
             amplitude.copy_from_slice(&c[0].amplitude[..amplitude.len()]);
             return (c[0].stiffness, c[0].tonic);
         }
         let x = math::ln(speed);
-        let i = c.iter().position(|v| math::ln(v.speed) >= x).unwrap_or(c.len() - 1).max(1);
+        let i = logs.iter().position(|&(log_speed, _)| log_speed >= x).unwrap_or(c.len() - 1).max(1);
         let (a, b) = (&c[i - 1], &c[i]);
-        let (x0, x1) = (math::ln(a.speed), math::ln(b.speed));
+        let ((x0, k0), (x1, k1)) = (logs[i - 1], logs[i]);
         let w = ((x - x0) / (x1 - x0)).clamp(0.0, 1.0);
         for (out, (p, q)) in amplitude.iter_mut().zip(a.amplitude.iter().zip(&b.amplitude)) {
             *out = p * (1.0 - w) + q * w;
         }
-        let k = math::exp(math::ln(a.stiffness) * (1.0 - w) + math::ln(b.stiffness) * w);
+        let k = math::exp(k0 * (1.0 - w) + k1 * w);
         (k, a.tonic * (1.0 - w) + b.tonic * w)
     }
 }
