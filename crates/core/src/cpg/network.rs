@@ -7,7 +7,7 @@ use super::clock::Accumulator;
 use super::dynamics::{rk4_steps, Controls, Rk4Scratch, Vars, N_VARS};
 use super::lane::{lane, pos, set_lane, with_lane, Two, V, WIDTH};
 use super::layout::{AnyLayout, CharacterLanes, ControllerLanes};
-use super::params::{control_limit, max_damping, validate_control, Control, NetworkParams};
+use super::params::{control_limit, validate_control, Control, NetworkParams};
 use crate::error::{Error, Result, MAX_MAGNITUDE};
 
 /// Largest number of characters in one batch.
@@ -85,9 +85,6 @@ struct Engine {
     controls: Vec<Controls>,
     scratch: Rk4Scratch,
     clock: Accumulator,
-    /// [`NetworkParams::damping_spread`] of each controller, for the checks of its
-    /// controls.
-    damping_spread: Vec<f64>,
     /// Per controller, the largest value of each control ([`Control::ALL`] order) that
     /// [`validate_control`] accepts: the player's per-tick writes compare against them
     /// (one division and a square root per check were 3% of a blending crowd's frame).
@@ -113,7 +110,6 @@ impl Engine {
             state: vec![Vars::zero(); n_blocks * records],
             controls: vec![Controls::zero(); n_blocks * records],
             scratch: Rk4Scratch::new(records),
-            damping_spread: (0..params.controllers.len()).map(|i| params.damping_spread(i)).collect(),
             control_limits: (0..params.controllers.len())
                 .map(|i| Control::ALL.map(|c| control_limit(c, params.dt, params.damping_spread(i)).min(MAX_MAGNITUDE)))
                 .collect(),
@@ -280,7 +276,7 @@ impl Engine {
 
     fn set_control(&mut self, ch: usize, ctrl: usize, control: Control, value: f64) -> Result<()> {
         self.check(ch, ctrl)?;
-        let spread = self.damping_spread[ctrl];
+        let spread = self.params.damping_spread(ctrl);
         validate_control(&self.params.controllers[ctrl].name, control, value, self.params.dt, spread)?;
         self.write_control(ch, ctrl, control, value);
         Ok(())
@@ -493,11 +489,11 @@ impl NetworkBatch {
         let inner = &mut self.inner;
         inner.check(ch, ctrl)?;
         let limits = &inner.control_limits[ctrl];
-        let (name, dt, spread) = (&inner.params.controllers[ctrl].name, inner.params.dt, inner.damping_spread[ctrl]);
+        let (params, name) = (&inner.params, &inner.params.controllers[ctrl].name);
         // validate_control accepts exactly (0, limit]: it runs only to word the error.
         if !values.iter().zip(limits).all(|(&v, &limit)| v > 0.0 && v <= limit) {
             for (control, value) in Control::ALL.into_iter().zip(values) {
-                validate_control(name, control, value, dt, spread)?;
+                validate_control(name, control, value, params.dt, params.damping_spread(ctrl))?;
             }
         }
         let effective = values[1] - warp;
@@ -505,7 +501,7 @@ impl NetworkBatch {
             return Err(Error::InvalidParameter {
                 name: format!("time warp of controller {name}"),
                 value: warp,
-                expected: format!("|damping - warp| must be at most {}", max_damping(dt, spread)),
+                expected: format!("|damping - warp| must be at most {}", limits[1]),
             });
         }
         let (r, l) = inner.record(ch, ctrl);
