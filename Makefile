@@ -27,7 +27,7 @@ WASM_BINDGEN := $(TOOLS)/bin/wasm-bindgen
 WASM_BUILD := $(or $(CARGO_TARGET_DIR),target)/wasm32-unknown-unknown/release/cpgmotion_wasm.wasm
 WEB_PKG := web/pkg/cpgmotion_wasm.js
 
-.PHONY: setup demo test test-rust test-wasm test-python test-web bench bench-rust bench-python bench-web \
+.PHONY: setup demo test check-mocap test-rust test-wasm test-python test-web bench bench-rust bench-python bench-web \
 	optimisers view web web/pkg clean
 
 setup: $(STAMPS)/native
@@ -90,9 +90,15 @@ view: web setup
 demo: setup
 	$(BIN)/cpgmotion demo --out out
 
-test: test-rust test-wasm test-python test-web
+test: check-mocap test-rust test-wasm test-python test-web
 
-test-rust:
+# The suites read real clips from ../shared/mocap; without it their clip tests would be
+# skipped (Rust: ignored), so under make test a missing folder fails the run instead.
+MOCAP := $(abspath ../shared/mocap)
+check-mocap:
+	@test -d $(MOCAP) || { echo "error: the motion capture folder $(MOCAP) is missing: make test needs ../shared/mocap beside the repository" >&2; exit 1; }
+
+test-rust: check-mocap
 	cargo fmt --all --check
 	cargo test --release --locked --workspace --exclude cpgmotion-python
 	cargo clippy --release --locked --workspace --all-targets -- -D warnings
@@ -101,11 +107,11 @@ test-rust:
 # wasm core is that build.
 test-wasm: $(WEB_PKG)
 
-test-python: setup $(STAMPS)/wasm-target $(STAMPS)/web $(STAMPS)/blender
+test-python: check-mocap setup $(STAMPS)/wasm-target $(STAMPS)/web $(STAMPS)/blender
 	$(BIN)/python -m pytest
 
 # The wasm core's API in Node (web/tests/core) and the page in headless Chromium.
-test-web: web setup $(STAMPS)/chromium
+test-web: check-mocap web setup $(STAMPS)/chromium
 	cd web && npm test
 
 # Every benchmark, then docs/benchmarks.md and the README's headline table from them and

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cpgmotion import CpgmotionError, measure_oscillation
+from cpgmotion import CpgmotionError, fit, measure_oscillation, read_bvh
 from cpgmotion._native import synthetic_walk
 from cpgmotion.baselines import Push, Timeline
 from cpgmotion.evaluation import evaluate, experiments, report
@@ -66,13 +66,19 @@ def test_a_push_on_a_channel_pushes_its_driving_controller(walk):
     assert np.all(pushed[: round(3 * FPS) + 1] == calm[: round(3 * FPS) + 1])
 
 
-def test_the_skate_of_naive_playback_scales_with_its_rate(walk):
-    motion = synthetic_walk()
-    skate = experiments.foot_speeds(motion, walk.played.model)
-    assert skate["naive playback 1.5x"] == pytest.approx(1.5 * skate["capture"], rel=1e-12)
-    # The embedded walk plants its feet by construction: slides are small against its
-    # forward speed (about 1.3 m/s).
-    assert skate["capture"] < 0.1
+@pytest.mark.skipif(not MOCAP.is_dir(), reason=f"no motion capture at {MOCAP}")
+def test_the_skate_of_naive_playback_scales_with_its_rate():
+    # A real capture resampled at 1.5x by the naive player and posed again: every pose
+    # is the capture's, reached 1.5x as fast, so a planted foot slides 1.5x as fast.
+    motion = read_bvh(str(MOCAP / "walk" / "cmu_05_01_walk.bvh"))
+    skate = experiments.foot_speeds(motion, fit(motion))
+    assert skate["naive playback 1.5x"] / skate["capture"] == pytest.approx(1.5, rel=0.05), skate
+
+
+def test_the_embedded_walk_plants_its_feet(walk):
+    # By construction: slides are small against its forward speed (about 1.3 m/s).
+    skate = experiments.foot_speeds(synthetic_walk(), walk.played.model)
+    assert skate["capture"] < 0.1, skate
 
 
 @pytest.mark.skipif(not MOCAP.is_dir(), reason=f"no motion capture at {MOCAP}")

@@ -1,5 +1,5 @@
 """The player's bindings, `cpgmotion synth` and `cpgmotion figure 5`, on models fitted to
-real clips of ../shared/mocap (the tests skip when it is absent)."""
+real clips of ../shared/mocap (the tests that need a clip skip when it is absent)."""
 
 import json
 import math
@@ -21,8 +21,13 @@ MOCAP = ROOT.parent / "shared" / "mocap"
 WALK = MOCAP / "walk" / "cmu_05_01_walk.bvh"
 MARCH = MOCAP / "march" / "cmu_138_01_march.bvh"
 
-pytestmark = pytest.mark.skipif(not (WALK.is_file() and MARCH.is_file()),
-                                reason=f"no motion capture at {MOCAP} (needs {WALK.name} and {MARCH.name})")
+
+
+def require(clip: Path) -> Path:
+    """``clip``, or a skip naming it: only the tests that play a fitted clip need one."""
+    if not clip.is_file():
+        pytest.skip(f"no motion capture at {MOCAP} (needs {clip.name})")
+    return clip
 
 
 def cli(*args: str) -> subprocess.CompletedProcess:
@@ -41,12 +46,12 @@ def play(player: Player, seconds: float, fps: float = 60.0) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def walk():
-    return fit(read_bvh(str(WALK)))
+    return fit(read_bvh(str(require(WALK))))
 
 
 @pytest.fixture(scope="module")
 def march():
-    return fit(read_bvh(str(MARCH)))
+    return fit(read_bvh(str(require(MARCH))))
 
 
 @pytest.fixture(scope="module")

@@ -176,6 +176,8 @@ class Motion:
         the standard deviation across cycles; periodicity; cyclic; reason."""
     def slice(self, start: int, end: int) -> Motion:
         """Frames ``start`` to ``end`` (exclusive) as a motion of their own (at least 2)."""
+    def with_values(self, values: FloatArray) -> Motion:
+        """The same skeleton and frame time with ``values``, shape (frames, n_channels)."""
     def to_bvh(self) -> str:
         """BVH text that reads back to the same values."""
 

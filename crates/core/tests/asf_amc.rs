@@ -3,7 +3,8 @@
 //! and malformed input gives a line-numbered error, never a panic.
 //!
 //! The real data is `../shared/mocap/other/asf_amc` relative to the repository root; the
-//! tests that need it print a skip reason and pass when it is absent.
+//! tests that need only it are ignored when it is absent (the build script's
+//! `mocap_missing`), and those that also check the small pair check that alone.
 
 use cpgmotion_core::mocap::asf_amc::{self, Limits, CMU_FRAME_TIME};
 use cpgmotion_core::mocap::kinematics::{self, axis_rotation};
@@ -27,20 +28,24 @@ struct Real {
     motion: Motion,
 }
 
-/// The CMU pair and its motion, read once; `None` (with the reason printed) without data.
-fn real() -> Option<&'static Real> {
-    static REAL: OnceLock<Option<Real>> = OnceLock::new();
-    let real = REAL.get_or_init(|| {
+/// The CMU pair and its motion, read once.
+fn real() -> &'static Real {
+    static REAL: OnceLock<Real> = OnceLock::new();
+    REAL.get_or_init(|| {
         let dir = data_dir().join("other/asf_amc");
-        let asf = std::fs::read_to_string(dir.join("cmu_01.asf")).ok()?;
-        let amc = std::fs::read_to_string(dir.join("cmu_01_01_forward_hops_turn.amc")).ok()?;
+        let read = |name: &str| {
+            std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(name).display()))
+        };
+        let (asf, amc) = (read("cmu_01.asf"), read("cmu_01_01_forward_hops_turn.amc"));
         let motion = asf_amc::read(asf.as_bytes(), amc.as_bytes()).expect("the CMU pair reads");
-        Some(Real { asf, amc, motion })
-    });
-    if real.is_none() {
-        eprintln!("SKIP: cmu_01.asf / cmu_01_01_forward_hops_turn.amc not found under {}", data_dir().display());
-    }
-    real.as_ref()
+        Real { asf, amc, motion }
+    })
+}
+
+/// The CMU pair where the shared clips are there; without them the small pair is checked
+/// alone.
+fn real_if_present() -> Option<&'static Real> {
+    (!cfg!(mocap_missing)).then(real)
 }
 
 /// A small skeleton that exercises what the CMU file does not: a non-zero root position,
@@ -332,8 +337,9 @@ fn max_deviation_from_definition(asf_text: &str, amc_text: &str, motion: &Motion
 // The real CMU pair
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn cmu_pair_has_every_amc_frame_at_the_documented_120_fps() {
-    let Some(real) = real() else { return };
+    let real = real();
     let frame_lines =
         real.amc.lines().filter(|l| !l.trim().is_empty() && l.trim().bytes().all(|b| b.is_ascii_digit())).count();
     assert_eq!(frame_lines, 2751);
@@ -383,8 +389,9 @@ fn expected_channels(name: &str, asf: &RefAsf) -> Vec<Channel> {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn channels_follow_the_asf_dofs() {
-    let Some(real) = real() else { return };
+    let real = real();
     let asf = ref_asf(&real.asf);
     let skeleton = &real.motion.skeleton;
     for joint in &skeleton.joints {
@@ -420,8 +427,9 @@ fn channels_follow_the_asf_dofs() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn both_feet_are_below_the_pelvis_in_frame_1() {
-    let Some(real) = real() else { return };
+    let real = real();
     let p = kinematics::world_positions(&real.motion, 0);
     let y = |name: &str| p[real.motion.skeleton.index_of(name).unwrap()][1];
     for foot in ["lfoot", "rfoot", "ltoes", "rtoes"] {
@@ -433,7 +441,8 @@ fn both_feet_are_below_the_pelvis_in_frame_1() {
 
 #[test]
 fn rest_pose_bone_lengths_and_directions_are_the_asf_ones() {
-    for (asf_text, motion) in real().map(|r| (r.asf.as_str(), r.motion.clone())).into_iter().chain([(MINI_ASF, mini())])
+    for (asf_text, motion) in
+        real_if_present().map(|r| (r.asf.as_str(), r.motion.clone())).into_iter().chain([(MINI_ASF, mini())])
     {
         let asf = ref_asf(asf_text);
         let rest =
@@ -476,7 +485,7 @@ fn rest_pose_bone_lengths_and_directions_are_the_asf_ones() {
 fn forward_kinematics_equals_the_asf_amc_definition_in_every_frame() {
     let mini_error = max_deviation_from_definition(MINI_ASF, MINI_AMC, &mini());
     assert!(mini_error < 1e-9, "small pair: {mini_error}");
-    let Some(real) = real() else { return };
+    let Some(real) = real_if_present() else { return };
     let error = max_deviation_from_definition(&real.asf, &real.amc, &real.motion);
     assert!(error < 1e-9, "CMU pair: {error}");
 }
@@ -495,8 +504,9 @@ fn the_reference_is_sensitive_to_the_conventions() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn decomposed_channels_do_not_wrap_between_frames() {
-    let Some(real) = real() else { return };
+    let real = real();
     let skeleton = &real.motion.skeleton;
     let starts = skeleton.channel_starts();
     let asf = ref_asf(&real.asf);
@@ -594,12 +604,10 @@ fn cgspeed_bvh(text: &str) -> (HashMap<String, usize>, Vec<Vec<f64>>) {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn local_rotations_agree_with_the_cgspeed_bvh_conversion_of_the_same_trial() {
-    let Some(real) = real() else { return };
-    let Ok(bvh) = std::fs::read_to_string(data_dir().join("other/cmu_01_01_forward_hops_turn.bvh")) else {
-        eprintln!("SKIP: other/cmu_01_01_forward_hops_turn.bvh not found");
-        return;
-    };
+    let real = real();
+    let bvh = std::fs::read_to_string(data_dir().join("other/cmu_01_01_forward_hops_turn.bvh")).unwrap();
     let (bvh_starts, rows) = cgspeed_bvh(&bvh);
     // The conversion puts a synthetic T-pose before the AMC's frames.
     assert_eq!(rows.len(), real.motion.frames() + 1);
@@ -930,8 +938,8 @@ fn check_outcome(result: cpgmotion_core::Result<Motion>, asf: &[u8], amc: &[u8])
 #[test]
 fn every_truncation_and_random_mutation_is_read_or_refused_without_panic() {
     // The real ASF when present (else the small one), with the first frames of an AMC.
-    let asf: Vec<u8> = real().map_or(MINI_ASF.as_bytes().to_vec(), |r| r.asf.as_bytes().to_vec());
-    let amc: Vec<u8> = match real() {
+    let asf: Vec<u8> = real_if_present().map_or(MINI_ASF.as_bytes().to_vec(), |r| r.asf.as_bytes().to_vec());
+    let amc: Vec<u8> = match real_if_present() {
         Some(r) => {
             let end = r.amc.find("\n4\r\n").or_else(|| r.amc.find("\n4\n")).unwrap();
             r.amc.as_bytes()[..end + 1].to_vec()
@@ -973,8 +981,9 @@ fn every_truncation_and_random_mutation_is_read_or_refused_without_panic() {
 /// (Blender's importer refuses one or two; ASF joints have 0 to 3), the added ones at 0,
 /// so the pose is the same and the captured values come back exactly.
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn written_as_bvh_every_joint_has_three_rotations_and_the_same_pose() {
-    let Some(real) = real() else { return };
+    let real = real();
     let m = &real.motion;
     let again = cpgmotion_core::mocap::bvh::read(cpgmotion_core::mocap::bvh::write(m).as_bytes()).unwrap();
     let rotations = |c: &[Channel]| c.iter().filter(|c| matches!(c, Channel::Rotation(_))).count();

@@ -1,5 +1,6 @@
 //! The BVH reader and writer on every real clip of ../shared/mocap.
 
+use cpgmotion_core::mocap::roles::{assign_roles, Role};
 use cpgmotion_core::mocap::{bvh, world_positions, Motion};
 use std::path::Path;
 
@@ -32,8 +33,9 @@ fn read(path: &Path) -> Motion {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn every_clip_reads_with_the_counts_of_its_file() {
-    let Some(dir) = mocap_dir() else { return };
+    let dir = mocap_dir();
     let all = clips(&dir);
     assert!(all.len() >= 19, "found {} clips", all.len());
     for path in all {
@@ -47,27 +49,31 @@ fn every_clip_reads_with_the_counts_of_its_file() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn in_frame_1_both_feet_are_below_the_pelvis() {
-    let Some(dir) = mocap_dir() else { return };
+    let dir = mocap_dir();
     for path in clips(&dir) {
         let m = read(&path);
-        let idx = |name: &str| m.skeleton.index_of(name).unwrap_or_else(|| panic!("{}: no {name}", path.display()));
+        // By role, not by name: the clips come in several naming conventions.
+        let roles = assign_roles(&m);
+        let joint = |role: Role| roles.get(role).unwrap_or_else(|| panic!("{}: no {role}", path.display()));
         let pos = world_positions(&m, 1);
-        let pelvis = pos[0][1];
-        for foot in ["LeftFoot", "RightFoot"] {
+        let pelvis = pos[joint(Role::Pelvis)][1];
+        for foot in [Role::AnkleL, Role::AnkleR] {
             assert!(
-                pos[idx(foot)][1] < pelvis - 1.0,
+                pos[joint(foot)][1] < pelvis - 1.0,
                 "{}: {foot} at y {} vs pelvis {pelvis}",
                 path.display(),
-                pos[idx(foot)][1]
+                pos[joint(foot)][1]
             );
         }
     }
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn every_clip_survives_write_and_read_again() {
-    let Some(dir) = mocap_dir() else { return };
+    let dir = mocap_dir();
     for path in clips(&dir) {
         let m = read(&path);
         let again = bvh::read(bvh::write(&m).as_bytes()).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

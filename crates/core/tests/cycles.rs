@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 mod support;
 
-fn mocap(rel: &str) -> Option<PathBuf> {
-    support::mocap_dir().map(|d| d.join(rel))
+fn mocap(rel: &str) -> PathBuf {
+    support::mocap_dir().join(rel)
 }
 
 fn read(path: &Path) -> Motion {
@@ -42,9 +42,10 @@ const CYCLIC: [&str; 12] = [
 ];
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn locomotion_digging_and_punching_are_cyclic() {
     for rel in CYCLIC {
-        let Some(path) = mocap(rel) else { return };
+        let path = mocap(rel);
         let (_, c) = cycles_of(&read(&path));
         assert!(c.cyclic, "{rel}: {}", c.reason);
         assert!((0.5..2.0).contains(&c.period), "{rel}: period {}", c.period);
@@ -53,8 +54,9 @@ fn locomotion_digging_and_punching_are_cyclic() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn the_jumping_jacks_part_is_cyclic() {
-    let Some(path) = mocap("other/cmu_13_29_jumping_jacks_twists_squats.bvh") else { return };
+    let path = mocap("other/cmu_13_29_jumping_jacks_twists_squats.bvh");
     let m = read(&path);
     let part = m.slice(0..(3.8 / m.frame_time) as usize);
     let (_, c) = cycles_of(&part);
@@ -63,13 +65,14 @@ fn the_jumping_jacks_part_is_cyclic() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn near_static_and_non_periodic_clips_are_not_cyclic_and_say_why() {
     for (rel, why) in [
         ("noncyclic/cmu_62_07_hammering_nearly_static.bvh", "no period"),
         ("noncyclic/cmu_05_02_dance_expressive_nonperiodic.bvh", "periodicity"),
         ("other/cmu_141_16_wave_hello.bvh", "periods, fewer than"),
     ] {
-        let Some(path) = mocap(rel) else { return };
+        let path = mocap(rel);
         let (_, c) = cycles_of(&read(&path));
         assert!(!c.cyclic, "{rel}: {}", c.reason);
         assert!(c.reason.contains(why), "{rel}: reason '{}' should mention '{why}'", c.reason);
@@ -155,9 +158,10 @@ fn landings(m: &Motion, positions: &[[f64; 3]], foot: usize, from: usize, to: us
 
 /// Issue 3: 2% on every walking and marching clip (measured: within 0.35%).
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn walking_and_marching_periods_agree_with_foot_contacts() {
     for rel in &CYCLIC[..7] {
-        let Some(path) = mocap(rel) else { return };
+        let path = mocap(rel);
         let m = read(&path);
         let (s, c) = cycles_of(&m);
         let (from, to) = (s.frames.start + c.segment.start, s.frames.start + c.segment.end);
@@ -174,8 +178,9 @@ fn walking_and_marching_periods_agree_with_foot_contacts() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn the_mean_cycle_has_the_shape_and_variability_of_the_cycles() {
-    let Some(path) = mocap("walk/cmu_104_02_walk_neutral.bvh") else { return };
+    let path = mocap("walk/cmu_104_02_walk_neutral.bvh");
     let m = read(&path);
     let (s, c) = cycles_of(&m);
     let names: Vec<String> = m.skeleton.joints.iter().map(|j| j.name.clone()).collect();
@@ -198,19 +203,20 @@ fn the_mean_cycle_has_the_shape_and_variability_of_the_cycles() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn the_synthetic_t_pose_of_the_conversions_is_dropped() {
     for rel in [
         "walk/cmu_05_01_walk.bvh",
         "march/cmu_138_01_march.bvh",
         "noncyclic/cmu_05_02_dance_expressive_nonperiodic.bvh",
     ] {
-        let Some(path) = mocap(rel) else { return };
+        let path = mocap(rel);
         let m = read(&path);
         let s = Signals::of(&m);
         assert!(s.dropped_t_pose && s.frames == (1..m.frames()), "{rel}");
     }
     // Without its first frame the same clip starts in motion: nothing more is dropped.
-    let Some(path) = mocap("walk/cmu_05_01_walk.bvh") else { return };
+    let path = mocap("walk/cmu_05_01_walk.bvh");
     let m = read(&path);
     let s = Signals::of(&m.slice(1..m.frames()));
     assert!(!s.dropped_t_pose && s.frames.start == 0);

@@ -13,13 +13,14 @@ use std::sync::OnceLock;
 
 /// The walking, marching and running clips with their kind.
 fn gait_clips() -> Vec<(String, PathBuf)> {
-    let Some(dir) = support::mocap_dir() else {
-        return vec![];
-    };
-    ["walk", "march", "run"]
+    let dir = support::mocap_dir();
+    let clips: Vec<_> = ["walk", "march", "run"]
         .iter()
         .flat_map(|kind| support::bvh_files(&dir.join(kind)).into_iter().map(move |p| (kind.to_string(), p)))
-        .collect()
+        .collect();
+    // Five walks, two marches and three runs: a test over none would pass vacuously.
+    assert!(clips.len() >= 10, "expected the shared gait clips, found {}", clips.len());
+    clips
 }
 
 fn read(path: &std::path::Path) -> Motion {
@@ -46,6 +47,7 @@ fn name(path: &std::path::Path) -> String {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn every_channel_is_as_good_as_the_best_fourier_series_of_as_many_harmonics() {
     for (_, path, model) in auto_models() {
         for (c, ch) in model.report.channels.iter().zip(&model.channels) {
@@ -75,12 +77,9 @@ fn every_channel_is_as_good_as_the_best_fourier_series_of_as_many_harmonics() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn auto_harmonics_fit_hip_and_knee_flexion_within_the_bounds_and_the_clips_own_variability() {
-    let models = auto_models();
-    if models.is_empty() {
-        return;
-    }
-    for (kind, path, model) in models {
+    for (kind, path, model) in auto_models() {
         let bound = if kind == "walk" { 1.5 } else { 2.5 };
         for role in [Role::HipL, Role::HipR, Role::KneeL, Role::KneeR] {
             let c = model.role_channel(role).unwrap_or_else(|| panic!("{}: no {role}", name(path)));
@@ -98,6 +97,7 @@ fn auto_harmonics_fit_hip_and_knee_flexion_within_the_bounds_and_the_clips_own_v
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn the_fitted_model_simulated_locks_to_the_clips_period() {
     for (_, path, model) in auto_models() {
         let mut net = Network::new(&model.network).unwrap();
@@ -125,28 +125,47 @@ fn the_fitted_model_simulated_locks_to_the_clips_period() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn the_model_starts_on_its_recorded_cycle() {
     // Playing the network from the start state gives the recorded cycle: the outputs
     // against the mean cycle are those of the report.
-    let Some((_, path, model)) = auto_models().first() else {
-        return;
-    };
+    let (_, path, model) = auto_models().first().expect("the gait clips are fitted");
     let mut net = Network::new(&model.network).unwrap();
     net.set_states(&model.start_state).unwrap();
     let n = model.network.controllers.len();
     let p = model.phase_samples();
-    // Phase sample s is at s T / P; compare the samples that fall on a step.
+    let dt = model.network.dt;
+    // Phase sample s is at s T / P, between two steps: a cubic Hermite through the angle
+    // and velocity at both steps is accurate to about 1e-10 rad at this step, far inside
+    // the tolerance, so every sample is checked.
+    let mut checked = 0;
     for s in 0..p {
         let t = s as f64 * model.network_period / p as f64;
-        let steps = (t / model.network.dt).round() as u64;
-        if ((steps as f64 * model.network.dt) - t).abs() > 1e-9 {
-            continue;
+        let before = (t / dt).floor() as u64;
+        let (mut a, mut b) = (net.clone(), net.clone());
+        a.step(before);
+        b.step(before + 1);
+        for i in 0..n {
+            let (sa, sb) = (a.state(i).unwrap(), b.state(i).unwrap());
+            let u = t / dt - before as f64;
+            let (h00, h10, h01, h11) = (
+                2.0 * u.powi(3) - 3.0 * u * u + 1.0,
+                u.powi(3) - 2.0 * u * u + u,
+                -2.0 * u.powi(3) + 3.0 * u * u,
+                u.powi(3) - u * u,
+            );
+            let theta = h00 * sa.theta + h10 * dt * sa.dtheta + h01 * sb.theta + h11 * dt * sb.dtheta;
+            let recorded = model.cycle_theta[s * n + i];
+            assert!(
+                (theta - recorded).abs() < 1e-7,
+                "{}: phase sample {s}, controller {i}: {theta} vs {recorded}",
+                name(path)
+            );
+            checked += 1;
         }
-        let mut probe = net.clone();
-        probe.step(steps);
-        let theta = probe.state(0).unwrap().theta;
-        assert!((theta - model.cycle_theta[s * n]).abs() < 1e-9, "{}: phase sample {s}", name(path));
     }
+    assert_eq!(checked, p * n, "every phase sample of every controller is checked");
+    assert!(p >= 50, "{p} phase samples");
     let outputs = model.cycle_outputs();
     let width = model.channels.len();
     for (c, ch) in model.channels.iter().enumerate() {
@@ -157,10 +176,9 @@ fn the_model_starts_on_its_recorded_cycle() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn paper_mode_fits_two_harmonics_and_stays_near_the_fourier_series() {
-    let Some((_, path)) = gait_clips().into_iter().next() else {
-        return;
-    };
+    let (_, path) = gait_clips().into_iter().next().unwrap();
     let motion = read(&path);
     let options = FitOptions { harmonics: Harmonics::Fixed(2), ..FitOptions::default() };
     let model = fit(&motion, assign_roles(&motion), &options, &mut Silent).unwrap();
@@ -179,10 +197,9 @@ fn paper_mode_fits_two_harmonics_and_stays_near_the_fourier_series() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn a_clip_that_is_not_cyclic_is_refused_with_the_reason() {
-    let Some(dir) = support::mocap_dir() else {
-        return;
-    };
+    let dir = support::mocap_dir();
     for file in
         ["noncyclic/cmu_62_07_hammering_nearly_static.bvh", "noncyclic/cmu_05_02_dance_expressive_nonperiodic.bvh"]
     {

@@ -10,20 +10,19 @@ use cpgmotion_core::model::Model;
 use serde_json::Value;
 use std::sync::OnceLock;
 
-fn model() -> Option<&'static Model> {
-    static MODEL: OnceLock<Option<Model>> = OnceLock::new();
-    MODEL
-        .get_or_init(|| {
-            let dir = support::mocap_dir()?;
-            let motion = bvh::read(&std::fs::read(dir.join("walk/cmu_07_01_walk.bvh")).unwrap()).unwrap();
-            Some(fit(&motion, assign_roles(&motion), &FitOptions::default(), &mut Silent).unwrap())
-        })
-        .as_ref()
+fn model() -> &'static Model {
+    static MODEL: OnceLock<Model> = OnceLock::new();
+    MODEL.get_or_init(|| {
+        let path = support::mocap_dir().join("walk/cmu_07_01_walk.bvh");
+        let motion = bvh::read(&std::fs::read(path).unwrap()).unwrap();
+        fit(&motion, assign_roles(&motion), &FitOptions::default(), &mut Silent).unwrap()
+    })
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn a_saved_model_loads_identical_with_identical_output() {
-    let Some(model) = model() else { return };
+    let model = model();
     let text = model.to_json();
     let loaded = Model::from_json(&text).unwrap();
     assert_eq!(loaded.source, model.source);
@@ -46,8 +45,9 @@ fn a_saved_model_loads_identical_with_identical_output() {
 /// Files of version 1 (before the angle coupling) and 2 (before the dampers) load
 /// without what they lacked, and their networks then run without it.
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn older_files_load_without_the_couplings_they_lacked() {
-    let Some(model) = model() else { return };
+    let model = model();
     let older = |version: u64, removed: &[&str]| {
         let mut v: Value = serde_json::from_str(&model.to_json()).unwrap();
         v["version"] = version.into();
@@ -71,7 +71,7 @@ type Edit = Box<dyn FnOnce(&mut Value)>;
 
 /// Loads the model after `edit` of its JSON and returns the error's message.
 fn error_after(edit: impl FnOnce(&mut Value)) -> String {
-    let mut v: Value = serde_json::from_str(&model().unwrap().to_json()).unwrap();
+    let mut v: Value = serde_json::from_str(&model().to_json()).unwrap();
     edit(&mut v);
     let text = serde_json::to_string_pretty(&v).unwrap();
     let message = Model::from_json(&text).unwrap_err().to_string();
@@ -80,10 +80,8 @@ fn error_after(edit: impl FnOnce(&mut Value)) -> String {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn malformed_model_files_give_clear_errors() {
-    if model().is_none() {
-        return;
-    }
     let cases: Vec<(Edit, &str)> = vec![
         (
             Box::new(|v| v["version"] = 4.into()),

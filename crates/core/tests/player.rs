@@ -7,26 +7,36 @@ use cpgmotion_core::cpg::measure;
 use cpgmotion_core::fit::{fit, FitOptions, Silent};
 use cpgmotion_core::mocap::bvh;
 use cpgmotion_core::mocap::roles::{assign_roles, Role};
+use cpgmotion_core::mocap::synthetic_walk::{synthetic_walk, WalkOptions};
 use cpgmotion_core::model::Model;
 use cpgmotion_core::player::rig::Rig;
 use cpgmotion_core::player::script::{Action, Group, Noise, Target};
-use cpgmotion_core::player::Player;
+use cpgmotion_core::player::{calibrate_noise, Player};
 use std::sync::OnceLock;
 
-fn fitted(rel: &str) -> Option<Model> {
-    let dir = support::mocap_dir()?;
-    let motion = bvh::read(&std::fs::read(dir.join(rel)).unwrap()).unwrap();
-    Some(fit(&motion, assign_roles(&motion), &FitOptions::default(), &mut Silent).unwrap())
+fn fitted(rel: &str) -> Model {
+    let motion = bvh::read(&std::fs::read(support::mocap_dir().join(rel)).unwrap()).unwrap();
+    fit(&motion, assign_roles(&motion), &FitOptions::default(), &mut Silent).unwrap()
 }
 
-fn walk() -> Option<&'static Model> {
-    static WALK: OnceLock<Option<Model>> = OnceLock::new();
-    WALK.get_or_init(|| fitted("walk/cmu_05_01_walk.bvh")).as_ref()
+fn walk() -> &'static Model {
+    static WALK: OnceLock<Model> = OnceLock::new();
+    WALK.get_or_init(|| fitted("walk/cmu_05_01_walk.bvh"))
 }
 
-fn march() -> Option<&'static Model> {
-    static MARCH: OnceLock<Option<Model>> = OnceLock::new();
-    MARCH.get_or_init(|| fitted("march/cmu_138_01_march.bvh")).as_ref()
+/// The embedded synthetic walk, fitted: for tests of the player's rules that need no
+/// real capture.
+fn synthetic() -> &'static Model {
+    static SYNTHETIC: OnceLock<Model> = OnceLock::new();
+    SYNTHETIC.get_or_init(|| {
+        let motion = synthetic_walk(&WalkOptions::default()).unwrap();
+        fit(&motion, assign_roles(&motion), &FitOptions::default(), &mut Silent).unwrap()
+    })
+}
+
+fn march() -> &'static Model {
+    static MARCH: OnceLock<Model> = OnceLock::new();
+    MARCH.get_or_init(|| fitted("march/cmu_138_01_march.bvh"))
 }
 
 const FPS: f64 = 120.0;
@@ -50,8 +60,9 @@ fn hips_and_knees(m: &Model) -> Vec<usize> {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn with_no_controls_a_take_reproduces_the_mean_cycle_and_the_forward_speed() {
-    let Some(model) = walk() else { return };
+    let model = walk();
     let mut player = Player::new(model, None, 1, 0).unwrap();
     let (p, dt) = (model.phase_samples(), model.network.dt);
     // Phase samples that fall on a step, over the second cycle: the take's error against
@@ -119,9 +130,9 @@ fn gait(model: &Model, player: &mut Player, settle: f64, period: f64) -> Gait {
 /// cycle's largest plus LIMIT_MARGIN; without the margin the played cycle crosses them
 /// by up to 0.11%).
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn the_steady_cycle_stays_within_every_soft_limit() {
     for model in [walk(), march()] {
-        let Some(model) = model else { return };
         let rig = Rig::new(model).unwrap();
         let mut player = Player::new(model, None, 1, 0).unwrap();
         let mut limited = 0;
@@ -141,8 +152,9 @@ fn the_steady_cycle_stays_within_every_soft_limit() {
 /// period scales within 1%, hip and knee amplitudes stay within 2% of the unscaled take
 /// and the stride within 3%.
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn speed_scales_the_period_and_keeps_amplitudes_and_stride() {
-    let Some(model) = walk() else { return };
+    let model = walk();
     let reference = gait(model, &mut Player::new(model, None, 1, 0).unwrap(), 0.0, model.period);
     for speed in [1.5, 0.7] {
         let faster = || {
@@ -184,7 +196,7 @@ fn speed_scales_the_period_and_keeps_amplitudes_and_stride() {
 
 #[test]
 fn the_same_take_at_30_60_and_144_fps() {
-    let Some(model) = walk() else { return };
+    let model = synthetic();
     let pose_at_10_s = |fps: f64| {
         let mut p = Player::new(model, None, 1, 7).unwrap();
         p.apply(0, &Action::Noise(Noise::Scale(1.0))).unwrap();
@@ -228,8 +240,9 @@ fn controller_states(p: &mut Player, seconds: f64, frame: f64) -> Vec<Vec<(f64, 
 /// the angles (as the issue words it), and of the PD's whole state, the angle and the
 /// velocity / omega (the distance in the phase plane).
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn a_push_on_a_hip_returns_to_the_limit_cycle() {
-    let Some(model) = walk() else { return };
+    let model = walk();
     let t = model.network_period;
     let omega = std::f64::consts::TAU / t;
     let mut calm = Player::new(model, None, 1, 0).unwrap();
@@ -330,8 +343,9 @@ fn settling(frames: &[Vec<f64>], channels: &[usize], period: f64) -> Vec<f64> {
 /// cycle of the new gait on, every hip and knee within 5% of its settled amplitude and
 /// mean.
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn sudden_changes_stay_smooth_and_settle_within_two_cycles() {
-    let (Some(model), Some(other)) = (walk(), march()) else { return };
+    let (model, other) = (walk(), march());
     let rotations = 3 * model.skeleton.joints.len();
     let t = model.network_period;
     let cases: Vec<(&str, Action, f64)> = vec![
@@ -402,8 +416,9 @@ fn sudden_changes_stay_smooth_and_settle_within_two_cycles() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn noise_is_reproducible_and_calibrated_to_the_captured_variability() {
-    let Some(model) = walk() else { return };
+    let model = walk();
     let run = |seed: u64| {
         let mut p = Player::new(model, None, 1, seed).unwrap();
         p.apply(0, &Action::Noise(Noise::Scale(1.0))).unwrap();
@@ -411,23 +426,74 @@ fn noise_is_reproducible_and_calibrated_to_the_captured_variability() {
     };
     assert_eq!(run(3), run(3));
     assert_ne!(run(3), run(4));
-    // Calibrated: the take's cycle-to-cycle variability of hips and knees within 30%.
-    let mut p = Player::new(model, None, 1, 11).unwrap();
-    p.apply(0, &Action::Noise(Noise::Calibrated)).unwrap();
+    // Calibrated (docs/player.md: the hips' and knees' variability within 30% of the
+    // capture's), checked on takes the calibration never saw: other seeds, 60 fps instead
+    // of its 120, a 30-cycle window after four cycles instead of its first 24.
+    for (seed, per_channel) in noise_on_unseen_takes(model) {
+        let (generated, captured) = per_channel.iter().fold((0.0, 0.0), |(g, c), (_, a, b)| (g + a, c + b));
+        assert!(
+            (generated / captured - 1.0).abs() < 0.3,
+            "seed {seed}: hip and knee variability {generated:.4} against the capture's {captured:.4} rad: {per_channel:.4?}"
+        );
+    }
+}
+
+/// (channel name, generated, captured) cycle-to-cycle variability, rad.
+type ChannelVariability = (String, f64, f64);
+
+/// Calibrated noise (the scale found with seed 11) played with seeds 5 and 23 at 60 fps,
+/// measured over 30 cycles after 4: per seed, (channel, generated, captured) cycle-to-cycle
+/// variability of each hip and knee flexion channel, rad.
+fn noise_on_unseen_takes(model: &Model) -> Vec<(u64, Vec<ChannelVariability>)> {
+    let scale = calibrate_noise(&Rig::new(model).unwrap(), 11).unwrap();
     let channels = hips_and_knees(model);
-    let frames = play(&mut p, 24.0 * model.period);
-    let values: Vec<f64> = frames.iter().flat_map(|f| channels.iter().map(move |&c| f[c])).collect();
+    let fps = 60.0;
     let all: Vec<usize> = (0..channels.len()).collect();
-    let cycles =
-        cpgmotion_core::signals::cycles::analyse(&values, channels.len(), &all, 1.0 / FPS, &Default::default());
-    let generated: f64 = cycles.variability.iter().sum();
-    let captured: f64 = channels.iter().map(|&c| model.channels[c].variability).sum();
-    assert!((generated / captured - 1.0).abs() < 0.3, "variability {generated:.4} against {captured:.4} rad");
+    [5, 23]
+        .into_iter()
+        .map(|seed| {
+            let mut p = Player::new(model, None, 1, seed).unwrap();
+            p.apply(0, &Action::Noise(Noise::Scale(scale))).unwrap();
+            let skip = (4.0 * model.period * fps).round() as usize;
+            let frames = (34.0 * model.period * fps).round() as usize;
+            let mut values = Vec::with_capacity(frames * channels.len());
+            for f in 0..frames {
+                p.advance(1.0 / fps).unwrap();
+                if f >= skip {
+                    values.extend(channels.iter().map(|&c| p.outputs(0)[c]));
+                }
+            }
+            let cycles =
+                cpgmotion_core::signals::cycles::analyse(&values, channels.len(), &all, 1.0 / fps, &Default::default());
+            let per_channel = channels
+                .iter()
+                .enumerate()
+                .map(|(k, &c)| (model.channels[c].name.clone(), cycles.variability[k], model.channels[c].variability))
+                .collect();
+            (seed, per_channel)
+        })
+        .collect()
+}
+
+/// The goal per channel, which the calibration misses: it fits one noise scale for every
+/// controller to the hips' and knees' summed variability, so single channels range from
+/// 0.45x to 2.2x of the capture's (seeds 5 and 23). Run with `--ignored` to see it fail.
+#[test]
+#[ignore = "known shortfall: calibrated noise matches the hips' and knees' summed variability, not each channel's (0.45x to 2.2x)"]
+fn calibrated_noise_matches_each_hip_and_knee_channel() {
+    for (seed, per_channel) in noise_on_unseen_takes(walk()) {
+        for (name, generated, captured) in per_channel {
+            assert!(
+                (generated / captured - 1.0).abs() < 0.3,
+                "seed {seed}, {name}: variability {generated:.5} against the capture's {captured:.5} rad"
+            );
+        }
+    }
 }
 
 #[test]
 fn invalid_controls_are_refused_with_the_reason() {
-    let Some(model) = walk() else { return };
+    let model = synthetic();
     let mut p = Player::new(model, None, 2, 0).unwrap();
     for (action, want) in [
         (Action::Speed { factor: f64::NAN, ramp: 0.0 }, "speed"),
@@ -446,8 +512,9 @@ fn invalid_controls_are_refused_with_the_reason() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn a_walk_to_march_blend_over_two_seconds_is_continuous_and_ends_on_the_march() {
-    let (Some(walk), Some(march)) = (walk(), march()) else { return };
+    let (walk, march) = (walk(), march());
     let mut p = Player::new(walk, Some(march), 1, 0).unwrap();
     let before = play(&mut p, 2.0 * walk.network_period);
     // Three stages of 2/9 s: 95% of the way after about 2 s.
@@ -494,9 +561,10 @@ fn a_walk_to_march_blend_over_two_seconds_is_continuous_and_ends_on_the_march() 
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn a_take_has_the_clips_skeleton_and_reads_back() {
     use cpgmotion_core::player::{script::Script, take::record_take};
-    let Some(model) = walk() else { return };
+    let model = walk();
     let mut p = Player::new(model, None, 1, 0).unwrap();
     let script = Script::parse("[[event]]\ntime = 1\nspeed = 1.3\nramp = 0.5\n").unwrap();
     let take = record_take(&mut p, &script, 3.0, 30.0).unwrap();
@@ -534,9 +602,10 @@ fn a_take_has_the_clips_skeleton_and_reads_back() {
 /// DESIGN section 2: every fitted clip plays from 0.5x to 2x. Runs are the hard case:
 /// their PDs are stiffest, and b/k is kept as the speed rises.
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn every_run_plays_from_half_to_twice_its_speed() {
     for clip in ["run/cmu_02_03_run_jog.bvh", "run/cmu_09_01_run.bvh", "run/cmu_09_06_run.bvh"] {
-        let Some(model) = fitted(clip) else { return };
+        let model = fitted(clip);
         let mut p = Player::new(&model, None, 1, 0).unwrap();
         assert_eq!(p.speed_range(), (0.5, 2.0), "{clip}");
         for speed in [0.5, 2.0] {

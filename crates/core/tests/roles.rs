@@ -252,9 +252,11 @@ fn assert_same_in_every_pose(what: &str, motion: &Motion, expected: &RoleMap, st
 /// fifth frame (walking, running, turning, dancing, bending, twisting), with and without
 /// names.
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn cmu_motionbuilder_clips() {
-    let Some(dir) = mocap_dir() else { return };
-    let files = bvh_files(&dir);
+    let dir = mocap_dir();
+    // conventions/ holds the same captures on other skeletons (below).
+    let files: Vec<_> = bvh_files(&dir).into_iter().filter(|p| !p.starts_with(dir.join("conventions"))).collect();
     assert!(files.len() >= 19, "expected the shared BVH clips, found {}", files.len());
     let expected = cmu_mb_expected("Left", "Right");
     let mut frames = 0;
@@ -270,9 +272,27 @@ fn cmu_motionbuilder_clips() {
     println!("{} clips, {frames} posed frames checked", files.len());
 }
 
+/// The same CMU captures as exported for Daz and for 3dsMax: the names mean other bones
+/// there ("LeftShoulder" is the upper arm in 3dsMax's), and every pose keeps the roles.
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
+fn cmu_captures_on_the_daz_and_3dsmax_skeletons() {
+    let dir = mocap_dir().join("conventions");
+    for (file, expected) in [
+        ("cmu_05_01_walk_dazfriendly.bvh", daz_expected()),
+        ("cmu_131_01_maxfriendly.bvh", max_expected(["Hips", "lowerback", "Chest2", "lowerneck", "Head"])),
+    ] {
+        let motion = bvh::read(&std::fs::read(dir.join(file)).unwrap()).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let map = assign_roles(&motion);
+        assert_roles(file, &map, &motion.skeleton, &expected);
+        assert_same_in_every_pose(file, &motion, &map, 25);
+    }
+}
+
+#[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn cmu_asf_amc_clip() {
-    let Some(dir) = mocap_dir() else { return };
+    let dir = mocap_dir();
     let asf = std::fs::read(dir.join("other/asf_amc/cmu_01.asf")).unwrap();
     let amc = std::fs::read(dir.join("other/asf_amc/cmu_01_01_forward_hops_turn.amc")).unwrap();
     let motion = asf_amc::read(&asf, &amc).unwrap();
@@ -389,11 +409,10 @@ fn daz() -> Skeleton {
 }
 
 /// Daz-friendly: `hip` is the pelvis, collars and buttocks, no toes, fingers on the hand.
-#[test]
-fn daz_friendly() {
-    let skel = daz();
-    let map = assign_roles(&motion(skel.clone()));
-    let expected = expect(["hip", "abdomen", "chest", "neck", "head"], |role, side| match role {
+/// The roles of the Daz-friendly skeleton: `lThigh` is the hip, `lShldr` the upper arm,
+/// and it has no toe joint.
+fn daz_expected() -> Vec<(String, String)> {
+    expect(["hip", "abdomen", "chest", "neck", "head"], |role, side| match role {
         "hip" => format!("{side}Thigh"),
         "knee" => format!("{side}Shin"),
         "ankle" => format!("{side}Foot"),
@@ -402,7 +421,14 @@ fn daz_friendly() {
         "shoulder" => format!("{side}Shldr"),
         "elbow" => format!("{side}ForeArm"),
         _ => format!("{side}Hand"),
-    });
+    })
+}
+
+#[test]
+fn daz_friendly() {
+    let skel = daz();
+    let map = assign_roles(&motion(skel.clone()));
+    let expected = daz_expected();
     assert_roles("Daz", &map, &skel, &expected);
 }
 
@@ -439,12 +465,10 @@ fn max_friendly() -> Skeleton {
     build(&rows, &ends)
 }
 
-/// 3dsMax-friendly CMU: `LeftCollar` is the clavicle and `LeftShoulder` the upper arm.
-#[test]
-fn max_friendly_left_shoulder_is_the_upper_arm() {
-    let skel = max_friendly();
-    let map = assign_roles(&motion(skel.clone()));
-    let expected = expect(["Hips", "LowerBack", "Spine1", "Neck", "Head"], |role, side| {
+/// The roles of a 3dsMax-friendly skeleton with the axis joints `axis`: `LeftCollar` is
+/// the clavicle and `LeftShoulder` the upper arm.
+fn max_expected(axis: [&str; 5]) -> Vec<(String, String)> {
+    expect(axis, |role, side| {
         let prefix = if side == "l" { "Left" } else { "Right" };
         let bone = match role {
             "hip" => "Hip",
@@ -457,7 +481,15 @@ fn max_friendly_left_shoulder_is_the_upper_arm() {
             _ => "Wrist",
         };
         format!("{prefix}{bone}")
-    });
+    })
+}
+
+/// 3dsMax-friendly CMU: `LeftCollar` is the clavicle and `LeftShoulder` the upper arm.
+#[test]
+fn max_friendly_left_shoulder_is_the_upper_arm() {
+    let skel = max_friendly();
+    let map = assign_roles(&motion(skel.clone()));
+    let expected = max_expected(["Hips", "LowerBack", "Spine1", "Neck", "Head"]);
     assert_roles("3dsMax", &map, &skel, &expected);
 }
 

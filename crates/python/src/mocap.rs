@@ -169,6 +169,19 @@ impl Motion {
         Ok(Motion { inner: self.inner.slice(start..end) })
     }
 
+    /// The same skeleton and frame time with other channel values, shape (frames,
+    /// n_channels) in file units and degrees (e.g. a clip resampled by a baseline).
+    fn with_values(&self, values: numpy::PyReadonlyArray2<'_, f64>) -> PyResult<Motion> {
+        let (width, values) = (self.inner.skeleton.n_channels(), values.as_array());
+        if values.ncols() != width {
+            return Err(invalid(format!("values have {} channels, the skeleton {width}", values.ncols())));
+        }
+        let values = values.iter().copied().collect();
+        let inner =
+            mocap::Motion::new(self.inner.skeleton.clone(), self.inner.frame_time, values).map_err(crate::py_err)?;
+        Ok(Motion { inner })
+    }
+
     fn to_bvh(&self) -> String {
         mocap::bvh::write(&self.inner)
     }

@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .._native import CpgmotionError, Model, Motion, Player, measure_oscillation, synth_take
-from ..baselines import Push, Timeline
+from ..baselines import NaivePlayback, Push, Timeline
 from ..metrics import SuddenChange, angular_jerk, foot_skate, recovery, rms_error, sudden_change
 from ..metrics.timing import median_seconds, time_per_character_frame
 from .methods import CpgPlayed, Fitted
@@ -151,32 +151,39 @@ def control_check(fitted: Fitted, channels: Channels, timeline: Timeline, speed:
 
 
 def foot_speeds(motion: Motion, model: Model) -> dict[str, float]:
-    """Mean horizontal foot speed while planted, units/s, both feet averaged, for the capture, a cpgmotion take at speed 1 and at 1.5, and naive
-    playback of the capture at 1.5 (its frames resampled: every planted-foot slide 1.5x
-    as fast, the contacts the same). A foot counts as planted in the
-    :data:`CONTACT_SHARE` of a take's frames where it is lowest: the same share for every
-    take, so their slides compare (a generated take's ground can sit a little off the
-    capture's, and heel-to-toe roll makes fixed height or vertical-speed gates select
-    very different frames in different takes)."""
+    """Mean horizontal foot speed while planted, units/s, both feet averaged, for the
+    capture, a cpgmotion take at speed 1 and at 1.5, and naive playback of the capture at
+    1.5 (its frames resampled by :class:`~cpgmotion.baselines.NaivePlayback`, linearly:
+    a periodic cubic through a capture's Euler channels overshoots at their glitches and
+    wraps, and posed by the core's forward kinematics). A foot counts as planted in the :data:`CONTACT_SHARE`
+    of a take's frames where it is lowest: the same share for every take, so their slides
+    compare (a generated take's ground can sit a little off the capture's, and
+    heel-to-toe roll makes fixed height or vertical-speed gates select very different
+    frames in different takes)."""
     roles = dict(motion.roles())
     feet = [roles[r] for r in ("toe_l", "toe_r") if r in roles] or [roles[r] for r in ("ankle_l", "ankle_r")]
     names = motion.joint_names
     first, last = motion.analyse()["frames"]  # without a T-pose first frame
     fps = motion.fps
 
-    def skate(positions: FloatArray, rate: float) -> float:
+    def skate(positions: FloatArray) -> float:
         found = []
         for f in feet:
             p = positions[:, names.index(f)]
             low = float(np.percentile(p[:, 1], 100 * CONTACT_SHARE) - p[:, 1].min())
             found.append(foot_skate(p, fps, 1, height_tolerance=low, vertical_speed_tolerance=math.inf))
-        return rate * float(np.mean([s.mean_speed for s in found]))
+        return float(np.mean([s.mean_speed for s in found]))
 
-    capture = np.asarray(motion.world_positions())[first:last]
-    out = {"capture": skate(capture, 1.0), "naive playback 1.5x": skate(capture, SPEED_UP)}
+    capture = motion.slice(first, last)
+    out = {"capture": skate(np.asarray(capture.world_positions()))}
+    # One pass through the capture at 1.5x, ending before the loop's seam.
+    naive = NaivePlayback.from_clip(capture.values, fps, "linear")
+    duration = (capture.frames - 1) / fps / SPEED_UP
+    resampled = naive.play(Timeline(speed=[(0.0, SPEED_UP)]), duration, fps)
+    out["naive playback 1.5x"] = skate(np.asarray(capture.with_values(resampled).world_positions()))
     for label, speed in (("cpgmotion", 1.0), ("cpgmotion 1.5x", SPEED_UP)):
         take = synth_take(model, duration=12.0, fps=fps, speed=speed)
-        out[label] = skate(np.asarray(take.world_positions()), 1.0)
+        out[label] = skate(np.asarray(take.world_positions()))
     return out
 
 

@@ -39,16 +39,13 @@ impl Rng {
     }
 }
 
-/// The shared motion-capture folder (`../shared/mocap` beside the repository), or `None`
-/// with the reason printed, so a test without it skips rather than fails.
-pub fn mocap_dir() -> Option<std::path::PathBuf> {
+/// The shared motion-capture folder (`../shared/mocap` beside the repository). Tests that
+/// call this carry `#[cfg_attr(mocap_missing, ignore = ...)]` (the build script sets
+/// `mocap_missing` when the folder is absent), so they are reported ignored, not run.
+pub fn mocap_dir() -> std::path::PathBuf {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/mocap");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("skipped: no motion capture at {} (the tests need ../shared/mocap)", dir.display());
-        None
-    }
+    assert!(dir.is_dir(), "no motion capture at {} (the tests need ../shared/mocap)", dir.display());
+    dir
 }
 
 /// Every `.bvh` file below `dir`, sorted.
