@@ -396,6 +396,32 @@ def test_serves_edits_in_place_within_the_size_limit_only(server, named):
     assert (status, body) == (410, f"walk one.bvh: now {SIZE_LIMIT + 1} bytes, over the viewer's limit of 64 MiB\n")
 
 
+def test_streams_a_large_file_whole_also_to_a_client_that_half_closes(dist, tmp_path):
+    big = tmp_path / "big.bvh"
+    data = os.urandom(5 * 2**20 + 12345)  # not a whole number of pieces
+    big.write_bytes(data)
+    srv = make_server([big], 0, dist)
+    thread = threading.Thread(target=srv.serve_forever, daemon=True)
+    thread.start()
+    try:
+        status, headers, _ = request(srv, "HEAD", "/files/0/big.bvh")
+        assert (status, headers["Content-Length"]) == (200, str(len(data)))
+        port = srv.server_address[1]
+        for half_close in (False, True):
+            with socket.create_connection(srv.server_address[:2], timeout=10) as sock:
+                sock.sendall(f"GET /files/0/big.bvh HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n"
+                             f"GET /files.json HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
+                if half_close:
+                    sock.shutdown(socket.SHUT_WR)
+                answer = recv_or_reset(sock)
+            head, _, body = answer.partition(b"\r\n\r\n")
+            assert head.startswith(b"HTTP/1.0 200 OK\r\n") and b"\r\nConnection: close" in head
+            assert body == data  # the second request is dropped, not answered
+    finally:
+        srv.shutdown()
+        srv.server_close()
+
+
 def test_cli_refuses_a_fifo_without_waiting_for_a_writer(dist, tmp_path):
     fifo = tmp_path / "pipe.bvh"
     os.mkfifo(fifo)

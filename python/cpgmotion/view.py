@@ -47,10 +47,9 @@ SIZE_LIMIT = 64 * 1024 * 1024
 MAX_CONNECTIONS = 256
 #: Seconds from connecting to the end of the request (its line, headers and any body).
 REQUEST_TIMEOUT = 10.0
-#: Seconds a client may take to accept the next piece of a response before it is dropped.
+#: Seconds a client may take to accept the next piece of a response, or to close after it,
+#: before it is dropped.
 STALL_TIMEOUT = 30.0
-#: Seconds a refused client has to close after its answer (its unsent body is dropped meanwhile).
-LINGER_TIMEOUT = 2.0
 #: Bytes of a response read from its file and handed to the socket at a time.
 CHUNK = 64 * 1024
 #: Bytes of kernel send buffer asked for each connection (the kernel doubles it).
@@ -332,15 +331,14 @@ class ViewerServer:
             await self.answer(method, target, writer)
         except Refusal as refusal:
             writer.write(text_response(refusal.status, refusal.text, head_only=method == "HEAD"))
-            writer.write_eof()
-            # What the client still sends (a body not read) is read and dropped until it
-            # closes: closing on unread bytes resets the connection, which can lose the answer.
-            async with asyncio.timeout(LINGER_TIMEOUT):
-                while await reader.read(CHUNK):
-                    pass
-            return
-        writer.close()
+        writer.write_eof()
         async with asyncio.timeout(STALL_TIMEOUT):
+            # Until the client closes, what it still sends (a body not read, a second
+            # request) is dropped: closing on unread bytes would reset the connection,
+            # which can lose the end of the answer.
+            while await reader.read(CHUNK):
+                pass
+            writer.close()
             await writer.wait_closed()
 
     def check_addressed(self, headers: http.client.HTTPMessage) -> None:
