@@ -338,7 +338,7 @@ def test_drops_a_client_that_sends_its_request_too_slowly(server, monkeypatch):
     assert request(server, "GET", "/files.json")[0] == 200
 
 
-def test_drops_the_oldest_waiting_connection_when_all_slots_are_taken(server, monkeypatch):
+def test_a_new_client_takes_the_place_of_the_oldest_waiting_one_when_all_slots_are_taken(server, monkeypatch):
     monkeypatch.setattr(view, "MAX_CONNECTIONS", 8)
     port = server.server_address[1]
     slow = []
@@ -357,6 +357,40 @@ def test_drops_the_oldest_waiting_connection_when_all_slots_are_taken(server, mo
     finally:
         for sock in slow:
             sock.close()
+
+
+def test_a_new_client_takes_the_place_of_the_oldest_when_all_are_being_answered(dist, tmp_path, monkeypatch):
+    monkeypatch.setattr(view, "MAX_CONNECTIONS", 4)
+    big = tmp_path / "big.bvh"
+    with big.open("wb") as fh:
+        fh.truncate(20 * 2**20)
+    srv = make_server([big], 0, dist)
+    threading.Thread(target=srv.serve_forever, daemon=True).start()
+    port = srv.server_address[1]
+    clients = []
+    try:
+        for _ in range(4):  # each is sent the file and never reads: none waits on its request
+            sock = socket.socket()
+            sock.settimeout(10)
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+            sock.connect(srv.server_address[:2])
+            sock.sendall(f"GET /files/0/big.bvh HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
+            clients.append(sock)
+            time.sleep(0.1)
+        assert len(srv.connections) == 4 and not srv.waiting
+        status, _, body = request(srv, "GET", "/files.json")
+        assert status == 200 and json.loads(body)["files"][0]["name"] == "big.bvh"
+        oldest = recv_or_reset(clients[0])  # closed: what it had been sent, then the end
+        assert len(oldest) < 20 * 2**20
+        deadline = time.monotonic() + 5
+        while len(srv.connections) > 3 and time.monotonic() < deadline:  # the one answered closing
+            time.sleep(0.01)
+        assert len(srv.connections) == 3
+    finally:
+        for sock in clients:
+            sock.close()
+        srv.shutdown()
+        srv.server_close()
 
 
 def recv_or_reset(sock: socket.socket) -> bytes:

@@ -18,8 +18,9 @@ before reading it, others with 405.
 One thread serves every connection (asyncio), one request each: at most
 :data:`MAX_CONNECTIONS` at once, each request read within :data:`REQUEST_TIMEOUT`,
 responses streamed in :data:`CHUNK` pieces to a client that must take each within
-:data:`STALL_TIMEOUT`. When every slot is taken, the connection that has waited longest
-for its request is dropped for the new one; with every slot sending, the new one gets 503.
+:data:`STALL_TIMEOUT`. When every slot is taken, a new connection takes the place of the
+oldest one waiting on its client (for its request, or to close after its answer), or
+else of the oldest one.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ from pathlib import Path
 
 #: Largest file (named or uploaded) the viewer accepts, bytes; the page checks the same.
 SIZE_LIMIT = 64 * 1024 * 1024
-#: Connections served at once; one more drops the one waiting longest for its request.
+#: Connections served at once; one more takes the place of an old one.
 MAX_CONNECTIONS = 256
 #: Seconds from connecting to the end of the request (its line, headers and any body).
 REQUEST_TIMEOUT = 10.0
@@ -240,8 +241,9 @@ class ViewerServer:
         self.origins = {f"http://{host}" for host in self.hosts}
         #: Open connections and their tasks.
         self.connections: dict[asyncio.StreamWriter, asyncio.Task] = {}
-        #: Connections still reading their request, oldest first (a dict keeps the order).
-        self.reading: dict[asyncio.StreamWriter, None] = {}
+        #: Connections waiting on their client (for its request, or for it to close after
+        #: its answer), oldest first (a dict keeps the order, as in ``connections``).
+        self.waiting: dict[asyncio.StreamWriter, None] = {}
         self.loop: asyncio.AbstractEventLoop | None = None
         self.stop: asyncio.Event | None = None
         self.started = threading.Event()
@@ -284,27 +286,22 @@ class ViewerServer:
                 writer.transport.abort()
             await asyncio.gather(*tasks, return_exceptions=True)
 
-    def make_room(self) -> bool:
-        """Drops the connection waiting longest for its request; False if every one is
-        already being answered."""
-        if not self.reading:
-            return False
-        oldest = next(iter(self.reading))
-        del self.reading[oldest]
-        oldest.transport.abort()  # its task sees the end of the stream and leaves
-        return True
+    def make_room(self) -> None:
+        """Drops the oldest connection waiting on its client, or else the oldest one: a
+        new client is always heard, however many old ones hold on."""
+        oldest = next(iter(self.waiting or self.connections))
+        self.waiting.pop(oldest, None)
+        self.connections.pop(oldest)  # counted out now, though its task leaves a turn later
+        oldest.transport.abort()  # the task sees the stream end and leaves
 
     async def connection(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
         """One connection: one request read within REQUEST_TIMEOUT, then its answer."""
-        if len(self.connections) >= MAX_CONNECTIONS and not self.make_room():
-            writer.write(text_response(HTTPStatus.SERVICE_UNAVAILABLE,
-                                       f"busy: {MAX_CONNECTIONS} connections are being answered, try again"))
-            writer.close()
-            return
+        if len(self.connections) >= MAX_CONNECTIONS:
+            self.make_room()
         # The kernel's own buffer for a client that does not read stays small too.
         writer.get_extra_info("socket").setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, SEND_BUFFER)
         self.connections[writer] = asyncio.current_task()
-        self.reading[writer] = None
+        self.waiting[writer] = None
         try:
             await self.exchange(reader, writer)
         except (EOFError, TimeoutError, OSError):
@@ -312,8 +309,8 @@ class ViewerServer:
         except asyncio.CancelledError:
             pass  # the server stops (Python 3.11's asyncio would report a handler ended so as an error)
         finally:
-            self.reading.pop(writer, None)
-            del self.connections[writer]
+            self.waiting.pop(writer, None)
+            self.connections.pop(writer, None)
             writer.transport.abort()
 
     async def exchange(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
@@ -327,11 +324,13 @@ class ViewerServer:
                     self.check_addressed(headers)
                     await drop_body(reader, headers)
             finally:
-                self.reading.pop(writer, None)
+                self.waiting.pop(writer, None)
             await self.answer(method, target, writer)
         except Refusal as refusal:
             writer.write(text_response(refusal.status, refusal.text, head_only=method == "HEAD"))
         writer.write_eof()
+        if writer in self.connections:  # not dropped meanwhile
+            self.waiting[writer] = None
         async with asyncio.timeout(STALL_TIMEOUT):
             # Until the client closes, what it still sends (a body not read, a second
             # request) is dropped: closing on unread bytes would reset the connection,
