@@ -456,6 +456,13 @@ def test_streams_a_large_file_whole_also_to_a_client_that_half_closes(dist, tmp_
         srv.server_close()
 
 
+def test_cli_refuses_a_port_in_use_in_one_line(dist):
+    with socket.create_server(("127.0.0.1", 0)) as taken:
+        port = taken.getsockname()[1]
+        result = run_view(dist, "--port", str(port), "--no-open")
+    assert (result.returncode, result.stderr) == (2, f"error: cannot listen on 127.0.0.1:{port} (Address already in use)\n")
+
+
 def test_cli_refuses_a_fifo_without_waiting_for_a_writer(dist, tmp_path):
     fifo = tmp_path / "pipe.bvh"
     os.mkfifo(fifo)

@@ -223,6 +223,19 @@ async def read_line(reader: asyncio.StreamReader) -> bytes:
     return line
 
 
+def listening_socket(port: int) -> socket.socket:
+    """A TCP socket listening on 127.0.0.1:``port`` (0: a free one); OSError as bind() says."""
+    sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # a restart within TIME_WAIT
+        sock.bind(("127.0.0.1", port))
+        sock.listen(BACKLOG)
+    except OSError:
+        sock.close()
+        raise
+    return sock
+
+
 class ViewerServer:
     """The HTTP server with its routes (the viewer's files and the named ones), bound to
     127.0.0.1 at construction; ``serve_forever`` runs it (in any thread), ``shutdown``
@@ -231,7 +244,7 @@ class ViewerServer:
     def __init__(self, port: int, routes: dict[str, Served], listing: list[dict]) -> None:
         self.routes = routes
         self.listing = listing
-        self.socket = socket.create_server(("127.0.0.1", port), backlog=BACKLOG)
+        self.socket = listening_socket(port)
         self.server_address = self.socket.getsockname()
         port = self.server_address[1]
         #: Host values naming this server; a port of 80 may be left out.
