@@ -111,14 +111,23 @@ fn the_fitted_model_simulated_locks_to_the_clips_period() {
                 t.push(net.state(i).unwrap().theta);
             }
         }
+        // docs/fitting.md: the calibrated network's period is within 0.018% of the clip's
+        // (largest 0.01803%), and simulated from the start state every controller keeps it.
+        assert!(
+            (model.network_period / model.period - 1.0).abs() <= 1.85e-4,
+            "{}: network period {:.6} s, clip {:.6} s",
+            name(path),
+            model.network_period,
+            model.period
+        );
         for (i, t) in theta.iter().enumerate() {
             let period = 1.0 / measure(&t[steps / 2..], model.network.dt).unwrap().frequency;
             assert!(
-                (period / model.period - 1.0).abs() < 0.005,
-                "{} {}: period {period:.4} s, clip {:.4} s",
+                (period / model.network_period - 1.0).abs() < 1e-5,
+                "{} {}: simulated period {period:.6} s, the network's {:.6} s",
                 name(path),
                 model.network.controllers[i].name,
-                model.period
+                model.network_period
             );
         }
     }
@@ -178,17 +187,40 @@ fn the_model_starts_on_its_recorded_cycle() {
 #[test]
 #[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn paper_mode_fits_two_harmonics_and_stays_near_the_fourier_series() {
-    let (_, path) = gait_clips().into_iter().next().unwrap();
-    let motion = read(&path);
-    let options = FitOptions { harmonics: Harmonics::Fixed(2), ..FitOptions::default() };
-    let model = fit(&motion, assign_roles(&motion), &options, &mut Silent).unwrap();
+    let model = two_mode_fit();
     assert_eq!(model.report.harmonics, "2");
     for c in &model.report.channels {
         assert!(c.harmonics == 2 || c.harmonics == 0 && c.rms_error < 1e-9, "{}: {} harmonics", c.name, c.harmonics);
-        // The drive's 1-2% third harmonic costs at most a few tenths of a degree here.
+        // docs/fitting.md: with two modes the worst rotation channel is 1.38x its Fourier
+        // series (the drive's third harmonic, which two modes cannot cancel).
         assert!(
-            c.unit != "deg" || c.rms_error <= 1.3 * c.fourier_rms_error + 0.5,
+            c.unit != "deg" || c.rms_error <= (1.38 * c.fourier_rms_error).max(c.fourier_rms_error + 0.1),
             "{}: {:.3} vs {:.3}",
+            c.name,
+            c.rms_error,
+            c.fourier_rms_error
+        );
+    }
+}
+
+/// The first walk fitted with two modes on every channel.
+fn two_mode_fit() -> Model {
+    let (_, path) = gait_clips().into_iter().next().unwrap();
+    let motion = read(&path);
+    let options = FitOptions { harmonics: Harmonics::Fixed(2), ..FitOptions::default() };
+    fit(&motion, assign_roles(&motion), &options, &mut Silent).unwrap()
+}
+
+/// The goal auto harmonics meet (5% or 0.1 degree of the best Fourier series of as many
+/// harmonics), which two modes miss on 10 of the walk's 50 rotation channels whose
+/// Fourier error exceeds 0.3 degree (worst 1.26x). Run with `--ignored` to see it fail.
+#[test]
+#[ignore = "known shortfall: two modes miss 5% or 0.1 deg of the Fourier series on 10 of 50 channels (worst 1.26x)"]
+fn two_modes_fit_within_5_percent_of_the_fourier_series() {
+    for c in two_mode_fit().report.channels.iter().filter(|c| c.unit == "deg") {
+        assert!(
+            c.rms_error <= (1.05 * c.fourier_rms_error).max(c.fourier_rms_error + 0.1),
+            "{}: {:.3} vs the Fourier series' {:.3} deg",
             c.name,
             c.rms_error,
             c.fourier_rms_error

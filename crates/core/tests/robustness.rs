@@ -3,6 +3,7 @@
 
 mod support;
 
+use cpgmotion_core::cpg::clock::MAX_FRAME_TIME;
 use cpgmotion_core::cpg::{simulate, Control, Network, NetworkParams, ParameterChange, DEFAULT_STIFFNESS};
 use support::Rng;
 
@@ -63,14 +64,55 @@ fn random_parameters_are_refused_or_give_finite_motion() {
 fn random_runtime_controls_and_frame_times_never_break_a_running_network() {
     let mut rng = Rng::new(11);
     let mut net = Network::new(&NetworkParams::humanoid(DEFAULT_STIFFNESS)).unwrap();
+    let n = net.n_controllers();
+    let (mut accepted, mut refused, mut frames) = (0, 0, 0);
     for _ in 0..2000 {
         let ctrl = (rng.uniform(0.0, 9.0)) as usize; // sometimes out of range
         let control = Control::ALL[(rng.uniform(0.0, 4.0)) as usize];
         let typical = if control == Control::Stiffness { DEFAULT_STIFFNESS } else { 1.0 };
-        let _ = net.set_control(ctrl, control, wild(&mut rng, typical));
-        let _ = net.advance(wild(&mut rng, 1.0 / 60.0).min(0.05));
+        let value = wild(&mut rng, typical);
+        let before = (ctrl < n).then(|| net.control(ctrl, control).unwrap());
+        match net.set_control(ctrl, control, value) {
+            Ok(()) => {
+                accepted += 1;
+                assert!(
+                    ctrl < n && value.is_finite() && value > 0.0,
+                    "controller {ctrl}: {control:?} {value} accepted"
+                );
+                assert_eq!(net.control(ctrl, control).unwrap(), value);
+            }
+            Err(e) => {
+                refused += 1;
+                let message = e.to_string();
+                assert!(!message.contains('\n'), "{message}");
+                // Only what is out of range is refused (an everyday value never), and a
+                // refusal changes nothing.
+                assert!(
+                    ctrl >= n || !(value > 0.2 * typical && value < 3.0 * typical),
+                    "controller {ctrl}: {control:?} {value} refused: {message}"
+                );
+                match before {
+                    Some(before) => assert_eq!(net.control(ctrl, control).unwrap(), before, "{message}"),
+                    None => assert!(message.contains(&ctrl.to_string()), "{message}"),
+                }
+            }
+        }
+        let frame_time = wild(&mut rng, 1.0 / 60.0);
+        let time = net.time();
+        if !(frame_time.is_finite() && frame_time >= 0.0) || frame_time > MAX_FRAME_TIME {
+            let message = net.advance(frame_time).unwrap_err().to_string();
+            assert!(message.contains("frame time") && !message.contains('\n'), "{frame_time}: {message}");
+            assert_eq!(net.time(), time, "a refused frame time moves no time");
+        } else if frame_time <= 0.05 {
+            net.advance(frame_time).unwrap();
+            frames += 1;
+        }
     }
-    for i in 0..net.n_controllers() {
+    assert!(
+        accepted > 300 && refused > 300 && frames > 1000,
+        "accepted {accepted}, refused {refused}, {frames} frames"
+    );
+    for i in 0..n {
         let s = net.state(i).unwrap();
         assert!([s.x1, s.x2, s.a1, s.a2, s.theta, s.dtheta].iter().all(|v| v.is_finite()));
     }
