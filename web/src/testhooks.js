@@ -1,6 +1,7 @@
 // ?test: the hooks the browser tests drive the page with (window.cpgTest). Time only
 // moves through step(); the seed is fixed (?seed=N, default 1); every call made on the
 // player is logged so a test can replay it through the Python binding.
+import { Vector3 } from "three";
 
 /** Plain numbers (JSON-safe) of a typed array. */
 const plain = (array) => Array.from(array);
@@ -36,6 +37,27 @@ export function installTestHooks(viewer, ready) {
     push() {
       document.getElementById("push").click();
       return hooks.state();
+    },
+
+    /**
+     * Shows or hides a figure ("generated" or "captured") and redraws; returns the box on
+     * the canvas of its joints, CSS px from the canvas's top left: {left, top, right, bottom}.
+     */
+    showFigure(role, visible) {
+      const figure = viewer.figures[role];
+      figure.group.visible = visible;
+      viewer.draw();
+      const { camera, canvas } = viewer.stage;
+      figure.group.updateMatrixWorld(true);
+      const v = new Vector3();
+      const box = { left: Infinity, top: Infinity, right: -Infinity, bottom: -Infinity };
+      for (const bone of figure.bones) {
+        v.setFromMatrixPosition(bone.matrixWorld).project(camera);
+        const [x, y] = [((v.x + 1) / 2) * canvas.clientWidth, ((1 - v.y) / 2) * canvas.clientHeight];
+        Object.assign(box, { left: Math.min(box.left, x), right: Math.max(box.right, x) });
+        Object.assign(box, { top: Math.min(box.top, y), bottom: Math.max(box.bottom, y) });
+      }
+      return box;
     },
 
     /** The take recorded since the player started, as BVH text (what the export button downloads). */

@@ -1,5 +1,5 @@
-// The page on its own: it starts on the embedded walk without console errors, draws
-// something (pixel variance of a screenshot), draws the core's pose, and refuses files
+// The page on its own: it starts on the embedded walk without console errors, draws both
+// characters (the pixels hiding one changes), draws the core's pose, and refuses files
 // over the size limit before reading them.
 import assert from "node:assert/strict";
 import { test } from "node:test";
@@ -7,26 +7,37 @@ import { hook, viewerSession } from "./harness.mjs";
 
 const session = viewerSession();
 
-/** Variance of the grey levels of a PNG screenshot (0..255 squared), decoded by the browser. */
-function pixelVariance(page, png) {
-  return page.evaluate(async (base64) => {
-    const image = new Image();
-    image.src = `data:image/png;base64,${base64}`;
-    await image.decode();
-    const canvas = Object.assign(document.createElement("canvas"), { width: image.width, height: image.height });
-    const ctx = canvas.getContext("2d");
-    ctx.drawImage(image, 0, 0);
-    const { data } = ctx.getImageData(0, 0, image.width, image.height);
-    let sum = 0;
-    let sumSq = 0;
-    const n = data.length / 4;
-    for (let i = 0; i < data.length; i += 4) {
-      const grey = 0.299 * data[i] + 0.587 * data[i + 1] + 0.114 * data[i + 2];
-      sum += grey;
-      sumSq += grey * grey;
-    }
-    return sumSq / n - (sum / n) ** 2;
-  }, png.toString("base64"));
+/**
+ * Pixels that differ between two PNG screenshots of the same size (decoded by the
+ * browser), counted inside and outside `box` ({left, top, right, bottom}, px).
+ */
+function changedPixels(page, before, after, box) {
+  return page.evaluate(
+    async ([pngs, box]) => {
+      const pixels = await Promise.all(
+        pngs.map(async (base64) => {
+          const image = new Image();
+          image.src = `data:image/png;base64,${base64}`;
+          await image.decode();
+          const canvas = Object.assign(document.createElement("canvas"), { width: image.width, height: image.height });
+          const ctx = canvas.getContext("2d");
+          ctx.drawImage(image, 0, 0);
+          return ctx.getImageData(0, 0, image.width, image.height);
+        }),
+      );
+      const [a, b] = pixels;
+      let inside = 0;
+      let outside = 0;
+      for (let i = 0; i < a.data.length; i += 4) {
+        if (a.data[i] === b.data[i] && a.data[i + 1] === b.data[i + 1] && a.data[i + 2] === b.data[i + 2]) continue;
+        const [x, y] = [(i / 4) % a.width, Math.floor(i / 4 / a.width)];
+        if (x >= box.left && x <= box.right && y >= box.top && y <= box.bottom) inside += 1;
+        else outside += 1;
+      }
+      return { inside, outside };
+    },
+    [[before, after].map((png) => png.toString("base64")), box],
+  );
 }
 
 test("the page starts on the embedded walk, fitted in the page, with no console errors", async () => {
@@ -45,13 +56,31 @@ test("the page starts on the embedded walk, fitted in the page, with no console 
   assert.deepEqual(errors, []);
 });
 
-test("the canvas is not blank: a screenshot's pixel variance is well above a flat image's", async (t) => {
-  await hook(session.viewer.page, "step", 30);
-  const png = await session.viewer.page.locator("#scene").screenshot();
-  const variance = await pixelVariance(session.viewer.page, png);
-  // A flat background has variance 0; the floor grid alone gives a little, the figures more.
-  assert.ok(variance > 20, `pixel variance ${variance.toFixed(2)}`);
-  t.diagnostic(`pixel variance ${variance.toFixed(1)}`);
+test("the characters are drawn: hiding one changes at least its limbs' pixels, only around its joints", async (t) => {
+  const page = session.viewer.page;
+  await hook(page, "step", 30);
+  for (const role of ["generated", "captured"]) {
+    const box = await hook(page, "showFigure", role, true);
+    const shown = await page.locator("#scene").screenshot();
+    await hook(page, "showFigure", role, false);
+    const hidden = await page.locator("#scene").screenshot();
+    await hook(page, "showFigure", role, true);
+    const height = box.bottom - box.top;
+    // The figures' limbs are 2 x 1.2% of the walk's height wide and their joints' spheres
+    // 1.3 times that: the box around the joints' centres, grown by that and a pixel of
+    // antialiasing, holds every pixel of the figure.
+    const margin = 0.02 * height + 1;
+    const grown = { left: box.left - margin, top: box.top - margin, right: box.right + margin, bottom: box.bottom + margin };
+    const { inside, outside } = await changedPixels(page, shown, hidden, grown);
+    // At least one chain of limbs runs from the head to the feet: the figure's height
+    // times a limb's width.
+    const least = height * (0.024 * height);
+    const size = `${Math.round(box.right - box.left)} x ${Math.round(height)} px`;
+    t.diagnostic(`${role}: ${inside} pixels changed in its ${size} box (at least ${Math.round(least)}), ${outside} outside`);
+    assert.ok(height > 100, `${role}: the figure is ${height.toFixed(1)} px tall on the canvas`);
+    assert.ok(inside >= least, `${role}: hiding it changed ${inside} pixels in its box, fewer than ${Math.round(least)}`);
+    assert.equal(outside, 0, `${role}: hiding it changed ${outside} pixels outside its box`);
+  }
   assert.deepEqual(session.viewer.errors, []);
 });
 
