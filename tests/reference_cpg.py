@@ -128,3 +128,22 @@ def simulate(
     out["y"] = pos(out["x1"]) - pos(out["x2"])
     out["time"] = np.arange(steps + 1) * model.dt
     return out
+
+
+def converted_cycle(channel: dict, theta: np.ndarray, dtheta: np.ndarray, gain: float = 1.0) -> np.ndarray:
+    """A channel's conversion (docs/model.md) of its controller's recorded cycle ``theta``
+    (rad), ``dtheta`` (rad/s), shape (P,), scaled by ``gain``, with the player's soft limit
+    on modes 3 and up (docs/player.md: beyond 1% past the largest argument of the fitted
+    cycle, ``limit + e tanh((|z| - limit) / e)``, e = 10% of the limit). Shape (P,), the
+    channel's unit. ``channel`` is the model file's entry (phases, coefficients, scale,
+    omega)."""
+    out = np.full_like(theta, channel["coefficients"][0])
+    for h, (phase, a) in enumerate(zip(channel["phases"], channel["coefficients"][1:]), 1):
+        fitted = (theta * math.cos(phase) + dtheta / channel["omega"] * math.sin(phase)) / channel["scale"]
+        z = gain * fitted
+        if h >= 3:
+            limit = 1.01 * np.abs(fitted).max()
+            e = 0.1 * limit
+            z = np.where(np.abs(z) <= limit, z, np.sign(z) * (limit + e * np.tanh((np.abs(z) - limit) / e)))
+        out += a * np.polynomial.chebyshev.chebval(z, [0] * h + [1])
+    return out

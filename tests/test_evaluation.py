@@ -2,6 +2,7 @@
 timeline it is given, and the report on a real walk and two other clips holds what the
 issue asks for (provenance, every method, the refused clip's reason, the figures)."""
 
+import json
 import re
 import subprocess
 import sys
@@ -16,6 +17,7 @@ from cpgmotion.baselines import Push, Timeline
 from cpgmotion.evaluation import evaluate, experiments, report
 from cpgmotion.evaluation.clips import CYCLIC, MOCAP, NON_CYCLIC, WALKS
 from cpgmotion.evaluation.methods import fit_cpgmotion
+from reference_cpg import converted_cycle
 
 FPS = 60.0
 
@@ -47,12 +49,18 @@ def test_a_speed_change_in_the_timeline_takes_effect_at_its_time(walk):
 
 def test_an_amplitude_change_scales_every_tonic(walk):
     model = walk.played.model
-    hip = model.role_channel("hip_l")
+    saved = json.loads(model.to_json())
     out = walk.played.play(Timeline(amplitude=[(4.0, 1.2)]), 16.0, FPS)
-    a = measure_oscillation(np.ascontiguousarray(out[: round(4 * FPS), hip]), 1 / FPS)[1]
-    b = measure_oscillation(np.ascontiguousarray(out[round(10 * FPS):, hip]), 1 / FPS)[1]
-    # The controllers' amplitude grows 1.2x by homogeneity; the conversion reshapes it.
-    assert 1.1 < b / a < 1.35
+    for role in ("hip_l", "hip_r", "knee_l", "knee_r"):
+        c = model.role_channel(role)
+        channel = saved["channels"][c]
+        i = model.controller_names.index(channel["controller"])
+        theta, dtheta = (np.asarray(saved["cycle"][k][i]) for k in ("theta", "dtheta"))
+        # Every tonic x1.2 scales every controller's state x1.2 (the network is positively
+        # homogeneous); the conversion, computed independently, reshapes that.
+        expected = np.ptp(converted_cycle(channel, theta, dtheta, 1.2)) / np.ptp(converted_cycle(channel, theta, dtheta))
+        measured = np.ptp(out[round(10 * FPS):, c]) / np.ptp(out[: round(4 * FPS), c])
+        assert measured == pytest.approx(expected, rel=0.005), (role, measured, expected)
 
 
 def test_a_push_on_a_channel_pushes_its_driving_controller(walk):

@@ -145,8 +145,12 @@ def test_fit_with_another_method_builds_a_model_on_the_same_objective():
     assert report["method"] == "simplex" and report["harmonics"] == "paper"
     moving = [c for c in report["channels"] if c["harmonics"] > 0]
     assert len(moving) == 9  # seven hinge joints and two elbows
+    # docs/optimisers.md: the simplex's median RMS error is within 5.1% of the best on
+    # every channel; variable projection finds the best.
+    best = json.loads(fit_problem(problem, "vp", "2", paper=True, seed=0).report_json())["channels"]
+    best = {c["name"]: c["rms_error"] for c in best}
     for c in moving:
-        assert c["rms_error"] <= 3 * c["fourier_rms_error"] + 1.0, c
+        assert c["rms_error"] <= 1.05 * best[c["name"]], (c["name"], c["rms_error"], best[c["name"]])
 
 
 def test_figure_3_draws_a_walk_and_a_march(tmp_path):

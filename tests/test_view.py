@@ -217,13 +217,26 @@ def test_cli_refuses_a_file_over_the_size_limit(dist, tmp_path):
     assert result.stderr == f"error: {big}: {SIZE_LIMIT + 1} bytes, over the viewer's limit of 64 MiB\n"
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root reads any file: an unreadable file cannot be made")
+# Root reads any file whatever its mode (and these machines run as root), so the refusal
+# is injected there: the open of that one path fails as it does for a file without read
+# permission.
+DENY_OPEN = (
+    "import errno, os, sys; denied = os.path.abspath(sys.argv.pop(1)); real_open = os.open\n"
+    "def deny(path, *args, **kwargs):\n"
+    "    if os.path.abspath(os.fsdecode(path)) == denied: raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), path)\n"
+    "    return real_open(path, *args, **kwargs)\n"
+    "os.open = deny\n"
+)
+
+
 def test_cli_refuses_an_unreadable_file(dist, named):
     path = named / "walk one.bvh"
     path.chmod(0)
-    result = run_view(dist, str(path), "--no-open")
+    script, args = (DENY_OPEN + VIEW, [str(path)]) if os.geteuid() == 0 else (VIEW, [])
+    result = subprocess.run([sys.executable, "-c", script, *args, str(dist), str(path), "--no-open"],
+                            capture_output=True, text=True, timeout=30)
     assert result.returncode == 2
-    assert re.fullmatch(r"error: .*walk one\.bvh: cannot be read \(.*\)\n", result.stderr)
+    assert re.fullmatch(r"error: .*walk one\.bvh: cannot be read \(.*\)\n", result.stderr), result.stderr
 
 
 def test_cli_refuses_three_files_a_bad_port_and_a_missing_build(dist, named, tmp_path):
