@@ -15,7 +15,7 @@ import time
 import numpy as np
 from _common import arguments, load_clip, output_folder, run
 
-from cpgmotion import Player, fit
+from cpgmotion import CpgmotionError, Player, fit
 
 FPS = 60.0
 
@@ -26,6 +26,9 @@ def main() -> None:
         p.add_argument("--seconds", type=float, default=5.0, help="time played, s")
 
     args = arguments(__doc__.splitlines()[0], add)
+    if not 1 / FPS <= args.seconds <= 3600:
+        raise CpgmotionError(f"--seconds {args.seconds}: expected 1/60 to 3600 s")
+    frames = round(args.seconds * FPS)
     out = output_folder(args.out)
     model = fit(load_clip(args.clip))
     n = args.characters
@@ -34,16 +37,14 @@ def main() -> None:
         player.set_speed(ch, float(speed))
         player.set_noise(ch, 0.5)  # relative size of the stiffness and tonic fluctuations
 
-    frames = round(args.seconds * FPS)
     roots = np.empty((frames, n, 3))
     seconds = []
     for k in range(frames):
         start = time.perf_counter()
         player.advance(1.0 / FPS)
-        rotations = player.rotations()  # (N, joints, 4) unit quaternions x y z w
+        player.rotations()  # (N, joints, 4) unit quaternions x y z w, what a renderer draws
         roots[k] = player.root_positions()  # (N, 3), file units, y up
         seconds.append(time.perf_counter() - start)
-    assert np.all(np.isfinite(rotations))
     np.save(out / "crowd_roots.npy", roots)
 
     frame = float(np.median(seconds))

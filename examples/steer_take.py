@@ -1,8 +1,8 @@
 """Play a fitted model under speed and tonic changes and record the take as BVH.
 
-    python examples/steer_take.py [CLIP.bvh] [--out DIR] [--duration S]
+    python examples/steer_take.py [CLIP.bvh] [--out DIR]
 
-Fits the clip, then plays one character for S seconds at 60 fps: speed 1.5 from 4 s
+Fits the clip, then plays one character for 16 s at 60 fps: speed 1.5 from 4 s
 (ramped over 0.5 s), then a higher tonic on the hips from 10 s (a wider swing). Writes
 DIR/take.bvh on the clip's skeleton (Blender and three.js read it), reads it back and
 prints the left hip's period and amplitude before the speed-up, after it, and after
@@ -16,7 +16,7 @@ from _common import arguments, load_clip, output_folder, run
 
 from cpgmotion import fit, measure_oscillation, read_bvh, synth_take
 
-FPS = 60.0
+FPS, DURATION = 60.0, 16.0
 # The control script format: docs/control-script.md.
 SCRIPT = """
 [[event]]
@@ -33,13 +33,10 @@ WINDOWS = {"speed 1": (0.5, 4.0), "speed 1.5": (6.0, 10.0), "speed 1.5, hips' to
 
 
 def main() -> None:
-    args = arguments(
-        __doc__.splitlines()[0],
-        lambda p: p.add_argument("--duration", type=float, default=16.0, help="length of the take, s"),
-    )
+    args = arguments(__doc__.splitlines()[0])
     out = output_folder(args.out)
     model = fit(load_clip(args.clip))
-    take = synth_take(model, duration=args.duration, fps=FPS, script=SCRIPT, script_path="steer_take.py")
+    take = synth_take(model, duration=DURATION, fps=FPS, script=SCRIPT, script_path="SCRIPT")
     path = out / "take.bvh"
     path.write_text(take.to_bvh(), encoding="utf-8")
 
@@ -54,7 +51,7 @@ def main() -> None:
     for label, (start, stop) in WINDOWS.items():
         measured = measure_oscillation(flexion[int(start * FPS) : int(stop * FPS)], 1.0 / FPS)
         if measured is None:
-            print(f"{label}: no oscillation measured in {start:g} to {stop:g} s (a take too short?)")
+            print(f"{label}: no oscillation measured in {start:g} to {stop:g} s (fewer than two whole cycles)")
             continue
         frequency, amplitude, _, _ = measured
         print(f"{label}: period {1.0 / frequency:.3f} s, amplitude {amplitude:.1f} deg")

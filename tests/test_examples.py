@@ -95,6 +95,13 @@ def test_baselines_compare_three_methods_on_one_clip(tmp_path: Path) -> None:
         assert method in result.stdout
 
 
+def test_an_example_refuses_a_bad_option_in_one_line(tmp_path: Path) -> None:
+    result = run(EXAMPLES / "crowd.py", "--seconds", "nan", "--out", tmp_path)
+    assert result.returncode == 2
+    assert result.stderr == "error: --seconds nan: expected 1/60 to 3600 s\n"
+    assert not (tmp_path / "crowd_roots.npy").exists()
+
+
 def test_an_example_refuses_a_bad_clip_in_one_line(tmp_path: Path) -> None:
     clip = tmp_path / "broken.bvh"
     clip.write_text("HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n", encoding="utf-8")
