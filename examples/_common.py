@@ -18,7 +18,9 @@ from cpgmotion._native import synthetic_walk
 def arguments(description: str, add: Callable[[argparse.ArgumentParser], None] | None = None) -> argparse.Namespace:
     """Parses ``[CLIP] [--out DIR]`` (and whatever ``add`` adds to the parser)."""
     parser = argparse.ArgumentParser(description=description)
-    parser.add_argument("clip", nargs="?", type=Path, help="a BVH clip of a cyclic motion (default: the embedded synthetic walk)")
+    parser.add_argument(
+        "clip", nargs="?", type=Path, help="a BVH clip of a cyclic motion (default: the embedded synthetic walk)"
+    )
     parser.add_argument("--out", type=Path, default=Path("out/examples"), help="folder for what the example writes")
     if add is not None:
         add(parser)
