@@ -2,7 +2,10 @@
 
 Every error of the core (``CpgmotionError``), bad option value and file error prints one
 line ``error: <message>`` to stderr and exits with code 2; typer's own usage errors keep
-their message and also exit with 2.
+their message and also exit with 2. Every output of a command is checked before the work
+starts and written by the rules of :mod:`cpgmotion.files` (atomic, all or none). SIGTERM
+and SIGHUP stop a command as Ctrl-C does: temporary files are removed, one line is
+printed and the exit code is 128 + the signal's number.
 """
 
 from __future__ import annotations
@@ -10,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -20,7 +24,14 @@ from rich.table import Table
 
 from ._native import DEFAULT_DT, CpgmotionError, NetworkSpec
 from .engine import simulate
-from .files import atomic_write, write_theta_csv
+from .files import (
+    atomic_write,
+    check_output_folder,
+    check_outputs,
+    number_text,
+    read_text_input,
+    write_theta_csv,
+)
 
 app = typer.Typer(
     add_completion=False,
@@ -61,6 +72,7 @@ def simulate_command(
     out: Annotated[Optional[Path], typer.Option(help="CSV file to write (default: stdout).")] = None,
 ) -> None:
     """Simulate the humanoid network; write t and every controller's theta (rad) as CSV."""
+    check_outputs([out])
     spec = NetworkSpec.humanoid(stiffness, DEFAULT_DT if dt is None else dt)
     if tonic is not None:
         c1, c2 = parse_tonic(tonic)
@@ -83,7 +95,7 @@ def figure_command(
 ) -> None:
     """Draw one of the paper's figures as PNG files, and print what was measured."""
     if number not in FIGURES:
-        raise OptionError(f"no figure {number} (available: {', '.join(map(str, FIGURES))})")
+        raise OptionError(f"no figure {number_text(number)} (available: {', '.join(map(str, FIGURES))})")
     if number in CLIP_FIGURES and not inputs:
         raise OptionError(f"figure {number} needs one or more clips (e.g. a walk and a march)")
     if number in MODEL_FIGURES and len(inputs or []) != 1:
@@ -91,6 +103,7 @@ def figure_command(
                           f"got {len(inputs or [])} arguments")
     if number not in CLIP_FIGURES | MODEL_FIGURES and inputs:
         raise OptionError(f"figure {number} takes no clips")
+    check_output_folder(out)
     from . import figures  # matplotlib loads only for the commands that draw
 
     if number in MODEL_FIGURES:
@@ -147,6 +160,7 @@ def evaluate_command(
     from .evaluation.measured import criterion_results, read_json
     from .evaluation.report import update_readme, write
 
+    check_outputs([out, readme])
     evaluation = evaluate(mocap or MOCAP, log=lambda line: print(line, file=sys.stderr))
     write(evaluation, out, criterion_results(criterion) if criterion else [],
           read_json(web_bench) if web_bench else None, read_json(engine_bench) if engine_bench else None)
@@ -170,7 +184,7 @@ def inspect_command(
     from ._native import read_asf_amc, read_bvh
 
     motion = read_bvh(str(clip)) if asf is None else read_asf_amc(str(asf), str(clip))
-    report = motion.inspect(None if roles is None else roles.read_text(encoding="utf-8"), str(roles))
+    report = motion.inspect(None if roles is None else read_text_input(roles, "roles file"), str(roles))
     if as_json:
         print(json.dumps(report, indent=2))
         return
@@ -213,20 +227,21 @@ def fit_command(
     """Fit controllers to a cyclic clip; write the model (and its report)."""
     from rich.progress import Progress
 
-    from .fitting import fit, read_clip, save_model, save_report
+    from .fitting import fit, read_clip, save_model
 
     refuse_overwrite([out, report], [clip, asf, roles])
+    check_outputs([out, report])
     motion = read_clip(clip, asf)
-    with Progress(transient=True, console=Console(stderr=True)) as bar:
+    console = Console(stderr=True)
+    # Not on a terminal the bar would leave an empty line on stderr before an error's line.
+    with Progress(transient=True, console=console, disable=not console.is_terminal) as bar:
         task = bar.add_task(f"fitting {clip.name} ({method})", total=None)
         try:
             model = fit(motion, harmonics, method, paper, roles, lambda done, total: bar.update(task, completed=done, total=total), seed)
         except CpgmotionError as exc:
             raise CpgmotionError(f"{clip}: {exc}") from None
     model = model.with_source_file(clip.name)
-    save_model(model, out)
-    if report is not None:
-        save_report(model, report)
+    save_model(model, out, report)
     print(summarise_fit(model))
     print(f"wrote {out}" + (f" and {report}" if report is not None else ""))
 
@@ -263,6 +278,7 @@ def synth_command(
     from .synth import synth
 
     refuse_overwrite([out], [model, script, blend_with])
+    check_outputs([out])
     take = synth(model, out, duration, fps, speed, script, blend_with, seed)
     print(take.describe())
 
@@ -281,10 +297,11 @@ def compare_command(
     from .bench import provenance
 
     if not 1 <= seeds <= 1000:
-        raise OptionError(f"invalid --seeds {seeds} (expected 1 to 1000)")
+        raise OptionError(f"invalid --seeds {number_text(seeds)} (expected 1 to 1000)")
     if not 1 <= harmonics <= 8:
-        raise OptionError(f"invalid --harmonics {harmonics} (expected 1 to 8)")
+        raise OptionError(f"invalid --harmonics {number_text(harmonics)} (expected 1 to 8)")
     refuse_overwrite([out], [clip])
+    check_outputs([out])
     problem = FitProblem(read_clip(clip))
     channels = [c for c in (problem.role_channel(r) for r in ("hip_l", "hip_r", "knee_l", "knee_r")) if c is not None]
     text = comparison_markdown(compare(problem, channels, harmonics, seeds), clip.name, seeds, harmonics, provenance())
@@ -309,6 +326,8 @@ def view_command(
 
     if len(files or []) > 2:
         raise OptionError(f"view takes at most two files (a clip or model, and one to blend with), got {len(files)}")
+    if not 0 <= port <= 65535:
+        raise OptionError(f"invalid --port {number_text(port)} (expected 0 to 65535)")
     serve(files or [], port, open_browser=not no_open)
 
 
@@ -320,19 +339,42 @@ def demo_command(
     report, figures 2, 3 and 5, a controlled take and a summary."""
     from .demo import run_demo
 
+    check_output_folder(out)
     demo = run_demo(out)
     print(demo.summary, end="")
     for path in demo.paths:
         print(f"wrote {path}")
 
 
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP, raised where the command is so that every ``with`` on the way
+    out removes its temporary files (a BaseException, as KeyboardInterrupt, so that no
+    ``except Exception`` swallows it)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _terminate(signum: int, _frame) -> None:
+    # A second signal must not interrupt the clean-up of the first.
+    for other in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(other, signal.SIG_IGN)
+    raise Terminated(signum)
+
+
 def main() -> None:
     """Entry point of the ``cpgmotion`` script."""
+    for signum in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, _terminate)
     try:
         app()
     except (CpgmotionError, OptionError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
+    except Terminated as exc:
+        print(f"error: stopped by {exc}; no output was replaced", file=sys.stderr)
+        sys.exit(128 + exc.signum)
 
 
 if __name__ == "__main__":

@@ -7,14 +7,14 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ._native import NetworkSpec, measure_oscillation, phase_lag, synthetic_walk
 from .engine import Trace, simulate
 from .figures import figure2, figure3, figure5, take_plot
-from .files import atomic_write, write_theta_csv
-from .fitting import fit, load_model, save_model, save_report
+from .files import atomic_write, staged_folder, write_theta_csv
+from .fitting import fit, load_model, save_model
 from .synth import synth
 
 #: Simulated time, s.
@@ -88,8 +88,7 @@ def fit_embedded_clip(out_dir: Path) -> tuple[list[Path], list[str]]:
     summary = motion.inspect()
     model = fit(motion).with_source_file(clip.name)
     model_path, report_path = out_dir / "demo_walk.model.json", out_dir / "demo_walk.report.json"
-    save_model(model, model_path)
-    save_report(model, report_path)
+    save_model(model, model_path, report_path)
     figure = figure3([clip], out_dir)
     report = json.loads(model.report_json())
     lines = [
@@ -106,17 +105,20 @@ def fit_embedded_clip(out_dir: Path) -> tuple[list[Path], list[str]]:
     return [clip, model_path, report_path, *figure.paths], lines
 
 
-def controlled_take(out_dir: Path, model_path: Path) -> tuple[list[Path], list[str]]:
+def controlled_take(out_dir: Path, model_path: Path, shown: Path | None = None) -> tuple[list[Path], list[str]]:
     """Writes ``demo_script.toml`` (:data:`DEMO_SCRIPT`), the take of the model of
     ``model_path`` played under it, ``demo_take.bvh`` (``cpgmotion synth``), and its plot
     ``demo_take.png`` (the gait measured between events); then figure 5 of a paper-mode
     fit of the embedded clip (the paper's figure is of a two-mode model). Returns the
-    paths and the summary lines."""
+    paths and the summary lines, which name the files in ``shown`` (default ``out_dir``:
+    where they end up when ``out_dir`` is a staging folder)."""
     script = out_dir / "demo_script.toml"
     with atomic_write(script) as fh:
         fh.write(DEMO_SCRIPT)
     take = synth(model_path, out_dir / "demo_take.bvh", TAKE_DURATION, TAKE_FPS, script=script)
     plot = take_plot(take, load_model(model_path), out_dir / "demo_take.png")
+    if shown is not None:
+        take, plot = replace(take, path=shown / take.path.name), replace(plot, path=shown / plot.path.name)
     paper = fit(synthetic_walk(seed=CLIP_SEED), paper=True)
     figure = figure5(paper, out_dir, "demo_walk.bvh, paper mode")
     lines = [f"controlled take of {model_path.name} under {script.name}:", take.describe(), plot.describe(),
@@ -129,17 +131,23 @@ def run_demo(out_dir: Path) -> Demo:
     """Writes ``humanoid.csv`` (see ``cpgmotion simulate``), the figure-2 PNGs, the
     embedded clip's fit (see :func:`fit_embedded_clip`), a controlled take and figure 5
     (see :func:`controlled_take`) and ``summary.txt`` into ``out_dir`` (created if
-    missing)."""
+    missing): all of them or none (``cpgmotion.files.staged_folder``)."""
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    with staged_folder(out_dir) as work:
+        demo = _run_demo(work, out_dir)
+    return Demo(tuple(out_dir / path.name for path in demo.paths), demo.summary)
+
+
+def _run_demo(work: Path, out_dir: Path) -> Demo:
+    """:func:`run_demo` into the folder ``work``, naming the files in ``out_dir``."""
     spec = NetworkSpec.humanoid()
     trace = simulate(spec, DURATION)
-    csv_path = out_dir / "humanoid.csv"
+    csv_path = work / "humanoid.csv"
     with atomic_write(csv_path) as fh:
         write_theta_csv(trace, fh)
-    figure = figure2(out_dir)
-    fit_paths, fit_lines = fit_embedded_clip(out_dir)
-    take_paths, take_lines = controlled_take(out_dir, out_dir / "demo_walk.model.json")
+    figure = figure2(work)
+    fit_paths, fit_lines = fit_embedded_clip(work)
+    take_paths, take_lines = controlled_take(work, work / "demo_walk.model.json", out_dir)
     stiffness = spec.controllers()[0]["stiffness"]
     lines = [
         f"humanoid network, {DURATION:g} s at dt = {trace.dt:.6g} s, stiffness {stiffness:.4g} 1/s^2",
@@ -153,7 +161,7 @@ def run_demo(out_dir: Path) -> Demo:
         *take_lines,
     ]
     summary = "\n".join(lines) + "\n"
-    summary_path = out_dir / "summary.txt"
+    summary_path = work / "summary.txt"
     with atomic_write(summary_path) as fh:
         fh.write(summary)
     return Demo((csv_path, *figure.paths, *fit_paths, *take_paths, summary_path), summary)

@@ -11,10 +11,12 @@ from pathlib import Path
 from typing import Callable, Optional
 
 from ._native import CpgmotionError, FitProblem, Model, Motion, fit_motion, read_asf_amc, read_bvh
-from .files import atomic_write
+from .files import atomic_write, atomic_writes, number_text, read_text_input
 
 #: Optimisers of ``fit``: the core's variable projection, and the paper's comparison.
 METHODS = ("vp", "ga", "simplex", "anneal")
+#: Largest seed of the stochastic optimisers (numpy's and scipy's seeds are 32-bit).
+MAX_SEED = 2**32 - 1
 
 Progress = Callable[[int, int], None]
 
@@ -47,11 +49,13 @@ def fit(
         The paper's setting: seven hinge joints with two modes.
     roles : path of a TOML file overriding roles, optional.
     progress : callable(done, total), called after each channel.
-    seed : seed of the stochastic optimisers.
+    seed : seed of the stochastic optimisers, 0 to :data:`MAX_SEED`.
     """
     if method not in METHODS:
         raise CpgmotionError(f"unknown method '{method}' (expected one of: {', '.join(METHODS)})")
-    roles_text = None if roles is None else Path(roles).read_text(encoding="utf-8")
+    if not 0 <= seed <= MAX_SEED:
+        raise CpgmotionError(f"invalid seed {number_text(seed)} (expected a whole number from 0 to 2^32 - 1)")
+    roles_text = None if roles is None else read_text_input(Path(roles), "roles file")
     roles_path = str(roles) if roles is not None else "roles.toml"
     if method == "vp":
         return fit_motion(motion, str(harmonics), paper, roles_text, roles_path, progress)
@@ -64,17 +68,17 @@ def fit(
 def load_model(path: Path) -> Model:
     """Reads a model file; errors name the file and line (``CpgmotionError``)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise CpgmotionError(f"{path}: not a cpgmotion model: not UTF-8 text ({exc.reason})") from None
-    return Model.from_json(text, str(path))
+    return Model.from_json(read_text_input(path, "cpgmotion model"), str(path))
 
 
-def save_model(model: Model, path: Path) -> None:
-    """Writes ``model`` to ``path`` atomically (a temporary file renamed into place)."""
-    with atomic_write(Path(path)) as fh:
-        fh.write(model.to_json())
+def save_model(model: Model, path: Path, report: Optional[Path] = None) -> None:
+    """Writes ``model`` to ``path`` atomically (a temporary file renamed into place) and,
+    with ``report``, its fit report too: both or neither (``cpgmotion.files``)."""
+    outputs = [(Path(path), "w")] + ([] if report is None else [(Path(report), "w")])
+    with atomic_writes(outputs) as files:
+        files[0].write(model.to_json())
+        if report is not None:
+            files[1].write(model.report_json() + "\n")
 
 
 def save_report(model: Model, path: Path) -> None:

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from ._native import CpgmotionError, Motion, parse_script, synth_take
-from .files import atomic_write
+from ._native import Motion, parse_script, synth_take
+from .files import atomic_write, read_text_input
 from .fitting import load_model
 
 #: Tolerance of "at or after" when an event's time is compared with a frame's, s (the core's).
@@ -73,11 +73,9 @@ class Take:
 
 
 def read_script(path: Path) -> str:
-    """The text of a control script; a file that is not UTF-8 raises CpgmotionError."""
-    try:
-        return Path(path).read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise CpgmotionError(f"{path}: not a control script: not UTF-8 text ({exc.reason})") from None
+    """The text of a control script: a regular file of UTF-8 text within the input size
+    limit (``cpgmotion.files.read_text_input``), CpgmotionError otherwise."""
+    return read_text_input(Path(path), "control script")
 
 
 def synth(

@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 
 from .._native import CpgmotionError, NetworkSpec, measure_oscillation
 from ..engine import Change, Trace, simulate
-from ..files import atomic_write
+from ..files import write_files
 
 #: Seconds skipped after the start and after each change before measuring a segment.
 TRANSIENT = 4.0
@@ -132,7 +132,7 @@ def tonic_panel() -> Panel:
     return _panel("b", "tonic 1.0/1.0 to 1.2/0.8 at 15 s", NetworkSpec.single(MEASURED), 30.0, schedule)
 
 
-def _plot(panel: Panel, path: Path) -> None:
+def _plot(panel: Panel) -> Figure:
     trace = panel.trace
     fig = Figure(figsize=(9.0, 3.6), layout="constrained")
     ax = fig.add_subplot()
@@ -150,8 +150,7 @@ def _plot(panel: Panel, path: Path) -> None:
     ax.set_xlabel("time (s)")
     ax.set_ylabel("theta (rad)")
     ax.set_title(f"Figure 2{panel.key}: one default controller, {panel.title} (shaded: measured)", fontsize=10)
-    with atomic_write(path, "wb") as fh:
-        fig.savefig(fh, format="png", dpi=120)
+    return fig
 
 
 def figure2(out_dir: Path) -> Figure2:
@@ -164,9 +163,8 @@ def figure2(out_dir: Path) -> Figure2:
         ``figure2a.png`` and ``figure2b.png``.
     """
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     panels = (stiffness_panel(), tonic_panel())
     paths = (out_dir / "figure2a.png", out_dir / "figure2b.png")
-    for panel, path in zip(panels, paths):
-        _plot(panel, path)
+    write_files(out_dir, [(path, "wb", lambda fh, fig=_plot(panel): fig.savefig(fh, format="png", dpi=120))
+                          for panel, path in zip(panels, paths)])
     return Figure2(panels, paths)

@@ -16,8 +16,8 @@ from typing import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
-from .._native import Model
-from ..files import atomic_write
+from .._native import CpgmotionError, Model
+from ..files import write_files
 from ..fitting import fit, read_clip
 
 #: The joints shown, by role.
@@ -81,8 +81,6 @@ def _rms(model: Model, channel: int) -> float:
 
 def _plot_joint(ax, role: str, paper: Model, auto: Model) -> Joint:
     c = auto.role_channel(role)
-    if c is None:
-        raise ValueError(f"the clip has no {role} joint")
     k = float(auto.unit_factors[c])
     period = auto.period
     p = auto.mean_cycles.shape[0]
@@ -117,20 +115,22 @@ def figure3(clips: Sequence[Path], out_dir: Path) -> Figure3:
         Per clip, the errors shown, and the paths written.
     """
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    panels, paths = [], []
+    panels, paths, figures = [], [], []
     for clip in clips:
         clip = Path(clip)
         motion = read_clip(clip)
         paper, auto = fit(motion, paper=True), fit(motion)
+        missing = [role for role in ROLES if auto.role_channel(role) is None]
+        if missing:
+            raise CpgmotionError(f"{clip}: figure 3 needs a clip with {', '.join(missing)} (the skeleton has no such joint)")
         fig = Figure(figsize=(11.0, 4.2), layout="constrained")
         axes = fig.subplots(1, len(ROLES))
         joints = tuple(_plot_joint(ax, role, paper, auto) for ax, role in zip(axes, ROLES))
         fig.suptitle(f"Figure 3: {clip.name}, period {auto.period:.3f} s: waveforms before and after conversion",
                      fontsize=11)
-        path = out_dir / f"figure3_{clip.stem}.png"
-        with atomic_write(path, "wb") as fh:
-            fig.savefig(fh, format="png", dpi=110)
         panels.append(Clip(clip.name, auto.period, joints))
-        paths.append(path)
+        paths.append(out_dir / f"figure3_{clip.stem}.png")
+        figures.append(fig)
+    write_files(out_dir, [(path, "wb", lambda fh, fig=fig: fig.savefig(fh, format="png", dpi=110))
+                          for path, fig in zip(paths, figures)])
     return Figure3(tuple(panels), tuple(paths))

@@ -23,7 +23,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .._native import CpgmotionError, Model, Player
-from ..files import atomic_write
+from ..files import write_files
 from ..fitting import load_model
 
 #: The channels shown, by role (each joint's main channel).
@@ -173,7 +173,7 @@ def play_panel(model: Model, key: str, group: str, tonic: tuple[float, float]) -
 COLOURS = {"hip_l": "tab:blue", "hip_r": "tab:orange", "knee_l": "tab:blue", "knee_r": "tab:orange"}
 
 
-def _plot(panel: Panel, title: str, path: Path) -> None:
+def _plot(panel: Panel, title: str) -> Figure:
     fig = Figure(figsize=(10.0, 6.0), layout="constrained")
     axes = fig.subplots(2, 1, sharex=True)
     for ax, joint in zip(axes, ("hip", "knee")):
@@ -200,8 +200,7 @@ def _plot(panel: Panel, title: str, path: Path) -> None:
     c1, c2 = panel.tonic
     fig.suptitle(f"Figure 5{panel.key}: {title}: tonic at the {panel.group} 1.0/1.0 -> {c1:g}/{c2:g} at "
                  f"{panel.change_time:.2f} s (after {STEADY_CYCLES} cycles; shaded: measured)", fontsize=10)
-    with atomic_write(path, "wb") as fh:
-        fig.savefig(fh, format="png", dpi=110)
+    return fig
 
 
 def figure5(model: Union[Model, Path, str], out_dir: Path, name: Optional[str] = None) -> Figure5:
@@ -218,13 +217,9 @@ def figure5(model: Union[Model, Path, str], out_dir: Path, name: Optional[str] =
     if not isinstance(model, Model):
         model = load_model(Path(model))
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     title = name or model.source_file or "model"
-    panels, paths = [], []
-    for key, group, tonic in PANELS:
-        panel = play_panel(model, key, group, tonic)
-        path = out_dir / f"figure5{key}.png"
-        _plot(panel, title, path)
-        panels.append(panel)
-        paths.append(path)
+    panels = [play_panel(model, key, group, tonic) for key, group, tonic in PANELS]
+    paths = [out_dir / f"figure5{key}.png" for key, _, _ in PANELS]
+    write_files(out_dir, [(path, "wb", lambda fh, fig=_plot(panel, title): fig.savefig(fh, format="png", dpi=110))
+                          for panel, path in zip(panels, paths)])
     return Figure5(tuple(panels), tuple(paths), mode_note(model))
