@@ -124,6 +124,15 @@ def test_a_fifo_output_is_streamed_into_and_stays_a_fifo(tmp_path, walk):
     assert temporaries(tmp_path) == []
 
 
+def test_a_link_to_the_standard_output_pipe_streams_into_the_pipe(tmp_path):
+    link = tmp_path / "stdout"
+    link.symlink_to("/proc/self/fd/1")  # as /dev/stdout is; resolving it names no file
+    result = cli(*SIMULATE, "--out", link)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith("t,theta_hip_l,") and len(result.stdout.splitlines()) == 482
+    assert link.is_symlink() and sorted(tmp_path.iterdir()) == [link]
+
+
 def test_a_symlink_output_writes_its_target_and_stays_a_link(tmp_path):
     target = tmp_path / "real" / "run.csv"
     target.parent.mkdir()
@@ -210,7 +219,7 @@ def test_a_signal_mid_write_removes_the_temporary_file(tmp_path, signum):
     _, stderr = process.communicate(timeout=60)
     assert process.returncode == 128 + signum, stderr
     assert "Traceback" not in stderr
-    assert stderr.splitlines() == [f"error: stopped by {signal.Signals(signum).name}; no output was replaced"]
+    assert stderr.splitlines() == [f"error: stopped by {signal.Signals(signum).name} (temporary files removed)"]
     assert temporaries(tmp_path) == [] and snapshot(out) == before
 
 
@@ -354,7 +363,6 @@ def test_option_values_out_of_range_are_one_line(tmp_path, walk, args, named):
         (["compare-optimisers", "CLIP", "--seeds", str(10**300)], "--seeds 1e+300"),
         (["compare-optimisers", "CLIP", "--harmonics", str(-(10**300))], "--harmonics -1e+300"),
         (["figure", str(10**300)], "no figure 1e+300"),
-        (["view", "--port", str(10**300), "--no-open"], "--port 1e+300"),
     ],
 )
 def test_numbers_in_messages_are_short(tmp_path, walk, args, shown):

@@ -326,8 +326,6 @@ def view_command(
 
     if len(files or []) > 2:
         raise OptionError(f"view takes at most two files (a clip or model, and one to blend with), got {len(files)}")
-    if not 0 <= port <= 65535:
-        raise OptionError(f"invalid --port {number_text(port)} (expected 0 to 65535)")
     serve(files or [], port, open_browser=not no_open)
 
 
@@ -373,7 +371,7 @@ def main() -> None:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     except Terminated as exc:
-        print(f"error: stopped by {exc}; no output was replaced", file=sys.stderr)
+        print(f"error: stopped by {exc} (temporary files removed)", file=sys.stderr)
         sys.exit(128 + exc.signum)
 
 

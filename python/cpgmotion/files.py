@@ -94,15 +94,16 @@ def check_output(path: Path) -> Output:
     Raises FileError (one line naming ``path``) otherwise; writes nothing.
     """
     named = Path(path)
-    target = Path(os.path.realpath(named))
     try:
-        mode = os.stat(target).st_mode
+        mode = os.stat(named).st_mode
     except FileNotFoundError:
         mode = None
     except OSError as exc:
         raise FileError(f"{named}: cannot be written: {exc.strerror or exc}") from None
     if mode is not None and (stat.S_ISCHR(mode) or stat.S_ISFIFO(mode)):
-        return Output(named, target, True)
+        # Opened by the name given: /dev/stdout's target (/proc/self/fd/1) may be a pipe.
+        return Output(named, named, True)
+    target = Path(os.path.realpath(named))
     if mode is not None and not stat.S_ISREG(mode):
         raise FileError(f"{named}: cannot be written: {_kind(mode)}, not a regular file, character device or FIFO")
     if not target.parent.is_dir():
@@ -153,8 +154,11 @@ def atomic_writes(outputs: Sequence[tuple[Path, Mode]]) -> Iterator[list[IO]]:
             encoding = None if "b" in mode else "utf-8"
             if output.stream:
                 # No O_CREAT, no O_TRUNC: a device or FIFO is written into, never replaced.
-                fh = os.fdopen(os.open(output.path, os.O_WRONLY), mode, encoding=encoding)
-                opened.append((output, fh, None))
+                try:
+                    fd = os.open(output.path, os.O_WRONLY)
+                except OSError as exc:
+                    raise FileError(f"{output.named}: cannot be written: {exc.strerror or exc}") from None
+                opened.append((output, os.fdopen(fd, mode, encoding=encoding), None))
                 continue
             # Signals wait until the temporary file is on the list that the clean-up removes.
             with _signals_deferred():
@@ -175,10 +179,11 @@ def atomic_writes(outputs: Sequence[tuple[Path, Mode]]) -> Iterator[list[IO]]:
             raise FileError(f"{names}: cannot be written: {exc.strerror or exc}") from None
         umask = os.umask(0)
         os.umask(umask)
-        for output, _, tmp in opened:
-            if tmp is not None:
-                os.chmod(tmp, 0o666 & ~umask)
-                os.replace(tmp, output.path)
+        with _signals_deferred():  # the renames are not interrupted half way
+            for output, _, tmp in opened:
+                if tmp is not None:
+                    os.chmod(tmp, 0o666 & ~umask)
+                    os.replace(tmp, output.path)
     except BaseException:
         for _, fh, tmp in opened:
             with contextlib.suppress(OSError):

@@ -8,6 +8,8 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..files import read_text_input
+
 
 @dataclass(frozen=True)
 class CriterionResult:
@@ -24,9 +26,9 @@ def criterion_results(folder: Path) -> list[CriterionResult]:
     """Every benchmark under criterion's output ``folder`` (its ``new`` estimates), by name."""
     out = []
     for meta in sorted(folder.glob("**/new/benchmark.json")):
-        estimates = json.loads((meta.parent / "estimates.json").read_text(encoding="utf-8"))["median"]
+        estimates = json.loads(read_text_input(meta.parent / "estimates.json", "criterion estimate"))["median"]
         interval = estimates["confidence_interval"]
-        out.append(CriterionResult(json.loads(meta.read_text(encoding="utf-8"))["full_id"],
+        out.append(CriterionResult(json.loads(read_text_input(meta, "criterion benchmark"))["full_id"],
                                    estimates["point_estimate"] * 1e-9, interval["lower_bound"] * 1e-9,
                                    interval["upper_bound"] * 1e-9))
     return out
@@ -34,4 +36,4 @@ def criterion_results(folder: Path) -> list[CriterionResult]:
 
 def read_json(path: Path) -> dict | None:
     """A bench's JSON output, or None when that bench did not run (no file)."""
-    return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
+    return json.loads(read_text_input(path, "bench result")) if path.is_file() else None

@@ -10,6 +10,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from ..bench import provenance
+from ..files import atomic_write, read_text_input
 from . import experiments as ex
 from . import plots
 from .measured import CriterionResult
@@ -210,14 +211,15 @@ README_START, README_END = "<!-- benchmarks:headline:start -->", "<!-- benchmark
 def update_readme(evaluation: Evaluation, readme: Path, report_link: str) -> None:
     """Replaces the README's headline table (between :data:`README_START` and
     :data:`README_END`) by this evaluation's, with its provenance and a link to the rest."""
-    text = readme.read_text(encoding="utf-8")
+    text = read_text_input(readme, "README")
     if README_START not in text or README_END not in text:
         raise ValueError(f"{readme}: no {README_START} ... {README_END} section to update")
     head, rest = text.split(README_START, 1)
     _, tail = rest.split(README_END, 1)
     body = [README_START, provenance() + f" All the tables and figures: [{report_link}]({report_link}).", "",
             *headline_table(evaluation.headline), README_END]
-    readme.write_text(head + "\n".join(body) + tail, encoding="utf-8")
+    with atomic_write(readme) as fh:
+        fh.write(head + "\n".join(body) + tail)
 
 
 def write(evaluation: Evaluation, out: Path, criterion: list[CriterionResult] = (), web: dict | None = None,
@@ -291,4 +293,5 @@ def write(evaluation: Evaluation, out: Path, criterion: list[CriterionResult] = 
         "- Naive playback and Fourier playback have no state, so a push cannot act on them.",
         "",
     ]
-    out.write_text("\n".join(lines), encoding="utf-8")
+    with atomic_write(out) as fh:
+        fh.write("\n".join(lines))
