@@ -223,6 +223,33 @@ def test_a_signal_mid_write_removes_the_temporary_file(tmp_path, signum):
     assert temporaries(tmp_path) == [] and snapshot(out) == before
 
 
+RACE = """
+import os, signal, sys, tempfile
+from cpgmotion import files
+
+made = tempfile.mkstemp
+def make_then_signal(*args, **kwargs):  # the signal lands before the file is noted
+    result = made(*args, **kwargs)
+    os.kill(os.getpid(), signal.SIGTERM)
+    return result
+tempfile.mkstemp = make_then_signal
+files.stop_on_signals()
+try:
+    with files.atomic_write(sys.argv[1]) as fh:
+        fh.write("never")
+except files.Stopped:
+    sys.exit(3)
+"""
+
+
+def test_a_signal_as_the_temporary_file_is_made_waits_until_it_is_noted(tmp_path):
+    out = tmp_path / "run.csv"
+    before = existing(out)
+    result = subprocess.run([sys.executable, "-c", RACE, str(out)], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 3, result.stderr
+    assert temporaries(tmp_path) == [] and snapshot(out) == before
+
+
 def test_a_signal_during_the_demo_leaves_no_folder(tmp_path):
     out = tmp_path / "out"
     process = start("demo", "--out", out)
@@ -381,6 +408,14 @@ def test_figure_3_with_a_bad_clip_leaves_no_folder(tmp_path, walk):
     bad.write_text("HIERARCHY\nROOT\n")
     out = tmp_path / "out" / "figures"
     assert_refused(cli("figure", "3", clip, bad, "--out", out), str(bad))
+    assert sorted(tmp_path.iterdir()) == [bad]
+
+
+def test_figure_5_with_a_bad_model_leaves_no_folder(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "cpgmotion-model", "version": 1}')
+    out = tmp_path / "out"
+    assert_refused(cli("figure", "5", bad, "--out", out), str(bad))
     assert sorted(tmp_path.iterdir()) == [bad]
 
 

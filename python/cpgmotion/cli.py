@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import signal
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -25,11 +24,13 @@ from rich.table import Table
 from ._native import DEFAULT_DT, CpgmotionError, NetworkSpec
 from .engine import simulate
 from .files import (
+    Stopped,
     atomic_write,
     check_output_folder,
     check_outputs,
     number_text,
     read_text_input,
+    stop_on_signals,
     write_theta_csv,
 )
 
@@ -344,33 +345,15 @@ def demo_command(
         print(f"wrote {path}")
 
 
-class Terminated(BaseException):
-    """SIGTERM or SIGHUP, raised where the command is so that every ``with`` on the way
-    out removes its temporary files (a BaseException, as KeyboardInterrupt, so that no
-    ``except Exception`` swallows it)."""
-
-    def __init__(self, signum: int) -> None:
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-def _terminate(signum: int, _frame) -> None:
-    # A second signal must not interrupt the clean-up of the first.
-    for other in (signal.SIGTERM, signal.SIGHUP):
-        signal.signal(other, signal.SIG_IGN)
-    raise Terminated(signum)
-
-
 def main() -> None:
     """Entry point of the ``cpgmotion`` script."""
-    for signum in (signal.SIGTERM, signal.SIGHUP):
-        signal.signal(signum, _terminate)
+    stop_on_signals()
     try:
         app()
     except (CpgmotionError, OptionError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
-    except Terminated as exc:
+    except Stopped as exc:
         print(f"error: stopped by {exc} (temporary files removed)", file=sys.stderr)
         sys.exit(128 + exc.signum)
 

@@ -126,15 +126,58 @@ def check_outputs(paths: Sequence[Path | None]) -> list[Output]:
     return outputs
 
 
+class Stopped(BaseException):
+    """SIGTERM or SIGHUP (see :func:`stop_on_signals`): a BaseException, as
+    KeyboardInterrupt, so that no ``except Exception`` swallows it on its way out."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+#: Depth of the steps that a signal must not cut, and the signal that came during one.
+_uninterruptible = 0
+_pending: list[int] = []
+
+
+def _raise_stop(signum: int) -> None:
+    if signum == signal.SIGINT:
+        raise KeyboardInterrupt
+    for other in (signal.SIGTERM, signal.SIGHUP):  # a second one must not cut the clean-up
+        signal.signal(other, signal.SIG_IGN)
+    raise Stopped(signum)
+
+
+def _on_signal(signum: int, _frame) -> None:
+    if _uninterruptible:
+        _pending.append(signum)
+    else:
+        _raise_stop(signum)
+
+
+def stop_on_signals() -> None:
+    """Makes SIGTERM and SIGHUP raise :class:`Stopped` (SIGINT KeyboardInterrupt, as
+    before) where the main thread is, so that every ``with`` of :func:`atomic_writes`
+    on the way out removes its temporary files; inside the two steps that must not be
+    cut (creating a temporary file and noting it for the clean-up; the renames) the
+    signal waits until the step ends."""
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, _on_signal)
+
+
 @contextmanager
 def _signals_deferred() -> Iterator[None]:
-    """Blocks the signals that stop a command (their handlers run once the block ends)."""
-    stopping = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, stopping)
+    """A step that the handlers of :func:`stop_on_signals` do not cut (they act after it)."""
+    global _uninterruptible
+    _uninterruptible += 1
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        _uninterruptible -= 1
+        if not _uninterruptible and _pending:
+            signum = _pending[0]
+            _pending.clear()
+            _raise_stop(signum)
 
 
 @contextmanager
@@ -266,8 +309,9 @@ def staged_folder(path: Path) -> Iterator[Path]:
                 if output.stream:
                     raise FileError(f"{output.named}: cannot be written: {_kind(os.stat(output.path).st_mode)} "
                                     "in the output folder")
-            for name, output in zip(names, outputs):
-                os.replace(work / name, output.path)
+            with _signals_deferred():
+                for name, output in zip(names, outputs):
+                    os.replace(work / name, output.path)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
