@@ -316,12 +316,10 @@ def staged_folder(path: Path) -> Iterator[Path]:
         shutil.rmtree(work, ignore_errors=True)
 
 
-def number_text(value: int | float) -> str:
-    """A number as messages show it: whole numbers of up to 15 digits as they are, others
-    in the shortest form (``1e+308``, never hundreds of digits)."""
-    if isinstance(value, int) and abs(value) < 10**15:
-        return str(value)
-    return f"{value:.6g}" if isinstance(value, int) else repr(float(value))
+def number_text(value: int) -> str:
+    """A whole number as messages show it: up to 15 digits as it is, longer ones in short
+    form (``1e+300``, never hundreds of digits)."""
+    return str(value) if abs(value) < 10**15 else f"{value:.6g}"
 
 
 def write_theta_csv(trace: Trace, out: IO[str]) -> None:
