@@ -32,6 +32,7 @@ from .engine import Trace
 
 #: Largest text input read (a roles file, a control script, a model file), bytes (64 MiB).
 INPUT_SIZE_LIMIT = 64 * 2**20
+_MIB = INPUT_SIZE_LIMIT // 2**20
 
 Mode = Literal["w", "wb"]
 
@@ -66,12 +67,12 @@ def read_text_input(path: Path, what: str) -> str:
             if not stat.S_ISREG(opened.st_mode):
                 raise CpgmotionError(f"{path}: not a {what}: {_kind(opened.st_mode)}, not a regular file")
             if opened.st_size > INPUT_SIZE_LIMIT:
-                raise CpgmotionError(f"{path}: {opened.st_size} bytes, more than the limit of {INPUT_SIZE_LIMIT} (64 MiB)")
+                raise CpgmotionError(f"{path}: {opened.st_size} bytes, more than the limit of {INPUT_SIZE_LIMIT} ({_MIB} MiB)")
             data = fh.read(INPUT_SIZE_LIMIT + 1)
     except OSError as exc:
         raise CpgmotionError(f"{path}: {exc.strerror or exc}") from None
     if len(data) > INPUT_SIZE_LIMIT:
-        raise CpgmotionError(f"{path}: more than the limit of {INPUT_SIZE_LIMIT} bytes (64 MiB)")
+        raise CpgmotionError(f"{path}: more than the limit of {INPUT_SIZE_LIMIT} bytes ({_MIB} MiB)")
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
