@@ -92,9 +92,11 @@ SIMULATE = ("simulate", "--stiffness", "40", "--duration", "1")
 # --- outputs that are not regular files --------------------------------------------------
 
 
-def test_a_character_device_output_is_written_into_not_replaced(tmp_path):
+@pytest.mark.parametrize("command", ["simulate", "synth"])
+def test_a_character_device_output_is_written_into_not_replaced(tmp_path, walk, command):
     device = char_device(tmp_path / "null", 3)
-    result = cli(*SIMULATE, "--out", device)
+    args = [*SIMULATE, "--out"] if command == "simulate" else ["synth", walk[1], "--duration", "1", "-o"]
+    result = cli(*args, device)
     assert result.returncode == 0, result.stderr
     assert stat.S_ISCHR(device.lstat().st_mode) and device.lstat().st_rdev == os.makedev(1, 3)
     assert temporaries(tmp_path) == []
