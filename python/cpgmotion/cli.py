@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -327,6 +328,9 @@ def view_command(
 
     if len(files or []) > 2:
         raise OptionError(f"view takes at most two files (a clip or model, and one to blend with), got {len(files)}")
+    # The viewer writes no file: SIGTERM and SIGHUP end it as they end any server.
+    for signum in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_DFL)
     serve(files or [], port, open_browser=not no_open)
 
 
