@@ -39,7 +39,7 @@ fn a_saved_model_loads_identical_with_identical_output() {
     assert_eq!(loaded.to_json(), text, "saving again gives the same bytes");
     let v: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["format"], "cpgmotion-model");
-    assert_eq!(v["version"], 3);
+    assert_eq!(v["version"], 4);
     assert_eq!(v["channels"].as_array().unwrap().len(), 3 * model.skeleton.joints.len() + 4);
 }
 
@@ -86,8 +86,8 @@ fn malformed_model_files_give_clear_errors() {
     }
     let cases: Vec<(Edit, &str)> = vec![
         (
-            Box::new(|v| v["version"] = 4.into()),
-            "version: unsupported version 4 (this cpgmotion reads versions 1 to 3)",
+            Box::new(|v| v["version"] = 5.into()),
+            "version: unsupported version 5 (this cpgmotion reads versions 1 to 4)",
         ),
         (Box::new(|v| v["version"] = "one".into()), "version: missing or not a whole number"),
         (Box::new(|v| v["format"] = "something-else".into()), "format: `something-else` is not `cpgmotion-model`"),

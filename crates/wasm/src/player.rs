@@ -122,8 +122,8 @@ impl Player {
     pub fn world_positions_of(&self, ch: f64) -> Fallible<Vec<f64>> {
         let ch = self.character(ch)?;
         let skeleton = &self.inner.model().skeleton;
-        let root = self.inner.root_position(ch);
-        Ok(pose::world_positions(skeleton, root, self.inner.rotations(ch)).into_iter().flatten().collect())
+        let translation = |j| self.inner.translation(ch, j);
+        Ok(pose::world_positions(skeleton, translation, self.inner.rotations(ch)).into_iter().flatten().collect())
     }
 }
 

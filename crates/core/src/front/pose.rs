@@ -5,15 +5,19 @@ use crate::mocap::Skeleton;
 use glam::{DQuat, DVec3};
 
 /// Every joint's world position, shape (n_joints,) of xyz in file units, for the local
-/// `rotations` (shape (n_joints,)) and the root's position `root`, with the conventions of
-/// [`crate::mocap::kinematics`] and of the player's takes: the root at `root`, every other
-/// joint at its offset in its parent's frame.
-pub fn world_positions(skeleton: &Skeleton, root: DVec3, rotations: &[DQuat]) -> Vec<[f64; 3]> {
+/// `rotations` (shape (n_joints,)) and the local `translation` of each joint (e.g.
+/// [`crate::player::Player::translation`]), with the conventions of
+/// [`crate::mocap::kinematics`] and of the player's takes.
+pub fn world_positions(
+    skeleton: &Skeleton,
+    translation: impl Fn(usize) -> DVec3,
+    rotations: &[DQuat],
+) -> Vec<[f64; 3]> {
     let mut world: Vec<(DVec3, DQuat)> = Vec::with_capacity(skeleton.joints.len());
-    for (joint, &q) in skeleton.joints.iter().zip(rotations) {
+    for (j, (joint, &q)) in skeleton.joints.iter().zip(rotations).enumerate() {
         world.push(match joint.parent {
-            None => (root, q),
-            Some(p) => (world[p].0 + world[p].1 * DVec3::from_array(joint.offset), world[p].1 * q),
+            None => (translation(j), q),
+            Some(p) => (world[p].0 + world[p].1 * translation(j), world[p].1 * q),
         });
     }
     world.into_iter().map(|(t, _)| t.to_array()).collect()
@@ -38,7 +42,7 @@ mod tests {
             .map(|j| kinematics::local_transform(s, j, &row[starts[j]..starts[j] + s.joints[j].channels.len()]))
             .collect();
         let rotations: Vec<DQuat> = local.iter().map(|l| l.1).collect();
-        let got = world_positions(s, local[0].0, &rotations);
+        let got = world_positions(s, |j| local[j].0, &rotations);
         let want = kinematics::world_positions(&walk, f);
         assert_eq!(got.len(), want.len());
         for (a, b) in got.iter().zip(&want) {

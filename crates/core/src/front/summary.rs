@@ -33,7 +33,8 @@ impl Summary {
     }
 
     /// One JSON object: fps, frames, duration, joints, roles (role -> joint), t_pose,
-    /// segment [start, end] s, period s, cycles, periodicity, cyclic, reason.
+    /// segment [start, end] s, period s, cycles, periodicity, cyclic, reason,
+    /// travel_joint (name), in_place.
     pub fn to_json(&self) -> String {
         let i = &self.inspection;
         let view = View {
@@ -49,6 +50,8 @@ impl Summary {
             periodicity: i.periodicity,
             cyclic: i.cyclic,
             reason: &i.reason,
+            travel_joint: &i.travel_joint,
+            in_place: i.in_place,
         };
         serde_json::to_string(&view).expect("a summary always serialises")
     }
@@ -69,6 +72,8 @@ struct View<'a> {
     periodicity: f64,
     cyclic: bool,
     reason: &'a str,
+    travel_joint: &'a str,
+    in_place: bool,
 }
 
 /// Roles as a JSON object keeping role order.
@@ -110,6 +115,8 @@ mod tests {
             "periodicity",
             "cyclic",
             "reason",
+            "travel_joint",
+            "in_place",
         ];
         let at: Vec<usize> = keys.iter().map(|k| json.find(&format!("\"{k}\":")).unwrap()).collect();
         assert!(at.windows(2).all(|w| w[0] < w[1]), "{json}");

@@ -58,10 +58,18 @@ pub struct Model {
     pub period: f64,
     /// The network's period at the calibrated stiffness, s.
     pub network_period: f64,
-    /// Each joint's mean local rotation (the root's without heading), shape (n_joints,).
+    /// Each joint's mean local rotation (the travel joint's in the world, without
+    /// heading), shape (n_joints,).
     pub mean_rotations: Vec<DQuat>,
     /// Where the clip's root starts and which way it travels.
     pub root_frame: crate::signals::RootFrame,
+    /// The joint that carries the clip's translation: the root signals and the played
+    /// root position are its (the skeleton's root, or the first moving joint below a
+    /// static one).
+    pub travel_joint: usize,
+    /// The local translation each other joint with position channels holds in a take
+    /// (file units), `None` for the joints without, shape (n_joints,).
+    pub held_translations: Vec<Option<[f64; 3]>>,
     /// Controller angles over one steady cycle, shape (P, n_controllers), rad.
     pub cycle_theta: Vec<f64>,
     /// Controller velocities over one steady cycle, shape (P, n_controllers), rad/s.
@@ -108,6 +116,8 @@ impl Model {
             network_period: problem.calibration.period,
             mean_rotations: a.signals.mean_rotations.clone(),
             root_frame: a.signals.root_frame,
+            travel_joint: a.signals.travel_joint,
+            held_translations: a.signals.held_translations.clone(),
             cycle_theta: problem.cycle.theta.clone(),
             cycle_dtheta: problem.cycle.dtheta.clone(),
             channels,

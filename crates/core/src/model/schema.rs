@@ -21,10 +21,11 @@ use std::collections::BTreeMap;
 /// The `format` field of every model file.
 pub const FORMAT: &str = "cpgmotion-model";
 /// The schema version this build writes and reads.
-pub const VERSION: u64 = 3;
+pub const VERSION: u64 = 4;
 
 /// The oldest version this build reads (version 1 had no `angle_weight`, versions 1
-/// and 2 no `damping_weight`).
+/// and 2 no `damping_weight`, versions 1 to 3 no `root.joint` and `held_positions`:
+/// their travel joint is the root and they hold no positions).
 pub const OLDEST_VERSION: u64 = 1;
 
 #[derive(Serialize, Deserialize)]
@@ -39,6 +40,9 @@ struct File {
     cycle: CycleRecord,
     mean_rotations: Vec<[f64; 4]>,
     root: RootRecord,
+    /// Absent before version 4.
+    #[serde(default)]
+    held_positions: BTreeMap<String, [f64; 3]>,
     channels: Vec<ChannelRecord>,
     report: ReportRecord,
 }
@@ -122,6 +126,9 @@ struct CycleRecord {
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RootRecord {
+    /// The travel joint's name; absent before version 4 (the root).
+    #[serde(default)]
+    joint: Option<String>,
     start_yaw: f64,
     travel_yaw: f64,
     start: [f64; 3],
@@ -303,10 +310,17 @@ pub fn to_json(model: &Model) -> String {
         },
         mean_rotations: model.mean_rotations.iter().map(|q| q.to_array()).collect(),
         root: RootRecord {
+            joint: Some(model.skeleton.joints[model.travel_joint].name.clone()),
             start_yaw: model.root_frame.start_yaw,
             travel_yaw: model.root_frame.travel_yaw,
             start: model.root_frame.start,
         },
+        held_positions: model
+            .held_translations
+            .iter()
+            .zip(&model.skeleton.joints)
+            .filter_map(|(t, j)| t.map(|t| (j.name.clone(), t)))
+            .collect(),
         channels: model
             .channels
             .iter()
@@ -404,6 +418,19 @@ fn from_file(f: File) -> Result<Model> {
         joints.push(Joint { name: j.name.clone(), parent, offset: j.offset, channels, end_site: j.end_site });
     }
     let skeleton = Skeleton { joints };
+    let travel_joint = match &f.root.joint {
+        None => 0,
+        Some(name) => skeleton
+            .index_of(name)
+            .ok_or_else(|| invalid("root.joint", format!("no joint `{}`", name.escape_debug())))?,
+    };
+    let mut held_translations = vec![None; skeleton.joints.len()];
+    for (name, &t) in &f.held_positions {
+        let j = skeleton
+            .index_of(name)
+            .ok_or_else(|| invalid("held_positions", format!("no joint `{}`", name.escape_debug())))?;
+        held_translations[j] = Some(t);
+    }
     let mut roles = RoleMap::new();
     for (role, joint) in &f.roles {
         let r = Role::parse(role).ok_or_else(|| invalid("roles", format!("unknown role `{}`", role.escape_debug())))?;
@@ -545,6 +572,8 @@ fn from_file(f: File) -> Result<Model> {
             travel_yaw: f.root.travel_yaw,
             start: f.root.start,
         },
+        travel_joint,
+        held_translations,
         cycle_theta,
         cycle_dtheta,
         channels,
@@ -567,6 +596,27 @@ fn positive(field: &str, value: f64) -> Result<()> {
     } else {
         Err(invalid(field, format!("{value} must be > 0")))
     }
+}
+
+/// The travel joint is a joint, and what the others hold is finite and theirs.
+fn validate_positions(m: &Model) -> Result<()> {
+    let joints = &m.skeleton.joints;
+    if m.travel_joint >= joints.len() {
+        return Err(invalid("root.joint", format!("joint {} of {}", m.travel_joint, joints.len())));
+    }
+    if m.held_translations.len() != joints.len() {
+        let n = m.held_translations.len();
+        return Err(invalid("held_positions", format!("{n} entries for {} joints", joints.len())));
+    }
+    for (j, t) in m.held_translations.iter().enumerate() {
+        let Some(t) = t else { continue };
+        let field = format!("held_positions ({})", joints[j].name.escape_debug());
+        if j == m.travel_joint {
+            return Err(invalid(&field, "the travel joint's position is played, not held"));
+        }
+        t.iter().try_for_each(|&v| finite(&field, v))?;
+    }
+    Ok(())
 }
 
 /// The consistency a model must have: the channels are the skeleton's (three per joint,
@@ -599,6 +649,7 @@ pub fn validate(m: &Model) -> Result<()> {
     }
     let r = &m.root_frame;
     [r.start_yaw, r.travel_yaw].into_iter().chain(r.start).try_for_each(|v| finite("root", v))?;
+    validate_positions(m)?;
     let p = m.phase_samples();
     for (field, values) in [("cycle.theta", &m.cycle_theta), ("cycle.dtheta", &m.cycle_dtheta)] {
         if values.len() != p * n || p == 0 {

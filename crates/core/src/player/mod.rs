@@ -21,7 +21,9 @@
 //!
 //! Root motion: forward progress is the forward-speed channel times s (so the stride
 //! length stays the captured one), the heading the integral of the heading-rate channel
-//! times s; height and sway come from their channels.
+//! times s; height and sway come from their channels. They move the model's travel joint
+//! (the clip's root, or the joint below a static root that carried the capture's
+//! translation), in the world, then in its parent's frame.
 
 pub mod character;
 pub mod compensation;
@@ -126,6 +128,14 @@ fn check_same_rig(a: &Model, b: &Model) -> Result<()> {
         return Err(Error::Invalid(
             "the two models have different networks: a blend needs the same controllers".into(),
         ));
+    }
+    if a.travel_joint != b.travel_joint {
+        let name = |m: &Model| m.skeleton.joints[m.travel_joint].name.clone();
+        return Err(Error::Invalid(format!(
+            "the two models travel in different joints ({} and {}): a blend needs the same",
+            name(a),
+            name(b)
+        )));
     }
     Ok(())
 }
@@ -554,8 +564,13 @@ impl Player {
         advance_root(&mut yaw, &mut path, c.velocity, velocity, partial, travel_yaw);
         let travel = yaw + travel_yaw;
         let (sin, cos) = (math::sin(travel), math::cos(travel));
-        self.root_positions[ch] = DVec3::new(path[0] + sway * cos, height, path[1] - sway * sin);
-        rotations[0] = yaw_rotation(yaw) * rotations[0];
+        let position = DVec3::new(path[0] + sway * cos, height, path[1] - sway * sin);
+        let travel = a.model.travel_joint;
+        rotations[travel] = yaw_rotation(yaw) * rotations[travel];
+        self.root_positions[ch] = match a.travel_parent {
+            None => position,
+            Some(parent) => in_parent_frame(parent, position, &mut rotations[travel]),
+        };
         Ok(())
     }
 
@@ -568,12 +583,27 @@ impl Player {
         &self.rotations[ch * n..(ch + 1) * n]
     }
 
-    /// The root position of character `ch`, file units.
+    /// The root position of character `ch`, file units: the translation of the model's
+    /// travel joint in its parent's frame (the root's in the world).
     ///
     /// # Panics
     /// If `ch` is not below [`n_characters`](Self::n_characters).
     pub fn root_position(&self, ch: usize) -> DVec3 {
         self.root_positions[ch]
+    }
+
+    /// The local translation of joint `j` of character `ch`, file units: the root
+    /// position for the travel joint, the held translation or offset for the others.
+    ///
+    /// # Panics
+    /// If `ch` is not below [`n_characters`](Self::n_characters) or `j` not a joint.
+    pub fn translation(&self, ch: usize, j: usize) -> DVec3 {
+        let rig = &self.rigs[0];
+        if j == rig.model.travel_joint {
+            self.root_positions[ch]
+        } else {
+            rig.translations[j]
+        }
     }
 
     /// Every channel's output of character `ch` (model units), shape (channels,).
@@ -594,6 +624,14 @@ impl Player {
 /// The rotation joint `j` of `rig` oscillates about: its mean, or its fixed rotation.
 fn mean_rotation(rig: &Rig, j: usize) -> DQuat {
     rig.constant_rotations[j].unwrap_or(rig.mean_rotations[j])
+}
+
+/// `position` and `rotation` (of the travel joint, in the world) in the frame of its
+/// parent, whose world transform is `parent`: returns the position, turns the rotation.
+fn in_parent_frame(parent: (DVec3, DQuat), position: DVec3, rotation: &mut DQuat) -> DVec3 {
+    let inverse = parent.1.inverse();
+    *rotation = inverse * *rotation;
+    inverse * (position - parent.0)
 }
 
 /// Rotation by `yaw` rad about the up axis (Y).

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::math;
 use crate::mocap::roles::Role;
 use crate::model::Model;
-use glam::DQuat;
+use glam::{DQuat, DVec3};
 
 /// Most controllers a played model may have (the player keeps their states on the stack).
 pub const MAX_CONTROLLERS: usize = 32;
@@ -43,6 +43,13 @@ pub struct Rig {
     pub constant_rotations: Vec<Option<DQuat>>,
     /// The other joints with their mean rotations, laid out to be posed four at a time.
     pub joint_lanes: JointLanes,
+    /// Each joint's local translation in a take: its held one or its offset (the travel
+    /// joint's is played instead), shape (n_joints,), file units.
+    pub translations: Vec<DVec3>,
+    /// The world transform of the travel joint's parent (its ancestors hold still), to
+    /// take the played root from the world into that frame; `None` when the travel joint
+    /// is the root.
+    pub travel_parent: Option<(DVec3, DQuat)>,
 }
 
 /// Index of the first root channel (after three per joint).
@@ -105,7 +112,23 @@ impl Rig {
         let root = root_channels(model.skeleton.joints.len());
         let moving: Vec<usize> = (0..constant_rotations.len()).filter(|&j| constant_rotations[j].is_none()).collect();
         let compensation = measure_compensation(&model.network, &model.start_state, model.network_period, &main)?;
+        let translations: Vec<DVec3> = model
+            .skeleton
+            .joints
+            .iter()
+            .zip(&model.held_translations)
+            .map(|(j, held)| DVec3::from_array(held.unwrap_or(j.offset)))
+            .collect();
+        let travel_parent = model.skeleton.joints[model.travel_joint].parent.map(|_| {
+            let above = crate::signals::root::ancestors(&model.skeleton, model.travel_joint);
+            above.iter().fold((DVec3::ZERO, DQuat::IDENTITY), |(t, q), &j| {
+                let rotation = constant_rotations[j].unwrap_or(model.mean_rotations[j]);
+                (t + q * translations[j], q * rotation)
+            })
+        });
         Ok(Rig {
+            translations,
+            travel_parent,
             log_compensation: compensation.iter().map(|c| (math::ln(c.speed), math::ln(c.stiffness))).collect(),
             compensation,
             joint_lanes: JointLanes::new(&model.mean_rotations, &moving),

@@ -23,8 +23,9 @@ const MAX_JOINT_ROTATIONS: usize = 8;
 
 /// Records the poses of one character as the frames of a motion on `skeleton`: each
 /// joint's rotation as BVH Euler angles in its channel order, continuous with the frame
-/// before (no 360-degree wraps), the root's position channels from the player's root and
-/// every other position channel from the joint's offset.
+/// before (no 360-degree wraps), the travel joint's position channels from the player's
+/// root and every other position channel from what the joint holds (see
+/// [`Player::translation`]).
 #[derive(Debug, Clone)]
 pub struct TakeRecorder {
     skeleton: Skeleton,
@@ -100,7 +101,6 @@ impl TakeRecorder {
         if self.is_full() {
             return Err(Error::Invalid(format!("the take is full ({MAX_DURATION} s)")));
         }
-        let root = player.root_position(ch).to_array();
         let rotations = player.rotations(ch);
         let mut angles = [0.0; MAX_JOINT_ROTATIONS];
         for (j, joint) in self.skeleton.joints.iter().enumerate() {
@@ -108,10 +108,10 @@ impl TakeRecorder {
             bvh_angles(rotations[j], &self.axes[j], (self.frames > 0).then_some(&self.previous[j][..]), out);
             self.previous[j].copy_from_slice(out);
             let mut rotation = out.iter();
+            let translation = player.translation(ch, j).to_array();
             for channel in &joint.channels {
                 self.values.push(match channel {
-                    Channel::Position(a) if j == 0 => root[a.index()],
-                    Channel::Position(a) => joint.offset[a.index()],
+                    Channel::Position(a) => translation[a.index()],
                     Channel::Rotation(_) => *rotation.next().expect("one angle per rotation channel"),
                 });
             }

@@ -32,6 +32,11 @@ pub struct Inspection {
     pub cyclic: bool,
     /// Why (or why not).
     pub reason: String,
+    /// The joint that carries the clip's translation (the root signals are its).
+    pub travel_joint: String,
+    /// Whether the clip has no travel (a treadmill or in-place capture, see
+    /// [`super::root::in_place`]): a take of it plays in place.
+    pub in_place: bool,
 }
 
 /// Everything the analysis of a clip produces: its signals and their cycles.
@@ -73,5 +78,7 @@ pub fn inspect(motion: &Motion) -> Inspection {
         periodicity: c.periodicity,
         cyclic: c.cyclic,
         reason: c.reason,
+        travel_joint: motion.skeleton.joints.get(signals.travel_joint).map_or(String::new(), |j| j.name.clone()),
+        in_place: super::root::in_place(&motion.skeleton, &signals.root),
     }
 }

@@ -22,9 +22,16 @@ pub struct Signals {
     pub dropped_t_pose: bool,
     /// Rotation vectors relative to each joint's mean, shape (frames, n_joints), rad.
     pub rotations: Vec<Vec<DVec3>>,
-    /// Each joint's mean local rotation (the root's without heading), shape (n_joints,):
-    /// frame f's rotation is `mean_rotations[j] * exp(rotations[f][j])`.
+    /// Each joint's mean local rotation (the travel joint's in the world, without
+    /// heading), shape (n_joints,): frame f's rotation is
+    /// `mean_rotations[j] * exp(rotations[f][j])`.
     pub mean_rotations: Vec<glam::DQuat>,
+    /// The joint that carries the clip's translation (see [`root::travel_joint`]): the
+    /// root signals are its.
+    pub travel_joint: usize,
+    /// The local translation each other joint with position channels holds (see
+    /// [`root::held_translations`]), shape (n_joints,).
+    pub held_translations: Vec<Option<[f64; 3]>>,
     /// The root's signals.
     pub root: RootSignals,
     /// Where the root starts and which way it travels.
@@ -40,17 +47,19 @@ fn jump(rotations: &[Vec<glam::DQuat>], a: usize) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Share of the non-root rotation channels of frame `f` that are exactly zero.
-fn zero_rotations(motion: &Motion, f: usize) -> f64 {
-    let root_channels = motion.skeleton.joints[0].channels.len();
+/// Share of the rotation channels of frame `f` that are exactly zero, leaving out the
+/// travel joint `travel` and the joints above it (the root, which turns).
+fn zero_rotations(motion: &Motion, f: usize, travel: usize) -> f64 {
+    let mut above = root::ancestors(&motion.skeleton, travel);
+    above.push(travel);
     let rotations: Vec<f64> = motion
         .skeleton
         .joints
         .iter()
-        .flat_map(|j| j.channels.iter())
+        .enumerate()
+        .flat_map(|(j, joint)| joint.channels.iter().map(move |c| (j, c)))
         .zip(motion.frame(f))
-        .skip(root_channels)
-        .filter(|(c, _)| matches!(c, crate::mocap::Channel::Rotation(_)))
+        .filter(|((j, c), _)| !above.contains(j) && matches!(c, crate::mocap::Channel::Rotation(_)))
         .map(|(_, &v)| v)
         .collect();
     rotations.iter().filter(|v| v.abs() < 1e-9).count() as f64 / rotations.len().max(1) as f64
@@ -62,19 +71,20 @@ fn zero_rotations(motion: &Motion, f: usize) -> f64 {
 /// changes (it is smooth at 120 fps).
 pub fn starts_with_t_pose(motion: &Motion) -> bool {
     let n = motion.frames().min(T_POSE_WINDOW);
-    t_pose_in(motion, &rotations::local_rotations(motion, 0..n))
+    t_pose_in(motion, &rotations::local_rotations(motion, 0..n), root::travel_joint(motion))
 }
 
 /// Frames [`starts_with_t_pose`] looks at.
 const T_POSE_WINDOW: usize = 241;
 
-/// [`starts_with_t_pose`] given the local rotations of the first frames (any number).
-fn t_pose_in(motion: &Motion, rotations: &[Vec<glam::DQuat>]) -> bool {
+/// [`starts_with_t_pose`] given the local rotations of the first frames (any number) and
+/// the travel joint.
+fn t_pose_in(motion: &Motion, rotations: &[Vec<glam::DQuat>], travel: usize) -> bool {
     let n = rotations.len().min(T_POSE_WINDOW);
     if n < 10 {
         return false;
     }
-    if zero_rotations(motion, 0) >= 0.8 && zero_rotations(motion, 1) < 0.5 {
+    if zero_rotations(motion, 0, travel) >= 0.8 && zero_rotations(motion, 1, travel) < 0.5 {
         return true;
     }
     let first = jump(rotations, 0);
@@ -84,21 +94,39 @@ fn t_pose_in(motion: &Motion, rotations: &[Vec<glam::DQuat>]) -> bool {
     first > 10f64.to_radians() && first > 8.0 * typical
 }
 
+/// Turns the travel joint's local rotations (`local[f][travel]`, shape (frames, n_joints))
+/// into world rotations, its (static) ancestors' rotations composed, so its heading is
+/// the world's. The root's are left as they are.
+fn in_the_world(motion: &Motion, travel: usize, local: &mut [Vec<glam::DQuat>]) {
+    let above = root::ancestors(&motion.skeleton, travel);
+    if above.is_empty() {
+        return;
+    }
+    for f in local {
+        let parent = above.iter().fold(glam::DQuat::IDENTITY, |q, &j| q * f[j]);
+        f[travel] = parent * f[travel];
+    }
+}
+
 impl Signals {
     /// The signals of `motion`, without its T-pose if it starts with one.
     pub fn of(motion: &Motion) -> Signals {
+        let travel = root::travel_joint(motion);
         let mut local = rotations::local_rotations(motion, 0..motion.frames());
-        let dropped_t_pose = t_pose_in(motion, &local);
+        let dropped_t_pose = t_pose_in(motion, &local, travel);
         if dropped_t_pose {
             local.remove(0);
         }
         let frames = usize::from(dropped_t_pose)..motion.frames();
-        let (rotations, mean_rotations) = rotations::relative_rotation_vectors(local);
+        in_the_world(motion, travel, &mut local);
+        let (rotations, mean_rotations) = rotations::relative_rotation_vectors(local, travel);
         Signals {
             rotations,
             mean_rotations,
-            root: root::root_signals(motion, frames.clone()),
-            root_frame: root::root_frame(motion, frames.clone()),
+            travel_joint: travel,
+            held_translations: root::held_translations(motion, frames.clone(), travel),
+            root: root::root_signals(motion, frames.clone(), travel),
+            root_frame: root::root_frame(motion, frames.clone(), travel),
             frames,
             frame_time: motion.frame_time,
             dropped_t_pose,

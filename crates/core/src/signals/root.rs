@@ -1,11 +1,16 @@
 //! The root's motion as four continuous signals: height, lateral sway, forward speed and
 //! heading rate. Heading comes from the root's quaternion, not its Euler channels, which
 //! in real clips drift past +/-360 degrees.
+//!
+//! "The root" is the joint that carries the clip's translation ([`travel_joint`]): the
+//! skeleton's root, or, below a static root (a common export), the first joint whose
+//! position channels move. Its signals are taken in the world, its static ancestors'
+//! transforms composed.
 
 use crate::math;
 use crate::mocap::kinematics::local_transform;
-use crate::mocap::Motion;
-use glam::DVec3;
+use crate::mocap::{Channel, Motion, Skeleton};
+use glam::{DQuat, DVec3};
 use std::f64::consts::{PI, TAU};
 
 /// Root signals, one value per frame. Lengths in file units, angles in rad, rates per s.
@@ -38,12 +43,149 @@ fn derivative(x: &[f64], dt: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The root signals over `frames`.
-pub fn root_signals(motion: &Motion, frames: std::ops::Range<usize>) -> RootSignals {
+/// Largest range of values, relative to the largest magnitude (at least 1), a channel
+/// may span over the clip and still hold still: exports that write one value in every
+/// frame repeat it exactly, float noise stays far below.
+const STILL: f64 = 1e-9;
+
+/// Whether channel `k` of the frame (an index within a row) holds still over `motion`.
+fn still(motion: &Motion, k: usize) -> bool {
+    let (lo, hi, big) = (0..motion.frames())
+        .map(|f| motion.frame(f)[k])
+        .fold((f64::INFINITY, f64::NEG_INFINITY, 1.0f64), |(lo, hi, big), v| (lo.min(v), hi.max(v), big.max(v.abs())));
+    hi - lo <= STILL * big
+}
+
+/// Summed range of joint `j`'s position channels over `motion`, file units.
+fn position_range(motion: &Motion, start: usize, j: usize) -> f64 {
+    let joint = &motion.skeleton.joints[j];
+    let range = |k: usize| {
+        let (lo, hi) = (0..motion.frames())
+            .map(|f| motion.frame(f)[start + k])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        hi - lo
+    };
+    joint.channels.iter().enumerate().filter(|(_, c)| matches!(c, Channel::Position(_))).map(|(k, _)| range(k)).sum()
+}
+
+/// The joint that carries `motion`'s translation: among the joints whose ancestors all
+/// hold still (every channel) and whose position channels move, the one whose positions
+/// move most; the root if there is none (a clip without moving positions).
+pub fn travel_joint(motion: &Motion) -> usize {
     let skeleton = &motion.skeleton;
-    let n = skeleton.joints[0].channels.len();
+    let starts = skeleton.channel_starts();
+    let mut static_joint = vec![false; skeleton.joints.len()];
+    let mut best: Option<(usize, f64)> = None;
+    for (j, joint) in skeleton.joints.iter().enumerate() {
+        // Below a moving joint nothing carries the clip's travel.
+        if !joint.parent.is_none_or(|p| static_joint[p]) {
+            continue;
+        }
+        let still_channels: Vec<bool> = (0..joint.channels.len()).map(|k| still(motion, starts[j] + k)).collect();
+        static_joint[j] = still_channels.iter().all(|&s| s);
+        let moves = joint.channels.iter().zip(&still_channels).any(|(c, &s)| matches!(c, Channel::Position(_)) && !s);
+        if moves {
+            let range = position_range(motion, starts[j], j);
+            if best.is_none_or(|(_, r)| range > r) {
+                best = Some((j, range));
+            }
+        }
+    }
+    best.map_or(0, |(j, _)| j)
+}
+
+/// Every joint strictly above `joint`, the root first.
+pub fn ancestors(skeleton: &Skeleton, joint: usize) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut j = skeleton.joints[joint].parent;
+    while let Some(p) = j {
+        out.push(p);
+        j = skeleton.joints[p].parent;
+    }
+    out.reverse();
+    out
+}
+
+/// Joint `joint`'s world translation and rotation in frame `f` of `motion` (the root's
+/// is its local transform).
+pub fn world_transform(motion: &Motion, f: usize, joint: usize) -> (DVec3, DQuat) {
+    let skeleton = &motion.skeleton;
+    let starts = skeleton.channel_starts();
+    let row = motion.frame(f);
+    let local = |j: usize| local_transform(skeleton, j, &row[starts[j]..starts[j] + skeleton.joints[j].channels.len()]);
+    let mut chain = ancestors(skeleton, joint).into_iter();
+    let Some(first) = chain.next() else { return local(joint) };
+    let (mut t, mut q) = local(first);
+    for j in chain.chain([joint]) {
+        let (lt, lq) = local(j);
+        t += q * lt;
+        q *= lq;
+    }
+    (t, q)
+}
+
+/// The local translation each joint with position channels (other than `travel`, the
+/// travel joint) holds in a take: its offset, with each position channel's mean over
+/// `frames` on the axis it replaces; `None` for the other joints. Shape (n_joints,),
+/// file units. Channels that hold still keep their value exactly.
+pub fn held_translations(motion: &Motion, frames: std::ops::Range<usize>, travel: usize) -> Vec<Option<[f64; 3]>> {
+    let skeleton = &motion.skeleton;
+    let starts = skeleton.channel_starts();
+    let held = |k: usize| {
+        if still(motion, k) {
+            (motion.frames() > 0).then(|| motion.frame(0)[k])
+        } else {
+            (!frames.is_empty()).then(|| frames.clone().map(|f| motion.frame(f)[k]).sum::<f64>() / frames.len() as f64)
+        }
+    };
+    let mut out = vec![None; skeleton.joints.len()];
+    for (j, joint) in skeleton.joints.iter().enumerate().filter(|&(j, _)| j != travel) {
+        for (k, c) in joint.channels.iter().enumerate() {
+            if let Channel::Position(a) = c {
+                let t = out[j].get_or_insert(joint.offset);
+                if let Some(v) = held(starts[j] + k) {
+                    t[a.index()] = v;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Mean forward speed, in skeleton sizes per second, below which a clip has no travel
+/// (a treadmill or in-place capture): a walk makes about 0.5, a drifting in-place
+/// capture stays below 0.01.
+pub const IN_PLACE_SPEED: f64 = 0.02;
+
+/// The size of `skeleton`: the diagonal of the box around its joints in the rest pose
+/// (offsets only), file units.
+pub fn skeleton_size(skeleton: &Skeleton) -> f64 {
+    let mut world: Vec<DVec3> = Vec::with_capacity(skeleton.joints.len());
+    for joint in &skeleton.joints {
+        let base = joint.parent.map_or(DVec3::ZERO, |p| world[p]);
+        world.push(base + DVec3::from_array(joint.offset));
+    }
+    let lo = world.iter().fold(DVec3::INFINITY, |a, &p| a.min(p));
+    let hi = world.iter().fold(DVec3::NEG_INFINITY, |a, &p| a.max(p));
+    if world.is_empty() {
+        0.0
+    } else {
+        (hi - lo).length()
+    }
+}
+
+/// Whether the root signals `root` of a clip on `skeleton` have no travel: a mean
+/// forward speed below [`IN_PLACE_SPEED`] skeleton sizes per second.
+pub fn in_place(skeleton: &Skeleton, root: &RootSignals) -> bool {
+    let n = root.forward_speed.len().max(1) as f64;
+    let speed = root.forward_speed.iter().sum::<f64>() / n;
+    speed.abs() < IN_PLACE_SPEED * skeleton_size(skeleton)
+}
+
+/// The root signals over `frames`, of the travel joint `joint`.
+pub fn root_signals(motion: &Motion, frames: std::ops::Range<usize>, joint: usize) -> RootSignals {
     let (positions, rotations): (Vec<DVec3>, Vec<_>) =
-        frames.clone().map(|f| local_transform(skeleton, 0, &motion.frame(f)[..n])).unzip();
+        frames.clone().map(|f| world_transform(motion, f, joint)).unzip();
     // Heading: the root's most horizontal body axis, projected on the ground, unwrapped.
     let axes = [DVec3::X, DVec3::Z, DVec3::Y];
     let axis = axes
@@ -111,12 +253,9 @@ pub fn twist_yaw(q: glam::DQuat) -> f64 {
     2.0 * math::atan2(q.y, q.w)
 }
 
-/// The root frame of `motion` over `frames`.
-pub fn root_frame(motion: &Motion, frames: std::ops::Range<usize>) -> RootFrame {
-    let skeleton = &motion.skeleton;
-    let n = skeleton.joints[0].channels.len();
-    let poses: Vec<(DVec3, glam::DQuat)> =
-        frames.map(|f| local_transform(skeleton, 0, &motion.frame(f)[..n])).collect();
+/// The root frame of `motion` over `frames`, of the travel joint `joint`.
+pub fn root_frame(motion: &Motion, frames: std::ops::Range<usize>, joint: usize) -> RootFrame {
+    let poses: Vec<(DVec3, glam::DQuat)> = frames.map(|f| world_transform(motion, f, joint)).collect();
     let Some(&(start, first)) = poses.first() else {
         return RootFrame { start_yaw: 0.0, travel_yaw: 0.0, start: [0.0; 3] };
     };

@@ -134,11 +134,12 @@ pub fn without_heading(q: DQuat) -> DQuat {
 /// Rotation vectors of every joint relative to its mean, from the local rotations of
 /// every frame (shape (frames, n_joints), see [`local_rotations`]), shape
 /// (frames, n_joints), rad, with the means, shape (n_joints,): the joint's local rotation
-/// is `mean * exp(r)`. The root's heading is removed first (it is a signal of its own,
-/// the heading rate, and a turning clip would otherwise wrap past 180 degrees).
-pub fn relative_rotation_vectors(mut rotations: Vec<Vec<DQuat>>) -> (Vec<Vec<DVec3>>, Vec<DQuat>) {
+/// is `mean * exp(r)`. The heading of joint `travel` (the travel joint, whose rotation
+/// the caller gives in the world) is removed first (it is a signal of its own, the
+/// heading rate, and a turning clip would otherwise wrap past 180 degrees).
+pub fn relative_rotation_vectors(mut rotations: Vec<Vec<DQuat>>, travel: usize) -> (Vec<Vec<DVec3>>, Vec<DQuat>) {
     for f in &mut rotations {
-        if let Some(root) = f.first_mut() {
+        if let Some(root) = f.get_mut(travel) {
             *root = without_heading(*root);
         }
     }
