@@ -35,7 +35,7 @@ def test_fit_writes_the_model_and_the_report(tmp_path):
     assert result.returncode == 0, result.stderr
     report = json.loads(report_path.read_text())
     model = json.loads(model_path.read_text())
-    assert model["format"] == "cpgmotion-model" and model["version"] == 3
+    assert model["format"] == "cpgmotion-model" and model["version"] == 4
     assert model["report"] == report
     assert report["method"] == "vp" and report["harmonics"] == "auto"
     assert model["source"]["file"] == WALK.name

@@ -164,7 +164,8 @@ class Motion:
     def inspect(self, overrides: str | None = None, overrides_path: str = "roles.toml") -> dict[str, object]:
         """Summary: fps, frames, duration (s), joints, roles {role: joint}, t_pose
         (dropped first frame), segment (start, end) s, period s, cycles, periodicity,
-        cyclic, reason."""
+        cyclic, reason, travel_joint (the joint that carries the travel), in_place (no
+        travel: a take plays in place)."""
     def analyse(self) -> dict[str, object]:
         """Signals and cycles. Keys: channel_names (list, three per joint ``J.rx ry rz``
         rotation vector in rad relative to the joint's mean rotation, then ``root.height``,
@@ -328,7 +329,9 @@ class Player:
         """Every joint's local rotation, shape (n_characters, n_joints, 4), unit
         quaternions x y z w (the root's includes the heading)."""
     def root_positions(self) -> FloatArray:
-        """Shape (n_characters, 3), file units (x, y up, z)."""
+        """Shape (n_characters, 3), file units (x, y up, z): the translation of the joint
+        that carries the clip's travel (the root, or the hips below a static root) in its
+        parent's frame."""
     def outputs(self) -> FloatArray:
         """Every channel's output, shape (n_characters, channels), model units: rad for
         the joints' rotation-vector components ``J.rx ry rz`` (relative to the joint's mean

@@ -181,6 +181,9 @@ def inspect_command(
     print(f"steady segment {start:.2f}-{end:.2f} s, period {report['period']:.3f} s, {report['cycles']} cycles, "
           f"periodicity {report['periodicity']:.2f}")
     print(f"{'cyclic' if report['cyclic'] else 'not cyclic'}: {report['reason']}")
+    print(f"travel carried by {report['travel_joint']}")
+    if report["in_place"]:
+        print("warning: the clip has no travel (an in-place or treadmill capture): a take of it plays in place")
 
 
 def refuse_overwrite(outputs: list[Optional[Path]], inputs: list[Optional[Path]]) -> None:

@@ -24,9 +24,10 @@ export class Figure {
    * @param {string[]} jointNames  the skeleton's joints, parents first
    * @param {Int32Array} parents   parent index of each joint, -1 for the root
    * @param {Float64Array} offsets (n_joints * 3) each joint's offset from its parent, file units
-   * @param {object} look          {color, opacity, thickness (file units)}
+   * @param {object} look          {color, opacity, thickness (file units), travelJoint (index of
+   *                               the joint the root position moves; the root by default)}
    */
-  constructor(jointNames, parents, offsets, { color = 0xe07020, opacity = 1, thickness = 1 } = {}) {
+  constructor(jointNames, parents, offsets, { color = 0xe07020, opacity = 1, thickness = 1, travelJoint } = {}) {
     this.group = new THREE.Group(); // placement in the scene: scale to metres, side offset
     this.bones = jointNames.map((name) => Object.assign(new THREE.Bone(), { name }));
     this.material = new THREE.MeshStandardMaterial({ color, roughness: 0.6, transparent: opacity < 1, opacity });
@@ -48,7 +49,7 @@ export class Figure {
         this.bones[p].add(limb);
       }
     });
-    this.root = this.bones[parents.findIndex((p) => p < 0)];
+    this.root = this.bones[travelJoint ?? parents.findIndex((p) => p < 0)];
   }
 
   /**

@@ -216,10 +216,12 @@ export class Viewer {
     const model = this.main.model;
     const extent = poseExtent(this.player.worldPositions(0));
     const thickness = extent.height * 0.012;
-    const generated = new Figure(model.jointNames(), model.parents(), model.offsets(), { color: 0xe07020, thickness });
+    const generated = new Figure(model.jointNames(), model.parents(), model.offsets(),
+      { color: 0xe07020, thickness, travelJoint: model.travelJoint });
     const clip = this.capture?.clip;
     const captured = clip
-      ? new Figure(clip.jointNames(), clip.parents(), clip.offsets(), { color: 0x3a6ea5, opacity: 0.85, thickness })
+      ? new Figure(clip.jointNames(), clip.parents(), clip.offsets(),
+        { color: 0x3a6ea5, opacity: 0.85, thickness, travelJoint: clip.travelJoint })
       : null;
     this.figures = { generated, captured };
     this.stage?.show(captured ? [generated, captured] : [generated], extent);

@@ -100,7 +100,8 @@ impl Motion {
         Ok(map.named(&self.inner.skeleton).into_iter().map(|(r, j)| (r.name().to_string(), j.to_string())).collect())
     }
 
-    /// The clip's summary: size, roles, T-pose, steady segment, period, cycles, verdict.
+    /// The clip's summary: size, roles, T-pose, steady segment, period, cycles, verdict,
+    /// the joint that carries the travel and whether the clip travels at all.
     #[pyo3(signature = (overrides = None, overrides_path = "roles.toml"))]
     fn inspect<'py>(
         &self,
@@ -128,6 +129,8 @@ impl Motion {
         d.set_item("periodicity", i.periodicity)?;
         d.set_item("cyclic", i.cyclic)?;
         d.set_item("reason", i.reason)?;
+        d.set_item("travel_joint", i.travel_joint)?;
+        d.set_item("in_place", i.in_place)?;
         Ok(d)
     }
 

@@ -6,6 +6,7 @@ use cpgmotion_core::front::{file_error, summary::Summary};
 use cpgmotion_core::mocap::roles::assign_roles;
 use cpgmotion_core::mocap::synthetic_walk::{synthetic_walk, WalkOptions};
 use cpgmotion_core::mocap::{bvh, kinematics, Motion};
+use cpgmotion_core::signals::root::travel_joint;
 use wasm_bindgen::prelude::*;
 
 /// The name the embedded walk goes by (as `make demo` writes it).
@@ -17,19 +18,21 @@ pub struct Clip {
     pub(crate) motion: Motion,
     /// The file name errors and fitted models name.
     pub(crate) file_name: String,
+    /// The joint that carries the clip's translation.
+    travel_joint: usize,
 }
 
 impl Clip {
     /// Reads BVH `text`; errors read `FILE_NAME:LINE: problem`.
     pub fn read_bvh(text: &str, file_name: &str) -> Fallible<Clip> {
         let motion = bvh::read(text.as_bytes()).map_err(|e| file_error(file_name, &e))?;
-        Ok(Clip { motion, file_name: file_name.to_string() })
+        Ok(Clip { travel_joint: travel_joint(&motion), motion, file_name: file_name.to_string() })
     }
 
     /// The core's synthetic walk with its default options.
     pub fn synthetic() -> Fallible<Clip> {
         let motion = synthetic_walk(&WalkOptions::default()).map_err(|e| e.to_string())?;
-        Ok(Clip { motion, file_name: SYNTHETIC_WALK_NAME.to_string() })
+        Ok(Clip { travel_joint: travel_joint(&motion), motion, file_name: SYNTHETIC_WALK_NAME.to_string() })
     }
 
     /// The summary JSON of `cpgmotion inspect --json` (roles found, no overrides).
@@ -47,10 +50,11 @@ impl Clip {
         Ok(self.local_transforms(f).flat_map(|(_, q)| q.to_array()).collect())
     }
 
-    /// The root's position in `frame`, shape (3), file units.
+    /// The travel joint's local translation in `frame` (the root's position when the root
+    /// carries the travel), shape (3), file units.
     pub fn root_position_at(&self, frame: f64) -> Fallible<Vec<f64>> {
         let f = self.frame_index(frame)?;
-        Ok(self.local_transforms(f).next().map_or(vec![0.0; 3], |(t, _)| t.to_array().to_vec()))
+        Ok(self.local_transforms(f).nth(self.travel_joint).map_or(vec![0.0; 3], |(t, _)| t.to_array().to_vec()))
     }
 
     /// Every joint's world position in `frame`, shape (n_joints * 3), file units.
@@ -130,7 +134,14 @@ impl Clip {
         js(self.local_rotations_at(frame))
     }
 
-    /// The root's position in `frame`, (3), file units.
+    /// Index of the joint that carries the clip's translation (the root, or the first
+    /// moving joint below a static one).
+    #[wasm_bindgen(getter = travelJoint)]
+    pub fn travel_joint_index(&self) -> usize {
+        self.travel_joint
+    }
+
+    /// The travel joint's local translation in `frame`, (3), file units.
     #[wasm_bindgen(js_name = rootPosition)]
     pub fn root_position(&self, frame: f64) -> Result<Vec<f64>, JsError> {
         js(self.root_position_at(frame))

@@ -127,6 +127,12 @@ impl Model {
         skeleton::offsets(&self.inner.skeleton)
     }
 
+    /// Index of the joint the played root position moves (the clip's travel joint).
+    #[wasm_bindgen(getter = travelJoint)]
+    pub fn travel_joint(&self) -> usize {
+        self.inner.travel_joint
+    }
+
     /// Channel names: `JOINT.rx|ry|rz` per joint, then the four root channels.
     #[wasm_bindgen(js_name = channelNames)]
     pub fn channel_names(&self) -> Vec<String> {
