@@ -184,6 +184,23 @@ mod tests {
     }
 
     #[test]
+    fn below_a_static_root_the_root_position_is_the_hips() {
+        // TINY under a root whose position channels are zero in every frame.
+        let text = TINY
+            .replace(
+                "ROOT Hips\n{",
+                "ROOT Reference\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\nJOINT Hips\n{",
+            )
+            .replacen("\n}\nMOTION", "\n}\n}\nMOTION", 1)
+            .replace("\n1 2", "\n0 0 0 1 2");
+        let clip = Clip::read_bvh(&text, "static_root.bvh").unwrap();
+        assert_eq!(clip.parents(), vec![-1, 0, 1]);
+        assert_eq!(clip.travel_joint_index(), 1);
+        assert_eq!(clip.root_position_at(1.0).unwrap(), vec![1.0, 2.0, 4.0]);
+        assert_eq!(Clip::read_bvh(TINY, "tiny.bvh").unwrap().travel_joint_index(), 0);
+    }
+
+    #[test]
     fn malformed_and_truncated_bvh_name_the_file_and_line() {
         let bad = TINY.replace("1 2 4 0", "1 2 abc 0");
         let err = Clip::read_bvh(&bad, "walk.bvh").err().unwrap();
