@@ -263,3 +263,28 @@ fn the_travel_joint_is_kept_in_the_model_file() {
     assert_eq!(older.travel_joint, 0);
     assert!(older.held_translations.iter().all(Option::is_none));
 }
+
+/// A joint's position channel that wiggles (by a millimetre-sized amount, as some
+/// exports write them) is held at its mean in a take; one that holds still keeps its
+/// value, even where it differs from the joint's offset.
+#[test]
+fn other_position_channels_hold_what_they_held() {
+    let mut walk =
+        below_a_static_root(&cpgmotion_core::mocap::synthetic_walk::synthetic_walk(&Default::default()).unwrap(), true);
+    let width = walk.skeleton.n_channels();
+    let starts = walk.skeleton.channel_starts();
+    let (wiggling, shifted) = (3, 4);
+    for f in 0..walk.frames() {
+        walk.values[f * width + starts[wiggling]] += 0.05 * (0.37 * f as f64).sin();
+        walk.values[f * width + starts[shifted] + 1] = 1.25;
+    }
+    let mean =
+        (0..walk.frames()).map(|f| walk.values[f * width + starts[wiggling]]).sum::<f64>() / walk.frames() as f64;
+    let model = fit(&walk, assign_roles(&walk), &FitOptions::default(), &mut Silent).unwrap();
+    assert_eq!(model.travel_joint, 1, "the wiggle below the hips carries no travel");
+    let take = take(&model);
+    let x = column_of(&take, wiggling, 0);
+    assert!(x.iter().all(|&v| (v - mean).abs() < 1e-12), "{} against the mean {mean}", x[0]);
+    assert!(column_of(&take, shifted, 1).iter().all(|&v| v == 1.25));
+    assert_ne!(walk.skeleton.joints[shifted].offset[1], 1.25);
+}
