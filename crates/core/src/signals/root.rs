@@ -3,9 +3,9 @@
 //! in real clips drift past +/-360 degrees.
 //!
 //! "The root" is the joint that carries the clip's translation ([`travel_joint`]): the
-//! skeleton's root, or, below a static root (a common export), the first joint whose
-//! position channels move. Its signals are taken in the world, its static ancestors'
-//! transforms composed.
+//! skeleton's root, or, below a static root (a common export), the joint whose position
+//! channels move. Its signals are taken in the world, its static ancestors' transforms
+//! composed.
 
 use crate::math;
 use crate::mocap::kinematics::local_transform;
@@ -153,8 +153,9 @@ pub fn held_translations(motion: &Motion, frames: std::ops::Range<usize>, travel
 }
 
 /// Mean forward speed, in skeleton sizes per second, below which a clip has no travel
-/// (a treadmill or in-place capture): a walk makes about 0.5, a drifting in-place
-/// capture stays below 0.01.
+/// (a treadmill or in-place capture): CMU's walks make 0.3 to 0.9, its runs 1.3 to 1.8,
+/// its in-place punching, digging, waving, jumping jacks and near-idle hammering 0.004
+/// to 0.013.
 pub const IN_PLACE_SPEED: f64 = 0.02;
 
 /// The size of `skeleton`: the diagonal of the box around its joints in the rest pose
