@@ -256,6 +256,20 @@ fn the_travel_joint_is_kept_in_the_model_file() {
     v["root"]["joint"] = "Nowhere".into();
     let err = Model::from_json(&v.to_string()).unwrap_err().to_string();
     assert_eq!(err, "invalid model: root.joint: no joint `Nowhere`");
+    let refused = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut w: serde_json::Value = serde_json::from_str(&text).unwrap();
+        edit(&mut w);
+        Model::from_json(&w.to_string()).unwrap_err().to_string()
+    };
+    let hips = walk.skeleton.joints[1].name.clone();
+    assert_eq!(
+        refused(&|w| w["held_positions"][hips.as_str()] = serde_json::json!([0.0, 1.0, 0.0])),
+        format!("invalid model: held_positions ({hips}): the travel joint's position is played, not held")
+    );
+    assert_eq!(
+        refused(&|w| w["held_positions"]["Reference"] = serde_json::json!([0.0, 1e300, 0.0])),
+        "invalid model: held_positions (Reference): 1e300 is not a finite number within +/-1e6"
+    );
     v["version"] = 3.into();
     v["root"].as_object_mut().unwrap().remove("joint");
     v.as_object_mut().unwrap().remove("held_positions");

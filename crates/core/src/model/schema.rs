@@ -614,6 +614,9 @@ fn validate_positions(m: &Model) -> Result<()> {
         if j == m.travel_joint {
             return Err(invalid(&field, "the travel joint's position is played, not held"));
         }
+        if !joints[j].channels.iter().any(|c| matches!(c, MocapChannel::Position(_))) {
+            return Err(invalid(&field, "the joint has no position channels to hold"));
+        }
         t.iter().try_for_each(|&v| finite(&field, v))?;
     }
     Ok(())
