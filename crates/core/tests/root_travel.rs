@@ -186,8 +186,9 @@ fn check_clip(path: &Path, dir: &Path) -> Vec<String> {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn travel_below_a_static_root_plays_as_the_capture_did() {
-    let Some(mocap) = support::mocap_dir() else { return };
+    let mocap = support::mocap_dir();
     let clips: Vec<_> = ["walk", "run"].iter().flat_map(|d| support::bvh_files(&mocap.join(d))).collect();
     assert!(clips.len() >= 8, "{} clips", clips.len());
     let dir = tempfile_dir("static_root");
@@ -215,8 +216,9 @@ fn travel_below_a_static_root_plays_as_the_capture_did() {
 }
 
 #[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn a_clip_captured_in_place_plays_in_place_with_the_warning() {
-    let Some(mocap) = support::mocap_dir() else { return };
+    let mocap = support::mocap_dir();
     let walk = bvh::read(&std::fs::read(mocap.join("walk/cmu_05_01_walk.bvh")).unwrap()).unwrap();
     assert!(!inspect(&walk).in_place);
     let treadmill = in_place(&walk);
