@@ -1,4 +1,4 @@
-//! BVH reading speed in MB/s on the largest real clip (issue 3's goal: >= 100 MB/s).
+//! BVH reading speed in MB/s on the largest real clip (the goal: >= 100 MB/s).
 //! Needs ../shared/mocap; without it the bench says so and measures nothing.
 
 use cpgmotion_core::mocap::bvh;

@@ -1,4 +1,4 @@
-//! Fit time per clip on one core (issue 4's goals: at most 100 ms for the full body with
+//! Fit time per clip on one core (the goals: at most 100 ms for the full body with
 //! auto harmonics, at most 10 ms in paper mode), from a read clip to the model: analysis,
 //! calibration and every conversion. Needs ../shared/mocap; without it the bench says so
 //! and measures nothing.

@@ -1,4 +1,4 @@
-//! The player's speed (issue 5's goals): a full-body pose per character-frame (step,
+//! The player's speed against its goals: a full-body pose per character-frame (step,
 //! every channel's conversion, every joint's quaternion, the root) in at most 2 us, and
 //! at least 10,000 characters in real time at 60 fps on one core (a frame in at most
 //! 16.7 ms). Needs ../shared/mocap (the model is fitted from a real walk); without it the

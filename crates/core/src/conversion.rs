@@ -1,4 +1,4 @@
-//! The signal conversion (paper section 3.2, DESIGN section 2): how a controller's angle
+//! The signal conversion (paper section 3.2; docs/fitting.md): how a controller's angle
 //! and velocity become one output channel of the skeleton.
 //!
 //! For modes h = 1..N_h, with Omega the controller's angular frequency and s its

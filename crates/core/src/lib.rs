@@ -2,7 +2,8 @@
 //!
 //! Pure Rust with no operating-system dependency (it builds for
 //! `wasm32-unknown-unknown`); the Python and browser fronts are thin bindings over it.
-//! See the repository README's ARCHITECTURE section for the map.
+//! See the repository's ARCHITECTURE.md for the map of the modules and the determinism
+//! rules.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]

@@ -1,5 +1,5 @@
-//! Behaviour of the engine that issue 2 asks to be shown: entrainment, homogeneity,
-//! smooth stiffness changes, the humanoid's gait, frame-rate independence, determinism.
+//! What the engine must show: entrainment, homogeneity, smooth stiffness changes, the
+//! humanoid's gait, frame-rate independence, determinism.
 
 mod support;
 
@@ -114,7 +114,7 @@ fn gait_error_degrees(p: &NetworkParams, trace: &cpgmotion_core::cpg::Trace, fro
     off("hip_l", "hip_r").max(off("hip_l", "shoulder_l")).max(off("hip_r", "shoulder_r"))
 }
 
-/// Issue 2: from 10 random starts near rest, one common frequency and the anti-phase
+/// From 10 random starts near rest, one common frequency and the anti-phase
 /// gait (within 10 degrees) within 5 cycles. The angle coupling and the dampers do it:
 /// over 100 seeded starts (this loop widened) the worst was 0.68 degrees by cycle 5,
 /// the median 0.45 (with the angle coupling alone 9.0; docs/engine.md), so 2 degrees

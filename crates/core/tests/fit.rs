@@ -1,5 +1,6 @@
-//! Fitting real clips (issue 4): the fitted controllers against the best Fourier series,
-//! hip and knee errors with auto harmonics, locking to the clip's period, refusals.
+//! Fitting real clips (docs/fitting.md): the fitted controllers against the best Fourier
+//! series, hip and knee errors with auto harmonics, locking to the clip's period,
+//! refusals.
 
 mod support;
 
@@ -51,7 +52,7 @@ fn name(path: &std::path::Path) -> String {
 fn every_channel_is_as_good_as_the_best_fourier_series_of_as_many_harmonics() {
     for (_, path, model) in auto_models() {
         for (c, ch) in model.report.channels.iter().zip(&model.channels) {
-            // The issue's 0.1 degree; for the heading rate (deg/s) the rate whose heading
+            // The bar's 0.1 degree; for the heading rate (deg/s) the rate whose heading
             // error is 0.1 degree at the stride frequency (0.1 deg x 2 pi / T); for channels
             // in length units, 0.2% of their range.
             let slack = match ch.unit {

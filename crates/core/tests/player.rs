@@ -1,4 +1,4 @@
-//! The player (issue 5): a fitted walk played with no controls, faster and slower,
+//! The player (docs/player.md): a fitted walk played with no controls, faster and slower,
 //! pushed, blended into a march, with noise; frame-rate independence; invalid controls.
 
 mod support;
@@ -148,7 +148,7 @@ fn the_steady_cycle_stays_within_every_soft_limit() {
     }
 }
 
-/// Issue 5: speed 1.5 and 0.7 asked in one frame; from two cycles after the change the
+/// Speed 1.5 and 0.7 asked in one frame; from two cycles after the change the
 /// period scales within 1%, hip and knee amplitudes stay within 2% of the unscaled take
 /// and the stride within 3%.
 #[test]
@@ -162,7 +162,7 @@ fn speed_scales_the_period_and_keeps_amplitudes_and_stride() {
             player.apply(0, &Action::Speed { factor: speed, ramp: 0.0 }).unwrap();
             player
         };
-        // Everything from two cycles after the change (the issue's "after two cycles");
+        // Everything from two cycles after the change (the bar's "after two cycles");
         // the amplitudes also from six, where the transient has gone.
         let g = gait(model, &mut faster(), 2.0 * model.period / speed, model.period / speed);
         assert!((g.period * speed / model.period - 1.0).abs() < 0.01, "speed {speed}: period {:.4}", g.period);
@@ -233,11 +233,11 @@ fn controller_states(p: &mut Player, seconds: f64, frame: f64) -> Vec<Vec<(f64, 
         .collect()
 }
 
-/// Issue 5: a push of half the angle amplitude on one hip, back within 5% of the limit
+/// A push of half the angle amplitude on one hip, back within 5% of the limit
 /// cycle within 3 cycles, limbs in their phase relation. Distance to the limit cycle:
 /// for each frame, the smallest over the unpushed orbit (one period sampled at 1/1200 s)
 /// of the largest controller difference in units of each controller's amplitude: of
-/// the angles (as the issue words it), and of the PD's whole state, the angle and the
+/// the angles (as the bar is worded), and of the PD's whole state, the angle and the
 /// velocity / omega (the distance in the phase plane).
 #[test]
 #[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
@@ -286,7 +286,7 @@ fn a_push_on_a_hip_returns_to_the_limit_cycle() {
     // 0.015 0.010. Without the dampers the angles were 0.40 0.22 0.14 0.10 0.075 0.057:
     // the PD's own damping relaxes a limb's deviation from its partners at only 0.6 to
     // 0.7 per cycle (docs/engine.md).
-    assert!(angles[2] < 0.05, "issue 5: within 5% of the limit cycle in the third cycle: {angles:.3?}");
+    assert!(angles[2] < 0.05, "a push must be within 5% of the limit cycle in the third cycle: {angles:.3?}");
     assert!(states[3] < 0.05, "the whole PD state within 5% once three cycles are over: {states:.3?}");
     for d in [angles, states] {
         assert!(d.windows(2).all(|w| w[1] < w[0]), "the distance shrinks every cycle: {d:.3?}");
@@ -337,7 +337,7 @@ fn settling(frames: &[Vec<f64>], channels: &[usize], period: f64) -> Vec<f64> {
         .collect()
 }
 
-/// Issue 5: speed 1 to 1.5 in one frame, a tonic step and a style switch (and a
+/// Speed 1 to 1.5 in one frame, a tonic step and a style switch (and a
 /// slow-down): no jump in any output angle, peak angular jerk in the two cycles after
 /// the change at most 2x the steady state's, and settled within 2 cycles: from the third
 /// cycle of the new gait on, every hip and knee within 5% of its settled amplitude and
@@ -599,8 +599,8 @@ fn a_take_has_the_clips_skeleton_and_reads_back() {
     }
 }
 
-/// DESIGN section 2: every fitted clip plays from 0.5x to 2x. Runs are the hard case:
-/// their PDs are stiffest, and b/k is kept as the speed rises.
+/// Every fitted clip plays from 0.5x to 2x (the player's speed range, docs/player.md).
+/// Runs are the hard case: their PDs are stiffest, and b/k is kept as the speed rises.
 #[test]
 #[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn every_run_plays_from_half_to_twice_its_speed() {

@@ -1,8 +1,9 @@
 //! The default step is the largest candidate whose angle error against a 1e-5 s
-//! reference stays under 1e-4 rad over 30 s (issue 2), in the two scenarios that bound
-//! what the player asks of the engine: the figure-2(a) stiffness doublings from 1 Hz to
-//! 2 Hz, and a steady 2.5 Hz run (a 1.25 Hz run played at 2x; at 3 Hz the default
-//! humanoid's pelvis no longer locks, so errors there measure that drift, not RK4).
+//! reference stays under 1e-4 rad over 30 s (the engine's accuracy bar), in the two
+//! scenarios that bound what the player asks of the engine: the figure-2(a) stiffness
+//! doublings from 1 Hz to 2 Hz, and a steady 2.5 Hz run (a 1.25 Hz run played at 2x; at
+//! 3 Hz the default humanoid's pelvis no longer locks, so errors there measure that
+//! drift, not RK4).
 
 use cpgmotion_core::cpg::{Control, Network, NetworkParams, DEFAULT_DT, DEFAULT_STIFFNESS};
 

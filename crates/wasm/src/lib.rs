@@ -1,5 +1,5 @@
 //! cpgmotion-wasm: the browser's binding of cpgmotion-core (wasm-bindgen), the JavaScript
-//! API of `web/pkg/cpgmotion_wasm.js` (contract: the README's ARCHITECTURE section).
+//! API of `web/pkg/cpgmotion_wasm.js` (the fronts' contract: ARCHITECTURE.md).
 //!
 //! Thin: every computation is a call into the core. Each fallible operation is a plain
 //! Rust function returning `Result<T, String>` (unit-tested natively); its

@@ -1,4 +1,4 @@
-//! The equations of the network (DESIGN section 2), written once over records of
+//! The equations of the network (docs/engine.md), written once over records of
 //! [`V`] lanes, and their fixed-step RK4 integration. A [`Layout`] says what the lanes
 //! of a record hold and where a coupling's sources are.
 //!

@@ -1,33 +1,25 @@
 //! Default parameters: the oscillator constants every controller starts from, and the
 //! paper's seven-controller humanoid network (its section 3.3).
 //!
-//! How the defaults were chosen (measured with the numpy reference, see
-//! `tests/reference_cpg.py` and `docs/engine.md`):
+//! How the defaults were chosen (measured with the numpy reference,
+//! `tests/reference_cpg.py`; the figures are in `docs/engine.md`, the sweeps behind them
+//! in `docs/decisions.md`):
 //! - `tau_x = 0.2 s, tau_a = 2.0 s` put the oscillator's free frequency near 0.25 Hz,
 //!   below the slowest motion we fit (a slow walk at half speed, about 0.45 Hz), so the
-//!   PD resonance sets the frequency. DESIGN's "typical" tau_a/tau_x of 2 to 2.5 puts
-//!   the free frequency near 0.5 Hz, where slow motions would no longer entrain.
+//!   PD resonance sets the frequency; the usual tau_a/tau_x of 2 to 2.5 puts it near
+//!   0.5 Hz, where slow motions would no longer entrain.
 //! - `h_f = 5` and `b/k = 0.03 s` lock one controller within 3% of sqrt(k)/2pi from
-//!   0.5 to 3 Hz. DESIGN's typical h_f of 1 to 2.5 pins the frequency less tightly and,
-//!   in the coupled humanoid, loses the clean limit cycle above 2x speed. More damping
-//!   bends the sqrt(k) law (b/k is fixed, so the damping ratio grows as sqrt(k); at
-//!   0.045 s quadrupling k gives x1.94) and passes more of the neurons' harmonics to the
-//!   angle (the fit gets worse); less makes every transient slower (amplitude time
+//!   0.5 to 3 Hz. The usual h_f of 1 to 2.5 loses the coupled humanoid's clean limit
+//!   cycle above 2x speed; more damping bends the sqrt(k) law and passes more of the
+//!   neurons' harmonics to the angle, less makes every transient slower (amplitude time
 //!   constant 2/b). The fit moves a clip faster than 1 Hz to less b/k
 //!   (`fit::calibrate::at_clip_frequency`), so runs keep oscillating at 2x.
-//! - Couplings act through the neurons (the paper's, DESIGN section 2), through the
-//!   angle and through dampers between the PDs (see [`super::params::Coupling`]). The
-//!   neuron path alone locks the gait's phases slowly (Floquet multipliers 0.92 to 0.97
-//!   per cycle: the feedback dominates the neurons, docs/engine.md); with the angle path
-//!   the slowest is 0.72, a limb following its partner at about the PD's own envelope
-//!   decay (0.62 per cycle at 0.83 Hz). Hip to hip takes g = 1.25 (at 1 the pair's
-//!   in-phase deviation is invisible to both oscillators, just above it their loop damps
-//!   it; at 3 it grows), a hip to its knee and shoulder g = 2, the pelvis 1 from each hip
-//!   with the gait's signs. The dampers (hip to hip e = 2, a hip to its followers 1, the
-//!   pelvis 0.5 from each) bring every multiplier but the phase and the whole gait's
-//!   amplitude (0.58) to 0.45: a push of half the amplitude on a hip is within 5% of the
-//!   cycle in the third cycle. Larger follower dampers tie a follower's amplitude to its
-//!   hip's and blunt its tonic control. In the gait every fed-back signal is the
+//! - Couplings act through the neurons (the paper's), through the angle and through
+//!   dampers between the PDs (see [`super::params::Coupling`]): the feedback dominates
+//!   the neurons, so the neuron path alone locks the gait's phases slowly. The angle
+//!   weights are the best of a sweep; the dampers bring a push of half the amplitude on
+//!   a hip within 5% of the cycle in the third cycle, and larger follower dampers would
+//!   blunt a follower's own tonic control. In the gait every fed-back signal is the
 //!   controller's own angle and every damper term is zero, so the limit cycle is that of
 //!   the neuron path alone.
 //! - Neuron couplings are inhibitory and mirror-consistent: every controller's input is
@@ -56,8 +48,8 @@ pub const DEFAULT_STIFFNESS: f64 = 4.0 * std::f64::consts::PI * std::f64::consts
 /// Default fixed step, s: the largest of 1/n s (n = 120, 240, 360, ..., 960) whose angle
 /// error against a 1e-5 s reference stays under 1e-4 rad over 30 s of the figure-2(a)
 /// scenario and of a 2.5 Hz run (`tests/step_size.rs` checks both, and that every
-/// larger candidate fails): 8.5e-5 rad (1/600 s before the dampers, when 1/480 s gave
-/// 1.2e-4). It divides every common frame time (1/30, 1/60, 1/120 s).
+/// larger candidate fails): 8.5e-5 rad (the step before the dampers: docs/decisions.md).
+/// It divides every common frame time (1/30, 1/60, 1/120 s).
 pub const DEFAULT_DT: f64 = 1.0 / 480.0;
 
 /// Magnitude of the start imbalance of the neurons (see `Controller::start_bias`).
@@ -106,7 +98,8 @@ impl NetworkParams {
     }
 
     /// The paper's humanoid: hips, knees, pelvis and shoulders, every controller at
-    /// `stiffness`, coupled as DESIGN section 2 lists.
+    /// `stiffness`, coupled as the paper's humanoid graph (docs/engine.md, "The
+    /// equations").
     pub fn humanoid(stiffness: f64) -> NetworkParams {
         // Start imbalance: the left leg and the right arm one way, their mirrors the other,
         // so the network starts in the anti-phase gait it locks to.

@@ -1,4 +1,4 @@
-//! Stiffness calibration and the steady cycle (DESIGN section 3, step 3).
+//! Stiffness calibration and the steady cycle (docs/fitting.md, steps 3 and 4).
 //!
 //! The coupled network's frequency rises with stiffness (the PD resonance entrains the
 //! oscillators: about sqrt(k) / 2 pi), so the stiffness that gives the clip's period is
@@ -50,10 +50,11 @@ fn with_stiffness(base: &NetworkParams, stiffness: f64) -> NetworkParams {
 
 /// `base` moved to the resonance of `period` s, k = (2 pi / period)^2. A clip faster
 /// than `base`'s frequency keeps `base`'s damping ratio b / (2 sqrt(k)), so its b/k is
-/// smaller: speed keeps b/k (DESIGN section 4), and at the old b/k twice a run's speed
-/// would be damped out of oscillating. A slower clip keeps `base`'s b/k: more would
-/// pass more of the neurons' harmonics to the angle, which the conversion then has to
-/// undo (the fit of a march's root channels gets measurably worse).
+/// smaller: speed keeps b/k (the player's speed control, docs/player.md), and at the old
+/// b/k twice a run's speed would be damped out of oscillating. A slower clip keeps
+/// `base`'s b/k: more would pass more of the neurons' harmonics to the angle, which the
+/// conversion then has to undo (the fit of a march's root channels gets measurably
+/// worse).
 pub fn at_clip_frequency(base: &NetworkParams, period: f64) -> NetworkParams {
     let k = (TAU / period).powi(2);
     let mut params = base.clone();

@@ -1,6 +1,7 @@
-//! Which controller drives each joint (DESIGN section 2, beyond the paper): the leg
-//! chain from that side's hip, or its knee for the shin, foot and toes; the arm chain from
-//! that side's shoulder; the pelvis, spine, neck, head and the root from the pelvis.
+//! Which controller drives each joint (beyond the paper, which drives seven hinges;
+//! docs/fitting.md step 2): the leg chain from that side's hip, or its knee for the shin,
+//! foot and toes; the arm chain from that side's shoulder; the pelvis, spine, neck, head
+//! and the root from the pelvis.
 //! A joint without a role takes its nearest ancestor's (fingers follow the wrist, the
 //! constant `LHipJoint` between pelvis and thigh follows the pelvis).
 

@@ -1,4 +1,5 @@
-//! Fitting one channel's conversion by variable projection (DESIGN section 3, step 4).
+//! Fitting one channel's conversion by variable projection (docs/fitting.md,
+//! "Variable projection").
 //!
 //! For fixed phases the conversion is linear in its coefficients, so they come from
 //! least squares and the fit is a search over the phases alone (Golub and Pereyra's

@@ -1,6 +1,6 @@
 //! The project's own demo clip: a deterministic, seeded walk on a CMU-MotionBuilder-like
-//! skeleton, made from textbook gait curves (the project ships no third-party capture,
-//! DESIGN section 6).
+//! skeleton, made from textbook gait curves (the repository ships no third-party capture:
+//! real clips are read from ../shared/mocap).
 //!
 //! Conventions: metres, degrees (as in BVH), Y up, walking along +Z with the character's
 //! left on +X (left = up x forward, as the roles code measures it). The rest pose stands

@@ -1,5 +1,5 @@
 //! The control script of the player: a TOML timeline of events that steer a playing
-//! model (DESIGN section 4): speed, tonic, a push, a style blend, natural variation.
+//! model (docs/control-script.md): speed, tonic, a push, a style blend, natural variation.
 //!
 //! ```toml
 //! version = 1                      # optional; any other version is refused
