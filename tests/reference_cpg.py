@@ -1,6 +1,6 @@
 """A pure numpy implementation of the network's equations, to check the core against.
 
-The same model as crates/core/src/cpg/dynamics.rs (DESIGN section 2), written
+The same model as crates/core/src/cpg/dynamics.rs (docs/engine.md), written
 independently and plainly. Per controller i, neuron j in {1, 2}, [u]+ = max(u, 0):
 
     tau_x x1' = c1 - x1 - w [x2]+ - beta a1 - sum_k w_ik [x_k1]+ - h_f [f]+

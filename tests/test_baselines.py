@@ -1,4 +1,4 @@
-"""The baselines of issue 7 (cpgmotion.baselines) on signals whose answer is known, and on
+"""The baselines (cpgmotion.baselines) on signals whose answer is known, and on
 a real walk (skipped without ../shared/mocap)."""
 
 import json

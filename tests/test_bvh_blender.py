@@ -1,4 +1,4 @@
-"""Our BVH writer's output, read by Blender's own BVH importer (issue 3): the same bones,
+"""Our BVH writer's output, read by Blender's own BVH importer: the same bones,
 hierarchy, frame rate and frame count, and Blender's pose puts every joint where our
 forward kinematics does (Blender's Z-up after its Y-up import: (x, y, z) -> (x, -z, y)).
 A take from the player is read the same way."""

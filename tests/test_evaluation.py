@@ -1,6 +1,7 @@
-"""The evaluation (issue 7): cpgmotion behind the methods' common face plays the control
-timeline it is given, and the report on a real walk and two other clips holds what the
-issue asks for (provenance, every method, the refused clip's reason, the figures)."""
+"""The evaluation (docs/benchmarks.md): cpgmotion behind the methods' common face plays
+the control timeline it is given, and the report on a real walk and two other clips
+holds what the page must carry (provenance, every method, the refused clip's reason, the
+figures)."""
 
 import json
 import re

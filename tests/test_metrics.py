@@ -1,5 +1,5 @@
-"""The metrics of issue 7 (cpgmotion.metrics), each on a constructed signal whose answer
-is known."""
+"""The metrics of the evaluation (cpgmotion.metrics), each on a constructed signal whose
+answer is known."""
 
 import math
 

@@ -1,5 +1,5 @@
-"""Baselines cpgmotion is measured against (issue 7), fitted to the same mean cycles and
-played under the same controls.
+"""Baselines cpgmotion is measured against (docs/benchmarks.md), fitted to the same mean
+cycles and played under the same controls.
 
 - :mod:`.dmp`: rhythmic dynamic movement primitives (Ijspeert et al. 2013), fitted by
   locally weighted regression (:class:`RhythmicDMP` per channel, :class:`MultiChannelDMP`

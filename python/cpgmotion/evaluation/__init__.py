@@ -1,4 +1,4 @@
-"""The evaluation (issue 7): cpgmotion against the paper and the baselines on the shared
+"""The evaluation: cpgmotion against the paper and the baselines on the shared
 clips, and the paper's open question (does the conversion suit other cyclic motions?).
 
 - :mod:`.clips`: the catalogue of clips;

@@ -191,7 +191,7 @@ def native_and_browser_section(criterion: list[CriterionResult], web: dict | Non
         rows = [["wasm in headless Chromium", _num(w["ms_per_frame"], 3), _num(w["us_per_character_frame"])],
                 ["native (Python binding)", _num(n["ms_per_frame"], 3), _num(n["us_per_character_frame"])]]
         out += [f"The viewer's core: {web['characters']} characters stepped at 1/60 s with every pose read, "
-                f"{web['frames']} frames ({web['browser']}); the issue asks for under {web['target_ms_per_frame']} ms "
+                f"{web['frames']} frames ({web['browser']}); the bar is under {web['target_ms_per_frame']} ms "
                 f"per frame: {'met' if web['met'] else 'NOT met'}; wasm takes {web['wasm_over_native']:.2f}x the "
                 "native time.", ""] + _table(["core", "ms per frame", "us per character-frame"], rows) + [""]
     else:
@@ -247,7 +247,8 @@ def write(evaluation: Evaluation, out: Path, criterion: list[CriterionResult] = 
         f"{ex.DURATION:g} s at {ex.FPS:g} fps). The baselines have 17 parameters per channel (DMP with "
         f"{DMP_BASIS} basis functions, Fourier with {FOURIER_HARMONICS} harmonics), cpgmotion its `auto` harmonics "
         "(at most 17). Jerk ratio: peak jerk over the two cycles after the change against the steady state's "
-        "(before or after, the larger), as issue 5 asks (at most 2). cpgmotion's time per character-frame covers "
+        "(before or after, the larger), the bar the player's tests hold it to (at most 2). "
+        "cpgmotion's time per character-frame covers "
         f"all {h[0].joints} joints: {_time(_over(h, lambda c: c.frame_seconds['cpgmotion'] / c.joints))} per joint, "
         "against the paper's several us per joint.",
         "",

@@ -1,4 +1,4 @@
-"""Metrics of the evaluation (issue 7): each a function on numpy arrays.
+"""Metrics of the evaluation: each a function on numpy arrays.
 
 - :mod:`.fit_error`: RMS error against the mean cycle per channel, and its table against
   the number of parameters;

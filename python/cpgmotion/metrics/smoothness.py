@@ -84,8 +84,8 @@ class SuddenChange:
     settled : float
         After that, to the end.
     ratio : float
-        transition / max(before, settled): the issue's "at most 2x the steady-state peak"
-        (the state after sets the scale when the change makes the motion faster).
+        transition / max(before, settled): the player's bar, "at most 2x the steady-state
+        peak" (the state after sets the scale when the change makes the motion faster).
     jump : float
         Largest frame-to-frame change over the two frames at the change.
     steady_jump : float
