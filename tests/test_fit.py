@@ -1,4 +1,4 @@
-"""Fitting from Python and the CLI (issue 4): models and reports, refusals, the optimiser
+"""Fitting from Python and the CLI: models and reports, refusals, the optimiser
 comparison and figure 3, on real clips."""
 
 import json

@@ -977,7 +977,7 @@ fn every_truncation_and_random_mutation_is_read_or_refused_without_panic() {
     assert!(ok > 100 && refused > 1000, "read {ok}, refused {refused}");
 }
 
-/// Issue 3's writer for Blender: every joint but the root is written with three rotations
+/// The writer for Blender: every joint but the root is written with three rotations
 /// (Blender's importer refuses one or two; ASF joints have 0 to 3), the added ones at 0,
 /// so the pose is the same and the captured values come back exactly.
 #[test]

@@ -156,7 +156,7 @@ fn landings(m: &Motion, positions: &[[f64; 3]], foot: usize, from: usize, to: us
     out
 }
 
-/// Issue 3: 2% on every walking and marching clip (measured: within 0.35%).
+/// The period within 2% on every walking and marching clip (measured: within 0.35%).
 #[test]
 #[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn walking_and_marching_periods_agree_with_foot_contacts() {

@@ -1,4 +1,4 @@
-//! The player (DESIGN section 4): a fitted model played in real time by many characters,
+//! The player (docs/player.md): a fitted model played in real time by many characters,
 //! each with its own controls, and the export of controlled takes.
 //!
 //! Time runs on three grids: the network's fixed step (`dt`), control ticks every
@@ -52,26 +52,16 @@ pub const CONTROL_TICK: f64 = 1.0 / 60.0;
 pub const MAX_CALIBRATED_NOISE: f64 = 10.0;
 
 /// Fraction of a slow-down's change of time scale taken out of the PD velocities as it
-/// happens. All of it leaves the amplitude short once the speed has settled (11% at 0.5x
-/// in the third cycle after the change, decaying with the PD's envelope): the tonic
-/// compensation lowers the neurons' drive at once, while the slower PD's larger
-/// resonance gain builds up only over its envelope time. Three quarters leaves every hip
-/// and knee within 3% of its settled amplitude and mean from the third cycle on (five
-/// clips, speeds 0.5 to 0.85; 0.65 and 0.8 do best at 0.7x and 0.5x respectively).
+/// happens: all of it leaves the amplitude short once the speed has settled (the slower
+/// PD's larger resonance builds up only over its envelope time); three quarters was the
+/// best of a sweep (docs/decisions.md).
 const SLOW_DOWN_WARP: f64 = 0.75;
 
 /// Fraction of a speed-up's tonic compensation that also moves the neurons' states (x
 /// and adaptation) as it happens: each tick that raises the compensation by a factor r
-/// scales them by r^SPEED_UP_NEURON_WARP. By the network's homogeneity the new cycle's
-/// neuron states are about r times the old, but the adaptation gets there only with its
-/// time constant (2 s, several cycles at 1.5x), and meanwhile the neurons overdrive the
-/// PD: the amplitude overshot and rang, 3.95% off two cycles after a step to 1.5x. All
-/// of r overshoots the other way, because the stiffness moves the neurons' operating
-/// point too. Swept 0 to 0.5 on three walks, the march and a run at 1.5x and 2x: 0.3
-/// keeps every hip and knee within 4.1% of its settled cycle from the third cycle on at
-/// 1.5x (without: 3.6%) and the amplitude two cycles after the step within 1.6%; at 2x
-/// the walks' and the march's worst third-to-sixth cycles go from 8.6% to 6.7%, the run's
-/// third from 15.9% to 18.4%. Slow-downs move the PD velocities instead (SLOW_DOWN_WARP).
+/// scales them by r^SPEED_UP_NEURON_WARP, since the adaptation would reach its new cycle
+/// only with its 2 s time constant and meanwhile overdrive the PD; 0.3 was the best of a
+/// sweep (docs/decisions.md). Slow-downs move the PD velocities instead (SLOW_DOWN_WARP).
 const SPEED_UP_NEURON_WARP: f64 = 0.3;
 
 /// Most characters one player may hold.

@@ -1,4 +1,4 @@
-//! Signals of a clip (DESIGN section 2): every joint's rotation relative to its mean as a
+//! Signals of a clip (docs/mocap.md): every joint's rotation relative to its mean as a
 //! rotation vector, and the root's height, sway, forward speed and heading rate; the
 //! synthetic T-pose that starts many conversions is detected and dropped.
 
