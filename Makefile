@@ -101,7 +101,10 @@ check-mocap:
 test-rust: check-mocap
 	cargo fmt --all --check
 	cargo test --release --locked --workspace --exclude cpgmotion-python
-	cargo clippy --release --locked --workspace --all-targets -- -D warnings
+	cargo clippy --release --locked --workspace --all-targets -- -D warnings -A clippy::disallowed_methods
+	# The shipped code calls no std transcendental function (clippy.toml): tests may, as
+	# independent references.
+	cargo clippy --release --locked --workspace --lib --bins -- -D warnings
 
 # The core must build for the browser (nothing in it may depend on the OS): the page's
 # wasm core is that build.

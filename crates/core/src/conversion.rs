@@ -103,17 +103,18 @@ pub fn chebyshev_derivative(z: f64, n: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math;
 
     #[test]
     fn chebyshev_polynomials_turn_a_cosine_into_its_harmonic() {
         for n in 0..=8 {
             for i in 0..50 {
                 let x = i as f64 * 0.13;
-                assert!((chebyshev(x.cos(), n) - (n as f64 * x).cos()).abs() < 1e-12, "T_{n}");
+                assert!((chebyshev(math::cos(x), n) - math::cos(n as f64 * x)).abs() < 1e-12, "T_{n}");
                 // d/dx T_n(cos x) = -n sin(n x) = T_n'(cos x) (-sin x)
-                if x.sin().abs() > 1e-3 {
-                    let want = n as f64 * (n as f64 * x).sin() / x.sin();
-                    assert!((chebyshev_derivative(x.cos(), n) - want).abs() < 1e-9, "T_{n}'");
+                if math::sin(x).abs() > 1e-3 {
+                    let want = n as f64 * math::sin(n as f64 * x) / math::sin(x);
+                    assert!((chebyshev_derivative(math::cos(x), n) - want).abs() < 1e-9, "T_{n}'");
                 }
             }
         }

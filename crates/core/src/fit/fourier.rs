@@ -53,7 +53,7 @@ mod tests {
         let cycle: Vec<f64> = (0..p)
             .map(|s| {
                 let x = TAU * s as f64 / p as f64;
-                0.5 + 2.0 * (x - 0.3).cos() + 0.7 * (2.0 * x - 1.1).cos() + 0.1 * (5.0 * x).cos()
+                0.5 + 2.0 * math::cos(x - 0.3) + 0.7 * math::cos(2.0 * x - 1.1) + 0.1 * math::cos(5.0 * x)
             })
             .collect();
         let h = harmonics(&cycle, 2);

@@ -290,7 +290,7 @@ mod tests {
 
     fn sinusoidal_drive(p: usize) -> (Vec<f64>, Vec<f64>) {
         let x = |s: usize| TAU * s as f64 / p as f64 - 0.4;
-        ((0..p).map(|s| x(s).cos()).collect(), (0..p).map(|s| -x(s).sin()).collect())
+        ((0..p).map(|s| math::cos(x(s))).collect(), (0..p).map(|s| -math::sin(x(s))).collect())
     }
 
     #[test]
@@ -300,7 +300,7 @@ mod tests {
         let target: Vec<f64> = (0..p)
             .map(|s| {
                 let x = TAU * s as f64 / p as f64;
-                0.2 + 0.5 * (x - 2.0).cos() - 0.3 * (2.0 * x + 0.7).cos() + 0.1 * (3.0 * x - 0.1).cos()
+                0.2 + 0.5 * math::cos(x - 2.0) - 0.3 * math::cos(2.0 * x + 0.7) + 0.1 * math::cos(3.0 * x - 0.1)
             })
             .collect();
         let mut projection = Projection::new(p);

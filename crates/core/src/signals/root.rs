@@ -212,7 +212,7 @@ pub fn root_signals(motion: &Motion, frames: std::ops::Range<usize>, joint: usiz
         fx += c * x - s * z;
         fz += s * x + c * z;
     }
-    let offset = if fx.hypot(fz) > 1e-9 { math::atan2(fx, fz) } else { 0.0 };
+    let offset = if math::hypot(fx, fz) > 1e-9 { math::atan2(fx, fz) } else { 0.0 };
     let mut forward_speed = Vec::with_capacity(heading.len());
     let mut lateral = Vec::with_capacity(heading.len());
     for ((&h, &x), &z) in heading.iter().zip(&vx).zip(&vz) {
