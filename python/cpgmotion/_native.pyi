@@ -4,7 +4,7 @@ Units: time in s, stiffness in 1/s^2, damping in 1/s, angles in rad. State colum
 ``STATE_VARIABLES`` = (x1, x2, a1, a2, theta, dtheta).
 """
 
-from typing import Callable, Sequence
+from typing import IO, Callable, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -199,6 +199,10 @@ class Model:
     @staticmethod
     def from_json(text: str, path: str = "model.json") -> Model:
         """Parses a model file; errors read 'PATH:LINE: problem' or 'PATH: invalid model: FIELD: problem'."""
+    @staticmethod
+    def load(path: str) -> Model:
+        """Reads the model file ``path``: a regular file within the size limit
+        (docs/mocap.md), UTF-8 text; errors as :meth:`from_json`'s."""
     def to_json(self) -> str: ...
     def report_json(self) -> str:
         """The fit report: method, harmonics, period, network_period (s), stiffness,
@@ -350,6 +354,23 @@ def synth_take(
     frame at or after its time), ``speed`` applied at t = 0 before the script. A Motion
     on the model's skeleton with round(duration * fps) frames. Script errors raise
     CpgmotionError 'SCRIPT_PATH:LINE: problem'."""
+
+def write_take(
+    out: IO[str],
+    model: Model,
+    duration: float = 10.0,
+    fps: float = 60.0,
+    script: str | None = None,
+    script_path: str = "script.toml",
+    blend_with: Model | None = None,
+    seed: int = 0,
+    speed: float | None = None,
+) -> tuple[int, int]:
+    """:func:`synth_take` written as BVH into the text file ``out`` while it plays (its
+    ``write`` called with the header, then chunks of about a megabyte), so memory does not
+    grow with the take; the text is ``synth_take(...).to_bvh()``, byte for byte. Returns
+    (frames written, joints of the skeleton). Errors as :func:`synth_take`'s; an error of
+    ``out.write`` is raised as it is."""
 
 def parse_script(text: str, path: str = "script.toml") -> list[tuple[float, str, str, int]]:
     """The events of a control script: (time s, action name, description, line) each, in

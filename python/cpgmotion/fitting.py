@@ -62,13 +62,9 @@ def fit(
 
 
 def load_model(path: Path) -> Model:
-    """Reads a model file; errors name the file and line (``CpgmotionError``)."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise CpgmotionError(f"{path}: not a cpgmotion model: not UTF-8 text ({exc.reason})") from None
-    return Model.from_json(text, str(path))
+    """Reads a model file (a regular file within the size limit); errors name the file and
+    line (``CpgmotionError``)."""
+    return Model.load(str(path))
 
 
 def save_model(model: Model, path: Path) -> None:

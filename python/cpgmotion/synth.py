@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from ._native import CpgmotionError, Motion, parse_script, synth_take
+from ._native import CpgmotionError, Motion, parse_script, read_bvh, write_take
 from .files import atomic_write
 from .fitting import load_model
 
@@ -38,10 +38,12 @@ class Take:
     ----------
     path : Path
         The BVH file written.
-    motion : Motion
-        The take (frames x channels on the model's skeleton).
+    frames : int
+        Frames written, ``round(duration * fps)`` (at least 1).
+    joints : int
+        Joints of the model's skeleton.
     duration, fps : float
-        As asked, s and frames per second; ``motion.frames == round(duration * fps)``.
+        As asked, s and frames per second.
     speed : float or None
         The speed factor applied at t = 0 (before the script), if any.
     applied : tuple of Event
@@ -51,17 +53,24 @@ class Take:
     """
 
     path: Path
-    motion: Motion
+    frames: int
+    joints: int
     duration: float
     fps: float
     speed: Optional[float]
     applied: tuple[Event, ...]
     unreached: tuple[Event, ...]
 
+    @property
+    def motion(self) -> Motion:
+        """The take as written, read back from ``path`` (frames x channels: the model's
+        skeleton with the rotations the BVH writer adds)."""
+        return read_bvh(str(self.path))
+
     def describe(self) -> str:
         """A few lines: frames, duration, fps, the speed and every event applied."""
-        head = (f"wrote {self.path}: {self.motion.frames} frames, {self.duration:g} s at {self.fps:g} fps, "
-                f"{len(self.motion.joint_names)} joints")
+        head = (f"wrote {self.path}: {self.frames} frames, {self.duration:g} s at {self.fps:g} fps, "
+                f"{self.joints} joints")
         if self.speed is not None:
             head += f", speed {self.speed:g} from t = 0"
         lines = [head + f"; {len(self.applied)} event{'s' if len(self.applied) != 1 else ''} applied"
@@ -92,7 +101,8 @@ def synth(
 ) -> Take:
     """Plays the model of ``model_path`` for ``duration`` s at ``fps`` under ``script``
     (a control script file), optionally blending toward the model of ``blend_with``, and
-    writes the take to ``out`` as BVH (atomically: nothing is written on an error).
+    writes the take to ``out`` as BVH while it plays (memory does not grow with the take;
+    atomically: nothing is written on an error).
 
     ``speed`` is applied at t = 0, before the script's events. Every error (a malformed
     model, ``SCRIPT:LINE: problem``, an invalid speed, an event after the end) raises
@@ -103,10 +113,9 @@ def synth(
     text = None if script is None else read_script(script)
     script_name = str(script) if script is not None else "script.toml"
     events = [] if text is None else [Event(*e) for e in parse_script(text, script_name)]
-    motion = synth_take(model, duration, fps, text, script_name, other, seed, speed)
-    last_frame = (motion.frames - 1) / fps
+    with atomic_write(Path(out)) as fh:
+        frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed)
+    last_frame = (frames - 1) / fps
     applied = tuple(e for e in events if e.time <= last_frame + EVENT_TOLERANCE)
     unreached = tuple(e for e in events if e.time > last_frame + EVENT_TOLERANCE)
-    with atomic_write(Path(out)) as fh:
-        fh.write(motion.to_bvh())
-    return Take(Path(out), motion, duration, fps, speed, applied, unreached)
+    return Take(Path(out), frames, joints, duration, fps, speed, applied, unreached)

@@ -7,7 +7,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum Error {
     /// A parameter is out of its valid range (or not finite).
-    #[error("invalid {name}: {value} ({expected})")]
+    #[error("invalid {name}: {} ({expected})", Short(*value))]
     InvalidParameter {
         /// Dotted path of the parameter, e.g. `controller hip_l stiffness`.
         name: String,
@@ -28,6 +28,23 @@ pub enum Error {
         /// What is wrong there.
         message: String,
     },
+}
+
+/// A number as an error message shows it: the shortest round-trip decimal while it is
+/// short (magnitudes from 1e-5 to below 1e15, and 0), scientific notation beyond, so
+/// 1e308 is `1e308`, not 309 digits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Short(pub f64);
+
+impl std::fmt::Display for Short {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() || (1e-5..1e15).contains(&a) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
 }
 
 /// Result alias for the core.

@@ -121,7 +121,7 @@ fn malformed_model_files_give_clear_errors() {
         ),
         (Box::new(|v| v["channels"][5]["coefficients"] = serde_json::json!([])), "coefficients"),
         (Box::new(|v| v["channels"][3]["scale"] = 0.0.into()), "scale: 0 must be > 0"),
-        (Box::new(|v| v["channels"][3]["omega"] = 1e300.into()), "omega: 1e300 is not a finite number"),
+        (Box::new(|v| v["channels"][3]["omega"] = 1e300.into()), "omega: 1e300 rad/s is outside the range"),
         (
             Box::new(|v| v["channels"][3]["mean_cycle"] = serde_json::json!([1.0, 2.0])),
             "mean cycle of 2 samples, expected 100",
@@ -136,7 +136,7 @@ fn malformed_model_files_give_clear_errors() {
         ),
         (Box::new(|v| v["channels"][0]["name"] = "Hips.rq".into()), "expected channel `Hips.rx` here"),
         (Box::new(|v| v["skeleton"][1]["parent"] = "Nowhere".into()), "parent `Nowhere` is not an earlier joint"),
-        (Box::new(|v| v["skeleton"][1]["name"] = "Hips".into()), "joint names must be non-empty and unique"),
+        (Box::new(|v| v["skeleton"][1]["name"] = "Hips".into()), "joint names must be unique"),
         (Box::new(|v| v["skeleton"][0]["channels"][0] = "Wrotation".into()), "unknown channel `Wrotation`"),
         (Box::new(|v| v["roles"]["tail"] = "Hips".into()), "roles: unknown role `tail`"),
         (Box::new(|v| v["roles"]["pelvis"] = "Nobody".into()), "roles: pelvis: no joint `Nobody`"),
@@ -154,6 +154,24 @@ fn malformed_model_files_give_clear_errors() {
         ),
         (Box::new(|v| v["cycle"]["period"] = (-1.0).into()), "cycle.period: -1 must be > 0"),
         (Box::new(|v| v["channels"][3]["variability"] = "big".into()), "invalid type"),
+        // Timing fields beyond their physical range: the range in the message, numbers short.
+        (Box::new(|v| v["network"]["dt"] = 1e-6.into()), "network.dt: 1e-6 s is outside the range 0.0005 to 0.01 s"),
+        (Box::new(|v| v["network"]["dt"] = 0.05.into()), "network.dt: 0.05 s is outside the range"),
+        (
+            Box::new(|v| v["cycle"]["network_period"] = 1e6.into()),
+            "cycle.network_period: 1000000 s is outside the range 0.1 to 10 s",
+        ),
+        (Box::new(|v| v["cycle"]["period"] = 0.01.into()), "cycle.period: 0.01 s is outside the range"),
+        (Box::new(|v| v["report"]["network_period"] = 100.0.into()), "report.network_period: 100 s is outside"),
+        (Box::new(|v| v["network"]["controllers"][2]["tau_a"] = 1e5.into()), "tau_a: 100000 s is outside the range"),
+        (Box::new(|v| v["channels"][3]["omega"] = 1e5.into()), "omega: 100000 rad/s is outside the range"),
+        (Box::new(|v| v["source"]["fps"] = 1e-4.into()), "source.fps: 0.0001 frames/s is outside the range"),
+        // Joint names a take could not carry.
+        (Box::new(|v| v["skeleton"][1]["name"] = "Left\nLeg".into()), "holds '\\n'"),
+        (Box::new(|v| v["skeleton"][1]["name"] = "Le\0g".into()), "holds '\\0'"),
+        (Box::new(|v| v["skeleton"][1]["name"] = "Le{g".into()), "holds '{'"),
+        (Box::new(|v| v["skeleton"][1]["name"] = " Leg".into()), "space at an end or two in a row"),
+        (Box::new(|v| v["skeleton"][1]["name"] = "".into()), "a joint name is empty"),
     ];
     for (edit, want) in cases {
         let message = error_after(edit);

@@ -50,7 +50,7 @@ fn lowest(points: &[DVec3]) -> f64 {
 fn inspect_finds_a_cyclic_clip_of_the_requested_period() {
     for (period, seed) in [(0.9, 1), (1.1, 1), (1.1, 7), (1.4, 3)] {
         let m = walk(WalkOptions { period, seed, ..WalkOptions::default() });
-        let i = inspect(&m);
+        let i = inspect(&m).unwrap();
         println!("period {period} seed {seed}: {i:?}");
         assert!(i.cyclic, "period {period}: {}", i.reason);
         assert!(!i.dropped_t_pose, "period {period}: the clip has no T-pose");

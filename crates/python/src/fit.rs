@@ -52,6 +52,18 @@ impl Model {
         Ok(Model { inner })
     }
 
+    /// Reads the model file `path` (a regular file within the size limit, UTF-8 text);
+    /// errors name the file (and line).
+    #[staticmethod]
+    fn load(py: Python<'_>, path: &str) -> PyResult<Model> {
+        let bytes = crate::mocap::read_file(path)?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let at = e.utf8_error().valid_up_to();
+            invalid(format!("{path}: not a cpgmotion model: not UTF-8 text (invalid byte at offset {at})"))
+        })?;
+        Model::from_json(py, &text, path)
+    }
+
     /// The model file's text (JSON, current schema version).
     fn to_json(&self, py: Python<'_>) -> String {
         py.detach(|| self.inner.to_json())

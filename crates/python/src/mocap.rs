@@ -1,23 +1,53 @@
 //! Motion capture: the `Motion` class and the BVH and ASF/AMC readers.
 
 use crate::invalid;
+use cpgmotion_core::mocap::limits::MAX_FILE_BYTES;
 use cpgmotion_core::{front, mocap, Error};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::fs::File;
+use std::io::Read;
 
-/// Largest motion-capture file read, bytes.
-const MAX_FILE_BYTES: u64 = 1 << 31;
+/// Fails unless `meta` is a regular file of at most [`MAX_FILE_BYTES`].
+fn check_regular(path: &str, meta: &std::fs::Metadata) -> PyResult<()> {
+    if !meta.is_file() {
+        let kind = if meta.is_dir() { "a directory" } else { "not a regular file (a device, FIFO or socket)" };
+        return Err(invalid(format!("{path}: {kind}: only regular files are read")));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(invalid(format!(
+            "{path}: {} bytes is larger than the limit of {MAX_FILE_BYTES} bytes ({} MiB)",
+            meta.len(),
+            MAX_FILE_BYTES >> 20
+        )));
+    }
+    Ok(())
+}
 
-/// Reads a whole file, refusing absurd sizes; errors name the file.
+/// Opens `path` for reading if it is a regular file (symlinks followed) within
+/// [`MAX_FILE_BYTES`]; errors name the file. The path is examined before it is opened,
+/// so a FIFO or a device is refused without blocking or reading, and the open file again.
+pub fn open_file(path: &str) -> PyResult<File> {
+    let io = |e: std::io::Error| invalid(format!("{path}: {e}"));
+    check_regular(path, &std::fs::metadata(path).map_err(io)?)?;
+    let file = File::open(path).map_err(io)?;
+    check_regular(path, &file.metadata().map_err(io)?)?;
+    Ok(file)
+}
+
+/// Reads a whole regular file of at most [`MAX_FILE_BYTES`] (also if it grows while it
+/// is read); errors name the file.
 pub fn read_file(path: &str) -> PyResult<Vec<u8>> {
     let io = |e: std::io::Error| invalid(format!("{path}: {e}"));
-    let size = std::fs::metadata(path).map_err(io)?.len();
-    if size > MAX_FILE_BYTES {
-        return Err(invalid(format!("{path}: {size} bytes is larger than the {MAX_FILE_BYTES}-byte limit")));
+    let file = open_file(path)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(invalid(format!("{path}: grew beyond the limit of {MAX_FILE_BYTES} bytes while read")));
     }
-    std::fs::read(path).map_err(io)
+    Ok(bytes)
 }
 
 /// A core error about a file's content, as `FILE:LINE: message`.
@@ -29,9 +59,24 @@ pub fn file_err(path: &str, e: Error) -> PyErr {
 #[pyclass(frozen, module = "cpgmotion._native")]
 pub struct Motion {
     pub inner: mocap::Motion,
+    /// The file read, which the analysis's errors name.
+    pub path: Option<String>,
 }
 
 impl Motion {
+    /// A motion not read from a file.
+    pub fn new(inner: mocap::Motion) -> Motion {
+        Motion { inner, path: None }
+    }
+
+    /// A core error about the motion, naming its file if it has one.
+    fn err(&self, e: Error) -> PyErr {
+        match &self.path {
+            Some(path) => invalid(format!("{path}: {e}")),
+            None => crate::py_err(e),
+        }
+    }
+
     /// The roles found, with the TOML `overrides` (file `overrides_path`) applied.
     pub fn role_map(&self, overrides: Option<&str>, overrides_path: &str) -> PyResult<mocap::roles::RoleMap> {
         let mut map = mocap::roles::assign_roles(&self.inner);
@@ -109,7 +154,7 @@ impl Motion {
         overrides_path: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         let map = self.role_map(overrides, overrides_path)?;
-        let summary = py.detach(|| front::summary::Summary::of(&self.inner, &map));
+        let summary = py.detach(|| front::summary::Summary::of(&self.inner, &map)).map_err(|e| self.err(e))?;
         let i = summary.inspection;
         let d = PyDict::new(py);
         let role_dict = PyDict::new(py);
@@ -136,7 +181,7 @@ impl Motion {
     /// cycle starts (fractional frames of the values), mean_cycle (100, channels),
     /// variability (channels,), periodicity, cyclic, reason.
     fn analyse<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let a = py.detach(|| cpgmotion_core::signals::inspect::analyse_motion(&self.inner));
+        let a = py.detach(|| cpgmotion_core::signals::inspect::analyse_motion(&self.inner)).map_err(|e| self.err(e))?;
         let width = a.channel_names.len();
         let frames = a.signals.len();
         let samples = a.cycles.mean_cycle.len().checked_div(width).unwrap_or(0);
@@ -166,7 +211,7 @@ impl Motion {
                 "invalid frames {start} to {end} of a {frames}-frame motion (need 0 <= start, start + 2 <= end <= {frames})"
             )));
         }
-        Ok(Motion { inner: self.inner.slice(start..end) })
+        Ok(Motion::new(self.inner.slice(start..end)))
     }
 
     fn to_bvh(&self) -> String {
@@ -185,9 +230,12 @@ impl Motion {
 
 #[pyfunction]
 pub fn read_bvh(py: Python<'_>, path: &str) -> PyResult<Motion> {
-    let bytes = read_file(path)?;
-    let inner = py.detach(|| mocap::bvh::read(&bytes)).map_err(|e| file_err(path, e))?;
-    Ok(Motion { inner })
+    let file = open_file(path)?;
+    // Streamed: the clip's memory is its values, not its text.
+    let reader = std::io::BufReader::with_capacity(1 << 16, file.take(MAX_FILE_BYTES));
+    let inner =
+        py.detach(|| mocap::bvh::read_from(reader, &mocap::Limits::default())).map_err(|e| file_err(path, e))?;
+    Ok(Motion { inner, path: Some(path.to_string()) })
 }
 
 #[pyfunction]
@@ -205,7 +253,7 @@ pub fn read_asf_amc(py: Python<'_>, asf_path: &str, amc_path: &str) -> PyResult<
         }
         other => invalid(format!("{amc_path}: {other}")),
     })?;
-    Ok(Motion { inner })
+    Ok(Motion { inner, path: Some(amc_path.to_string()) })
 }
 
 /// The project's own demo clip: a seeded walk of `cycles` strides of `period` s at `fps`
@@ -222,5 +270,5 @@ pub fn synthetic_walk(
 ) -> PyResult<Motion> {
     let options = mocap::synthetic_walk::WalkOptions { seed, cycles, period, fps, variation };
     let inner = py.detach(|| mocap::synthetic_walk::synthetic_walk(&options)).map_err(crate::py_err)?;
-    Ok(Motion { inner })
+    Ok(Motion::new(inner))
 }

@@ -6,6 +6,7 @@ use crate::fit::Model;
 use crate::mocap::{file_err, Motion};
 use crate::{invalid, py_err};
 use cpgmotion_core::front::controls;
+use cpgmotion_core::mocap::bvh;
 use cpgmotion_core::player::script::{Action, Noise, Script, Target};
 use cpgmotion_core::player::{self, take};
 use cpgmotion_core::Error;
@@ -266,18 +267,96 @@ fn synth_take(
     let other = blend_with.as_ref().map(|m| &m.inner);
     let inner = py
         .detach(|| {
-            let mut p = player::Player::new(&model.inner, other, 1, seed)?;
-            if let Some(factor) = speed {
-                p.apply(0, &Action::Speed { factor, ramp: 0.0 })?;
-            }
+            take::check_work(&model.inner, duration, fps)?;
+            let mut p = take_player(&model.inner, other, seed, speed)?;
             take::record_take(&mut p, &script, duration, fps)
         })
-        .map_err(|e| match e {
-            // Only the script's events carry lines.
-            e @ Error::Parse { .. } => file_err(script_path, e),
-            other => py_err(other),
-        })?;
-    Ok(Motion { inner })
+        .map_err(|e| take_err(script_path, e))?;
+    Ok(Motion::new(inner))
+}
+
+/// The player of a take: one character, `speed` applied at t = 0.
+fn take_player(
+    model: &cpgmotion_core::model::Model,
+    other: Option<&cpgmotion_core::model::Model>,
+    seed: u64,
+    speed: Option<f64>,
+) -> Result<player::Player, Error> {
+    let mut p = player::Player::new(model, other, 1, seed)?;
+    if let Some(factor) = speed {
+        p.apply(0, &Action::Speed { factor, ramp: 0.0 })?;
+    }
+    Ok(p)
+}
+
+/// A take's error: only the script's events carry lines.
+fn take_err(script_path: &str, e: Error) -> PyErr {
+    match e {
+        e @ Error::Parse { .. } => file_err(script_path, e),
+        other => py_err(other),
+    }
+}
+
+/// Text written to the file per call of `write_take`, bytes (about).
+const TAKE_CHUNK_BYTES: usize = 1 << 20;
+
+/// [`synth_take`] written as BVH into `out` (a text file object: its `write(str)` is
+/// called with the header, then chunks of about a megabyte of frames) while it plays, so
+/// memory does not grow with the take's length. The text is `synth_take(...).to_bvh()`,
+/// byte for byte. Returns (frames written, joints of the skeleton).
+#[pyfunction]
+#[pyo3(
+    signature = (out, model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None),
+    text_signature = "(out, model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None)"
+)]
+#[allow(clippy::too_many_arguments)]
+fn write_take(
+    py: Python<'_>,
+    out: Py<PyAny>,
+    model: &Model,
+    duration: f64,
+    fps: f64,
+    script: Option<&str>,
+    script_path: &str,
+    blend_with: Option<PyRef<'_, Model>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    speed: Option<f64>,
+) -> PyResult<(usize, usize)> {
+    let seed = seed_value(seed)?;
+    let script = match script {
+        Some(text) => py.detach(|| Script::parse(text)).map_err(|e| file_err(script_path, e))?,
+        None => Script::default(),
+    };
+    let other = blend_with.as_ref().map(|m| &m.inner);
+    let skeleton = &model.inner.skeleton;
+    let writer = bvh::Writer::new(skeleton);
+    // Frames per chunk: about TAKE_CHUNK_BYTES of text at 20 bytes a value.
+    let chunk = (TAKE_CHUNK_BYTES / (20 * skeleton.n_channels().max(1))).max(1);
+    let mut header = true;
+    let mut failure: Option<PyErr> = None;
+    let played = py.detach(|| {
+        let frames = take::check_work(&model.inner, duration, fps)?;
+        let mut p = take_player(&model.inner, other, seed, speed)?;
+        take::play_take(&mut p, &script, duration, fps, chunk, |recorder| {
+            let mut text = String::with_capacity(TAKE_CHUNK_BYTES + (TAKE_CHUNK_BYTES >> 2));
+            if std::mem::take(&mut header) {
+                writer.header(frames, recorder.frame_time(), &mut text);
+            }
+            writer.frames(recorder.pending(), &mut text);
+            recorder.clear();
+            // Signals first: Python's handlers (Ctrl-C, SIGTERM) run here, between chunks.
+            Python::attach(|py| py.check_signals().and_then(|_| out.call_method1(py, "write", (text,)).map(drop)))
+                .map_err(|e| {
+                    failure = Some(e);
+                    Error::Invalid("the take could not be written".into())
+                })
+        })
+    });
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    let recorder = played.map_err(|e| take_err(script_path, e))?;
+    Ok((recorder.frames(), skeleton.joints.len()))
 }
 
 /// The events of a control script (TOML text, named `path` in errors): (time s, action
@@ -292,6 +371,7 @@ fn parse_script(text: &str, path: &str) -> PyResult<Vec<(f64, &'static str, Stri
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Player>()?;
     m.add_function(wrap_pyfunction!(synth_take, m)?)?;
+    m.add_function(wrap_pyfunction!(write_take, m)?)?;
     m.add_function(wrap_pyfunction!(parse_script, m)?)?;
     Ok(())
 }

@@ -32,9 +32,11 @@ impl Clip {
         Ok(Clip { motion, file_name: SYNTHETIC_WALK_NAME.to_string() })
     }
 
-    /// The summary JSON of `cpgmotion inspect --json` (roles found, no overrides).
-    pub fn summary_json(&self) -> String {
-        Summary::of(&self.motion, &assign_roles(&self.motion)).to_json()
+    /// The summary JSON of `cpgmotion inspect --json` (roles found, no overrides);
+    /// fails on a clip too short to analyse (`FILE_NAME: problem`).
+    pub fn summary_json(&self) -> Fallible<String> {
+        let summary = Summary::of(&self.motion, &assign_roles(&self.motion));
+        Ok(summary.map_err(|e| format!("{}: {e}", self.file_name))?.to_json())
     }
 
     fn frame_index(&self, frame: f64) -> Fallible<usize> {
@@ -85,9 +87,10 @@ impl Clip {
         js(Clip::synthetic())
     }
 
-    /// JSON with the keys and values of `cpgmotion inspect --json`.
-    pub fn inspect(&self) -> String {
-        self.summary_json()
+    /// JSON with the keys and values of `cpgmotion inspect --json`; throws on a clip
+    /// too short to analyse.
+    pub fn inspect(&self) -> Result<String, JsError> {
+        js(self.summary_json())
     }
 
     /// Frames per second.
@@ -194,7 +197,7 @@ mod tests {
     #[test]
     fn the_synthetic_walk_inspects_as_cyclic() {
         let clip = Clip::synthetic().unwrap();
-        let v: serde_json::Value = serde_json::from_str(&clip.summary_json()).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&clip.summary_json().unwrap()).unwrap();
         assert_eq!(v["cyclic"], serde_json::Value::Bool(true));
         assert!((v["period"].as_f64().unwrap() - 1.1).abs() < 0.05, "{v}");
         assert_eq!(v["frames"].as_u64().unwrap() as usize, clip.frames());

@@ -16,7 +16,7 @@ from typing import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
-from .._native import Model
+from .._native import CpgmotionError, Model
 from ..files import atomic_write
 from ..fitting import fit, read_clip
 
@@ -117,18 +117,22 @@ def figure3(clips: Sequence[Path], out_dir: Path) -> Figure3:
         Per clip, the errors shown, and the paths written.
     """
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     panels, paths = [], []
     for clip in clips:
         clip = Path(clip)
         motion = read_clip(clip)
-        paper, auto = fit(motion, paper=True), fit(motion)
+        try:
+            paper, auto = fit(motion, paper=True), fit(motion)
+        except CpgmotionError as exc:
+            raise CpgmotionError(f"{clip}: {exc}") from None
         fig = Figure(figsize=(11.0, 4.2), layout="constrained")
         axes = fig.subplots(1, len(ROLES))
         joints = tuple(_plot_joint(ax, role, paper, auto) for ax, role in zip(axes, ROLES))
         fig.suptitle(f"Figure 3: {clip.name}, period {auto.period:.3f} s: waveforms before and after conversion",
                      fontsize=11)
         path = out_dir / f"figure3_{clip.stem}.png"
+        # Made only once a figure is drawn: a refused clip leaves no empty folder.
+        out_dir.mkdir(parents=True, exist_ok=True)
         with atomic_write(path, "wb") as fh:
             fig.savefig(fh, format="png", dpi=110)
         panels.append(Clip(clip.name, auto.period, joints))

@@ -172,7 +172,7 @@ impl Problem {
     /// with the reason when the clip is not cyclic.
     pub fn new(motion: &Motion, roles: RoleMap, network: &NetworkParams) -> Result<Problem> {
         network.validate()?;
-        let analysis = analyse_motion(motion);
+        let analysis = analyse_motion(motion)?;
         let cycles = &analysis.cycles;
         if !cycles.cyclic {
             return Err(Error::Invalid(format!("the clip is not cyclic: {}", cycles.reason)));

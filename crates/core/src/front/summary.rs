@@ -19,17 +19,18 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// The summary of `motion` with its roles `roles` (found, overrides applied).
-    pub fn of(motion: &Motion, roles: &RoleMap) -> Summary {
-        Summary {
+    /// The summary of `motion` with its roles `roles` (found, overrides applied); fails
+    /// on a clip too short to analyse.
+    pub fn of(motion: &Motion, roles: &RoleMap) -> crate::Result<Summary> {
+        Ok(Summary {
             joints: motion.skeleton.joints.iter().map(|j| j.name.clone()).collect(),
             roles: roles
                 .named(&motion.skeleton)
                 .into_iter()
                 .map(|(r, j)| (r.name().to_string(), j.to_string()))
                 .collect(),
-            inspection: inspect(motion),
-        }
+            inspection: inspect(motion)?,
+        })
     }
 
     /// One JSON object: fps, frames, duration, joints, roles (role -> joint), t_pose,
@@ -93,7 +94,7 @@ mod tests {
     #[test]
     fn the_synthetic_walk_summarises_as_cyclic_json_in_the_clis_key_order() {
         let walk = synthetic_walk(&WalkOptions::default()).unwrap();
-        let s = Summary::of(&walk, &assign_roles(&walk));
+        let s = Summary::of(&walk, &assign_roles(&walk)).unwrap();
         assert!(s.inspection.cyclic);
         assert!(s.roles.iter().any(|(r, _)| r == "knee_l"));
         let json = s.to_json();

@@ -2,7 +2,7 @@
 //! order) and a frame-major table of channel values. Lengths are in the file's units,
 //! angles in degrees, as in BVH.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Short};
 
 /// A coordinate axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -61,6 +61,30 @@ impl Channel {
         }
     }
 }
+
+/// Why `name` cannot be a joint's name, or `None` if it can: the BVH writer puts a name
+/// on its `ROOT`/`JOINT` line and the reader takes the words up to `{` joined by single
+/// spaces, so a name must be non-empty, of at most [`MAX_JOINT_NAME_BYTES`], with no
+/// control character (NUL, tab, newline...), no brace and no space at its ends or twice
+/// in a row. Every reader refuses other names where they enter, so every take reads back.
+pub fn joint_name_problem(name: &str) -> Option<String> {
+    if name.is_empty() {
+        return Some("a joint name is empty".into());
+    }
+    if name.len() > MAX_JOINT_NAME_BYTES {
+        return Some(format!("a joint name of {} bytes (the limit is {MAX_JOINT_NAME_BYTES})", name.len()));
+    }
+    if let Some(c) = name.chars().find(|c| c.is_control() || matches!(c, '{' | '}')) {
+        return Some(format!("joint name {:?} holds {:?}, which a BVH file cannot carry in a name", name, c));
+    }
+    if name.starts_with(' ') || name.ends_with(' ') || name.contains("  ") {
+        return Some(format!("joint name {name:?} has a space at an end or two in a row (a BVH name cannot)"));
+    }
+    None
+}
+
+/// Longest joint name, bytes.
+pub const MAX_JOINT_NAME_BYTES: usize = 256;
 
 /// One joint of a skeleton.
 #[derive(Debug, Clone, PartialEq)]
@@ -130,7 +154,7 @@ impl Motion {
     pub fn new(skeleton: Skeleton, frame_time: f64, values: Vec<f64>) -> Result<Motion> {
         let width = skeleton.n_channels();
         if !(frame_time.is_finite() && frame_time > 0.0) {
-            return Err(Error::Invalid(format!("frame time {frame_time} must be finite and > 0")));
+            return Err(Error::Invalid(format!("frame time {} must be finite and > 0", Short(frame_time))));
         }
         if width == 0 && !values.is_empty() || width > 0 && values.len() % width != 0 {
             return Err(Error::Invalid(format!("{} values do not fill frames of {width} channels", values.len())));

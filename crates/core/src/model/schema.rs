@@ -9,9 +9,10 @@
 use super::{Channel, Model, Source};
 use crate::conversion::Conversion;
 use crate::cpg::{Controller, ControllerState, Coupling, NetworkParams, Oscillator};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Short};
 use crate::fit::projection::MAX_HARMONICS;
 use crate::fit::{ChannelReport, FitReport, Unit};
+use crate::mocap::motion::joint_name_problem;
 use crate::mocap::roles::{Role, RoleMap};
 use crate::mocap::{Channel as MocapChannel, Joint, Limits, Skeleton};
 use glam::DQuat;
@@ -22,6 +23,19 @@ use std::collections::BTreeMap;
 pub const FORMAT: &str = "cpgmotion-model";
 /// The schema version this build writes and reads.
 pub const VERSION: u64 = 3;
+
+/// Physical range of every timing field of a model, so no file can make a command run
+/// for hours: the engine's step `network.dt`, s.
+pub const DT_RANGE: (f64, f64) = (5e-4, 0.01);
+/// Range of the oscillators' time constants `tau_x` and `tau_a`, s.
+pub const TIME_CONSTANT_RANGE: (f64, f64) = (1e-3, 100.0);
+/// Range of the periods (`cycle.period`, `cycle.network_period` and the report's), s:
+/// beyond the 0.3 to 4 s a fit finds; a player's calibration simulates a few periods at
+/// `dt`, so these two ranges bound its work (about 4 s at the ends).
+pub const PERIOD_RANGE: (f64, f64) = (0.1, 10.0);
+/// Range of `source.fps`, frames per second (the BVH reader's frame times).
+pub const FPS_RANGE: (f64, f64) =
+    (1.0 / crate::mocap::bvh::read::MAX_FRAME_TIME, 1.0 / crate::mocap::bvh::read::MIN_FRAME_TIME);
 
 /// The oldest version this build reads (version 1 had no `angle_weight`, versions 1
 /// and 2 no `damping_weight`).
@@ -381,8 +395,11 @@ fn from_file(f: File) -> Result<Model> {
     let mut joints: Vec<Joint> = Vec::with_capacity(f.skeleton.len());
     for (i, j) in f.skeleton.iter().enumerate() {
         let field = format!("skeleton[{i}] ({})", j.name.escape_debug());
-        if j.name.is_empty() || joints.iter().any(|k| k.name == j.name) {
-            return Err(invalid(&field, "joint names must be non-empty and unique"));
+        if let Some(problem) = joint_name_problem(&j.name) {
+            return Err(invalid(&field, problem));
+        }
+        if joints.iter().any(|k| k.name == j.name) {
+            return Err(invalid(&field, "joint names must be unique"));
         }
         let parent =
             match (&j.parent, i) {
@@ -560,12 +577,45 @@ fn finite(field: &str, value: f64) -> Result<()> {
     }
 }
 
+/// Fails unless `value` (a timing field, `unit` its unit) is within `range`.
+fn timing(field: &str, value: f64, range: (f64, f64), unit: &str) -> Result<()> {
+    if (range.0..=range.1).contains(&value) {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("{} {unit} is outside the range {} to {} {unit}", Short(value), Short(range.0), Short(range.1)),
+        ))
+    }
+}
+
+/// Every timing field of `m` within its physical range.
+fn check_timing(m: &Model) -> Result<()> {
+    timing("network.dt", m.network.dt, DT_RANGE, "s")?;
+    for c in &m.network.controllers {
+        let field = |name: &str| format!("network.controllers ({}).{name}", c.name.escape_debug());
+        timing(&field("tau_x"), c.oscillator.tau_x, TIME_CONSTANT_RANGE, "s")?;
+        timing(&field("tau_a"), c.oscillator.tau_a, TIME_CONSTANT_RANGE, "s")?;
+    }
+    timing("source.fps", m.source.fps, FPS_RANGE, "frames/s")?;
+    timing("cycle.period", m.period, PERIOD_RANGE, "s")?;
+    timing("cycle.network_period", m.network_period, PERIOD_RANGE, "s")?;
+    timing("report.period", m.report.period, PERIOD_RANGE, "s")?;
+    timing("report.network_period", m.report.network_period, PERIOD_RANGE, "s")?;
+    let tau = std::f64::consts::TAU;
+    let omega = (tau / PERIOD_RANGE.1, tau / PERIOD_RANGE.0);
+    for (i, c) in m.channels.iter().enumerate() {
+        timing(&format!("channels[{i}] ({}).omega", c.name.escape_debug()), c.conversion.omega, omega, "rad/s")?;
+    }
+    Ok(())
+}
+
 fn positive(field: &str, value: f64) -> Result<()> {
     finite(field, value)?;
     if value > 0.0 {
         Ok(())
     } else {
-        Err(invalid(field, format!("{value} must be > 0")))
+        Err(invalid(field, format!("{} must be > 0", Short(value))))
     }
 }
 
@@ -579,6 +629,7 @@ pub fn validate(m: &Model) -> Result<()> {
     positive("source.fps", m.source.fps)?;
     positive("cycle.period", m.period)?;
     positive("cycle.network_period", m.network_period)?;
+    check_timing(m)?;
     if m.start_state.len() != n {
         return Err(invalid("cycle.start_state", format!("{} states for {n} controllers", m.start_state.len())));
     }

@@ -9,13 +9,17 @@
 use super::euler::bvh_angles;
 use super::script::Script;
 use super::Player;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Short};
 use crate::mocap::{Axis, Channel, Motion, Skeleton};
+use crate::model::Model;
 
 /// Longest take, s.
 pub const MAX_DURATION: f64 = 3600.0;
 /// Frame rates a take may have, frames per second.
 pub const FPS_RANGE: (f64, f64) = (1.0, 1000.0);
+/// Most engine steps (duration / the model's step) a take may take: the work of a take is
+/// bounded before it starts (3,600 s at the default step of 1/480 s is 1,728,000).
+pub const MAX_STEPS: f64 = 5_000_000.0;
 
 /// Most rotation channels of one joint the recorder converts (BVH joints have at most 6
 /// channels); a fixed scratch buffer keeps [`TakeRecorder::record`] allocation-free.
@@ -43,13 +47,7 @@ impl TakeRecorder {
     /// An empty take on `skeleton` (a player's model's) at `fps` frames per second
     /// (within [`FPS_RANGE`]); it holds at most [`MAX_DURATION`] s of frames.
     pub fn new(skeleton: Skeleton, fps: f64) -> Result<TakeRecorder> {
-        if !(fps.is_finite() && (FPS_RANGE.0..=FPS_RANGE.1).contains(&fps)) {
-            return Err(Error::InvalidParameter {
-                name: "frames per second".into(),
-                value: fps,
-                expected: format!("must be within {} to {}", FPS_RANGE.0, FPS_RANGE.1),
-            });
-        }
+        check_fps(fps)?;
         let axes: Vec<Vec<Axis>> = skeleton
             .joints
             .iter()
@@ -72,6 +70,11 @@ impl TakeRecorder {
     /// Makes room for `frames` more frames at once.
     pub fn reserve(&mut self, frames: usize) {
         self.values.reserve(frames.min(self.max_frames - self.frames) * self.skeleton.n_channels());
+    }
+
+    /// Seconds per frame.
+    pub fn frame_time(&self) -> f64 {
+        self.frame_time
     }
 
     /// Frames recorded so far.
@@ -120,7 +123,20 @@ impl TakeRecorder {
         Ok(())
     }
 
-    /// The take so far as a motion (the recorder goes on).
+    /// The channel values of the frames recorded since the last [`clear`](Self::clear),
+    /// frame-major, shape (frames, skeleton.n_channels()).
+    pub fn pending(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Forgets the frames recorded so far (once written out): the take goes on from them
+    /// (continuous angles, frame count), in the memory of the frames since.
+    pub fn clear(&mut self) {
+        self.values.clear();
+    }
+
+    /// The take so far (since the last [`clear`](Self::clear)) as a motion (the recorder
+    /// goes on).
     pub fn motion(&self) -> Result<Motion> {
         Motion::new(self.skeleton.clone(), self.frame_time, self.values.clone())
     }
@@ -133,8 +149,15 @@ impl TakeRecorder {
 
 /// Character 0 of `player` played for `duration` s at `fps` frames per second under
 /// `script` (each event takes effect at the first frame at or after its time). Frame 0 is
-/// the pose at the start; the take has round(duration x fps) frames.
+/// the pose at the start; the take has [`frame_count`] frames.
 pub fn record_take(player: &mut Player, script: &Script, duration: f64, fps: f64) -> Result<Motion> {
+    play_take(player, script, duration, fps, usize::MAX, |_| Ok(()))?.finish()
+}
+
+/// The frames of a take of `model` of `duration` s at `fps`, if it is within
+/// [`MAX_DURATION`], [`FPS_RANGE`] and [`MAX_STEPS`]: the work of a take, checked before
+/// anything is played (or a player made).
+pub fn check_work(model: &Model, duration: f64, fps: f64) -> Result<usize> {
     if !(duration.is_finite() && duration > 0.0 && duration <= MAX_DURATION) {
         return Err(Error::InvalidParameter {
             name: "take duration".into(),
@@ -142,9 +165,55 @@ pub fn record_take(player: &mut Player, script: &Script, duration: f64, fps: f64
             expected: format!("must be > 0 and at most {MAX_DURATION} s"),
         });
     }
+    check_fps(fps)?;
+    let frames = frame_count(duration, fps);
+    let dt = model.network.dt;
+    let steps = (frames - 1) as f64 / fps / dt;
+    if steps > MAX_STEPS {
+        return Err(Error::Invalid(format!(
+            "a take of {duration} s with the model's step of {} s is {} engine steps, more than the limit of {MAX_STEPS}",
+            Short(dt),
+            Short(steps.round())
+        )));
+    }
+    Ok(frames)
+}
+
+/// Fails unless `fps` is within [`FPS_RANGE`].
+fn check_fps(fps: f64) -> Result<()> {
+    if fps.is_finite() && (FPS_RANGE.0..=FPS_RANGE.1).contains(&fps) {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name: "frames per second".into(),
+            value: fps,
+            expected: format!("must be within {} to {}", FPS_RANGE.0, FPS_RANGE.1),
+        })
+    }
+}
+
+/// Frames of a take of `duration` s at `fps`: round(duration x fps), at least 1.
+pub fn frame_count(duration: f64, fps: f64) -> usize {
+    (duration * fps).round().max(1.0) as usize
+}
+
+/// [`record_take`] in chunks: after every `chunk` frames recorded, and after the last,
+/// calls `flush` with the recorder, which may write out its
+/// [`pending`](TakeRecorder::pending) frames and [`clear`](TakeRecorder::clear) them, so
+/// a take streams in the memory of one chunk. Returns the recorder (holding what `flush`
+/// left). Fails before playing if the take would exceed [`MAX_DURATION`], [`FPS_RANGE`]
+/// or [`MAX_STEPS`].
+pub fn play_take(
+    player: &mut Player,
+    script: &Script,
+    duration: f64,
+    fps: f64,
+    chunk: usize,
+    mut flush: impl FnMut(&mut TakeRecorder) -> Result<()>,
+) -> Result<TakeRecorder> {
+    let frames = check_work(player.model(), duration, fps)?;
     let mut recorder = TakeRecorder::new(player.model().skeleton.clone(), fps)?;
     script.validate_duration(duration)?;
-    let frames = (duration * fps).round().max(1.0) as usize;
     // An event between the last frame and the end would be accepted and never act.
     let last = (frames - 1) as f64 / fps;
     if let Some(e) = script.events.iter().find(|e| e.time > last + 1e-9) {
@@ -157,8 +226,9 @@ pub fn record_take(player: &mut Player, script: &Script, duration: f64, fps: f64
             ),
         });
     }
-    recorder.reserve(frames);
+    recorder.reserve(frames.min(chunk));
     let mut next_event = 0;
+    let mut since_flush = 0;
     for f in 0..frames {
         if f > 0 {
             player.advance(1.0 / fps)?;
@@ -169,8 +239,13 @@ pub fn record_take(player: &mut Player, script: &Script, duration: f64, fps: f64
             next_event += 1;
         }
         recorder.record(player, 0)?;
+        since_flush += 1;
+        if since_flush == chunk || f + 1 == frames {
+            flush(&mut recorder)?;
+            since_flush = 0;
+        }
     }
-    recorder.finish()
+    Ok(recorder)
 }
 
 #[cfg(test)]

@@ -3,7 +3,11 @@
 
 use super::cycles::{analyse, CycleOptions};
 use super::Signals;
+use crate::error::{Error, Result};
 use crate::mocap::Motion;
+
+/// Fewest frames a clip needs to be analysed (a speed needs two).
+pub const MIN_FRAMES: usize = 2;
 
 /// Largest frame-to-frame jump (rad) a channel may make and still find periods: larger
 /// ones are conversion flips, not motion.
@@ -47,22 +51,30 @@ pub struct Analysis {
     pub cycles: super::cycles::Cycles,
 }
 
-/// Signals and cycles of `motion`, with the default options.
-pub fn analyse_motion(motion: &Motion) -> Analysis {
+/// Signals and cycles of `motion`, with the default options. Fails on a clip of fewer
+/// than [`MIN_FRAMES`] frames (a file may hold none: a reader accepts `Frames: 0`).
+pub fn analyse_motion(motion: &Motion) -> Result<Analysis> {
+    match motion.frames() {
+        0 => return Err(Error::Invalid("the clip has no frames".into())),
+        n if n < MIN_FRAMES => {
+            return Err(Error::Invalid(format!("clip too short: {n} frame (the analysis needs {MIN_FRAMES})")))
+        }
+        _ => {}
+    }
     let signals = Signals::of(motion);
     let names: Vec<String> = motion.skeleton.joints.iter().map(|j| j.name.clone()).collect();
     let (channel_names, values) = signals.channels(&names);
     let period_channels = signals.period_channels(MAX_PERIOD_CHANNEL_STEP);
     let cycles = analyse(&values, channel_names.len(), &period_channels, motion.frame_time, &CycleOptions::default());
-    Analysis { signals, channel_names, values, cycles }
+    Ok(Analysis { signals, channel_names, values, cycles })
 }
 
-/// The summary of `motion`.
-pub fn inspect(motion: &Motion) -> Inspection {
-    let Analysis { signals, cycles: c, .. } = analyse_motion(motion);
+/// The summary of `motion`; fails as [`analyse_motion`] does.
+pub fn inspect(motion: &Motion) -> Result<Inspection> {
+    let Analysis { signals, cycles: c, .. } = analyse_motion(motion)?;
     let offset = signals.frames.start;
     let time = |f: usize| (f + offset) as f64 * motion.frame_time;
-    Inspection {
+    Ok(Inspection {
         fps: motion.fps(),
         frames: motion.frames(),
         duration: motion.frames() as f64 * motion.frame_time,
@@ -73,5 +85,5 @@ pub fn inspect(motion: &Motion) -> Inspection {
         periodicity: c.periodicity,
         cyclic: c.cyclic,
         reason: c.reason,
-    }
+    })
 }

@@ -45,10 +45,11 @@ pub fn root_signals(motion: &Motion, frames: std::ops::Range<usize>) -> RootSign
     let (positions, rotations): (Vec<DVec3>, Vec<_>) =
         frames.clone().map(|f| local_transform(skeleton, 0, &motion.frame(f)[..n])).unzip();
     // Heading: the root's most horizontal body axis, projected on the ground, unwrapped.
+    let first_rotation = rotations.first().copied().unwrap_or_default();
     let axes = [DVec3::X, DVec3::Z, DVec3::Y];
     let axis = axes
         .into_iter()
-        .max_by(|a, b| horizontal(rotations[0] * *a).total_cmp(&horizontal(rotations[0] * *b)))
+        .max_by(|a, b| horizontal(first_rotation * *a).total_cmp(&horizontal(first_rotation * *b)))
         .unwrap_or(DVec3::X);
     let mut heading = Vec::with_capacity(rotations.len());
     for q in &rotations {

@@ -3,7 +3,7 @@
 use super::asf::*;
 use super::skeleton::*;
 use super::*;
-use crate::error::Result;
+use crate::error::{Result, Short};
 use std::collections::HashMap;
 
 // ---------------------------------------------------------------------------------------
@@ -142,7 +142,7 @@ impl<'s> AmcReader<'s> {
                 Dof::R(_) if self.radians => v.to_degrees(),
                 Dof::R(_) => v,
                 Dof::T(a) if (seg.position[a.index()] + v).is_finite() => v,
-                Dof::T(_) => return err(File::Amc, line, format!("{} translation {v} overflows", seg.name)),
+                Dof::T(_) => return err(File::Amc, line, format!("{} translation {} overflows", seg.name, Short(v))),
             };
         }
         self.seen[s] = Some(line);

@@ -1,9 +1,9 @@
 //! The ASF file: units, root, bone data and hierarchy.
 
 use super::*;
-use crate::error::Result;
+use crate::error::{Result, Short};
 use crate::mocap::kinematics::axis_rotation;
-use crate::mocap::motion::Axis;
+use crate::mocap::motion::{joint_name_problem, Axis};
 use glam::DQuat;
 
 // ---------------------------------------------------------------------------------------
@@ -243,7 +243,7 @@ impl<'a, 'l> AsfParser<'a, 'l> {
             key @ ("mass" | "length") => {
                 let v = single(line, words, key)?;
                 if v <= 0.0 {
-                    return err(File::Asf, line, format!("{key} unit must be > 0, found {v}"));
+                    return err(File::Asf, line, format!("{key} unit must be > 0, found {}", Short(v)));
                 }
             }
             _ => {}
@@ -385,10 +385,14 @@ pub(super) fn bone_field(bone: &mut BoneDef, line: usize, words: &[&str]) -> Res
     Ok(())
 }
 
-/// A bone's name: not `root`, and not a number (an AMC line of one number is a frame).
+/// A bone's name: not `root`, not a number (an AMC line of one number is a frame), and
+/// a name a BVH file can carry ([`joint_name_problem`]).
 pub(super) fn bone_name(line: usize, word: &str) -> Result<String> {
     if word.eq_ignore_ascii_case("root") || word.bytes().all(|b| b.is_ascii_digit()) {
         return err(File::Asf, line, format!("{} cannot be a bone name", shown(word)));
+    }
+    if let Some(problem) = joint_name_problem(word) {
+        return err(File::Asf, line, problem);
     }
     Ok(word.to_string())
 }
@@ -396,7 +400,7 @@ pub(super) fn bone_name(line: usize, word: &str) -> Result<String> {
 pub(super) fn bone_length(line: usize, words: &[&str]) -> Result<f64> {
     let v = single(line, words, "length")?;
     if v < 0.0 {
-        return err(File::Asf, line, format!("length must be >= 0, found {v}"));
+        return err(File::Asf, line, format!("length must be >= 0, found {}", Short(v)));
     }
     Ok(v)
 }

@@ -4,5 +4,5 @@
 pub mod read;
 pub mod write;
 
-pub use read::{read, Limits};
-pub use write::write;
+pub use read::{read, read_from, Limits};
+pub use write::{write, Writer};

@@ -3,10 +3,15 @@
 //! notation, a UTF-8 byte-order mark) and refuses everything else with
 //! [`Error::Parse`] naming the line. Sizes are bounded by [`Limits`] and nothing is
 //! allocated from a count the file merely claims; the hierarchy is parsed with an
-//! explicit stack, so deep nesting cannot overflow the call stack. It never panics.
+//! explicit stack, so deep nesting cannot overflow the call stack. The MOTION section is
+//! read line by line from any [`BufRead`], so a clip takes the memory of its values (8
+//! bytes each) and of one line (at most [`MAX_LINE_BYTES`]), not of its text. It never
+//! panics.
 
-use crate::error::{Error, Result};
-use crate::mocap::motion::{Channel, Joint, Motion, Skeleton};
+use crate::error::{Error, Result, Short};
+use crate::mocap::limits::{HEADER_WORDS_PER_JOINT, MAX_LINE_BYTES};
+use crate::mocap::motion::{joint_name_problem, Channel, Joint, Motion, Skeleton};
+use std::io::{BufRead, Read};
 
 /// Shortest frame time accepted, s (a million frames per second).
 pub const MIN_FRAME_TIME: f64 = 1e-6;
@@ -26,14 +31,46 @@ struct Token<'a> {
     text: &'a str,
 }
 
-/// The file's lines, numbered, without line terminators or a leading byte-order mark.
-fn lines(bytes: &[u8]) -> impl Iterator<Item = (usize, &[u8])> {
-    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-    bytes.split(|&b| b == b'\n').enumerate().map(|(i, l)| (i + 1, l.strip_suffix(b"\r").unwrap_or(l)))
+/// The lines of a file, numbered from 1, as text without their terminator (and the
+/// first without a byte-order mark), one at a time in a buffer of at most
+/// [`MAX_LINE_BYTES`].
+struct Lines<R> {
+    reader: R,
+    buffer: Vec<u8>,
+    number: usize,
 }
 
-fn text(line: usize, bytes: &[u8]) -> Result<&str> {
-    std::str::from_utf8(bytes).or_else(|_| err(line, "not text (invalid UTF-8)"))
+impl<R: BufRead> Lines<R> {
+    fn new(reader: R) -> Self {
+        Lines { reader, buffer: Vec::new(), number: 0 }
+    }
+
+    /// The next line and its number; `None` at the end of the file.
+    fn next_line(&mut self) -> Result<Option<(usize, &str)>> {
+        self.buffer.clear();
+        let limit = MAX_LINE_BYTES as u64 + 1;
+        let read = (&mut self.reader).take(limit).read_until(b'\n', &mut self.buffer);
+        let n = self.number + 1;
+        match read {
+            Ok(0) => return Ok(None),
+            Ok(_) => {}
+            Err(e) => return err(n, format!("cannot read the file: {e}")),
+        }
+        self.number = n;
+        let mut bytes = &self.buffer[..];
+        if bytes.len() > MAX_LINE_BYTES {
+            return err(n, format!("line longer than the limit of {MAX_LINE_BYTES} bytes"));
+        }
+        if n == 1 {
+            bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+        }
+        let bytes = bytes.strip_suffix(b"\n").unwrap_or(bytes);
+        let bytes = bytes.strip_suffix(b"\r").unwrap_or(bytes);
+        match std::str::from_utf8(bytes) {
+            Ok(text) => Ok(Some((n, text))),
+            Err(_) => err(n, "not text (invalid UTF-8)"),
+        }
+    }
 }
 
 fn words(s: &str) -> impl Iterator<Item = &str> {
@@ -65,12 +102,18 @@ pub fn read(bytes: &[u8]) -> Result<Motion> {
 
 /// Reads a BVH file.
 pub fn read_with(bytes: &[u8], limits: &Limits) -> Result<Motion> {
-    let mut lines = lines(bytes).peekable();
-    // The header: every token up to the MOTION line.
-    let mut header = Vec::new();
+    read_from(bytes, limits)
+}
+
+/// Reads a BVH file from `reader`, line by line.
+pub fn read_from(reader: impl BufRead, limits: &Limits) -> Result<Motion> {
+    let mut lines = Lines::new(reader);
+    // The header: every line up to the MOTION line, kept to be parsed as tokens.
+    let mut header: Vec<(usize, String)> = Vec::new();
+    let mut words_read = 0usize;
+    let max_words = limits.max_joints.saturating_mul(HEADER_WORDS_PER_JOINT).saturating_add(64);
     let mut motion_line = None;
-    for (n, raw) in lines.by_ref() {
-        let line = text(n, raw)?;
+    while let Some((n, line)) = lines.next_line()? {
         let mut ws = words(line).peekable();
         if ws.peek().is_some_and(|w| w.eq_ignore_ascii_case("MOTION")) {
             if ws.nth(1).is_some() {
@@ -79,23 +122,39 @@ pub fn read_with(bytes: &[u8], limits: &Limits) -> Result<Motion> {
             motion_line = Some(n);
             break;
         }
-        header.extend(ws.map(|w| Token { line: n, text: w }));
-        if header.len() > limits.max_joints.saturating_mul(16).saturating_add(64) {
-            return err(n, format!("hierarchy too long (more than {} joints?)", limits.max_joints));
+        words_read += ws.count();
+        if words_read > max_words {
+            return err(
+                n,
+                format!(
+                    "hierarchy too long: more than {max_words} words before MOTION (the limit: \
+                     {HEADER_WORDS_PER_JOINT} per joint for up to {} joints)",
+                    limits.max_joints
+                ),
+            );
         }
+        header.push((n, line.to_string()));
     }
-    let skeleton = hierarchy(&header, limits)?;
+    let tokens: Vec<Token<'_>> =
+        header.iter().flat_map(|(n, l)| words(l).map(move |w| Token { line: *n, text: w })).collect();
+    let skeleton = hierarchy(&tokens, limits)?;
     let Some(motion_line) = motion_line else {
-        let last = header.last().map_or(1, |t| t.line);
+        let last = tokens.last().map_or(1, |t| t.line);
         return err(last, "file ends before MOTION");
     };
-    let (frames, frame_time, mut line_no) = motion_header(&mut lines, motion_line, skeleton.n_channels(), limits)?;
+    drop(tokens);
+    drop(header);
     let width = skeleton.n_channels();
-    // Capacity from what the file holds, never from what it claims.
-    let mut values = Vec::with_capacity(frames.saturating_mul(width).min(bytes.len() / 2));
+    let (frames, frame_time, mut line_no) = motion_header(&mut lines, motion_line, width, limits)?;
+    // Capacity from what the file holds, never from what it claims: it doubles as frames
+    // arrive, up to the claimed total and never beyond, so no copy is left over.
+    let total = frames * width;
+    let mut values: Vec<f64> = Vec::new();
     let mut read_frames = 0;
-    for (n, raw) in lines {
-        let line = text(n, raw)?;
+    while let Some((n, line)) = lines.next_line()? {
+        if values.capacity() - values.len() < width && values.len() < total {
+            values.reserve_exact(values.len().max(width << 10).min(total - values.len()));
+        }
         let mut count = 0;
         for w in words(line) {
             if count == width {
@@ -124,15 +183,14 @@ pub fn read_with(bytes: &[u8], limits: &Limits) -> Result<Motion> {
 }
 
 /// Parses `Frames: N` and `Frame Time: t`; returns them and the line of the latter.
-fn motion_header<'a>(
-    lines: &mut impl Iterator<Item = (usize, &'a [u8])>,
+fn motion_header(
+    lines: &mut Lines<impl BufRead>,
     motion_line: usize,
     width: usize,
     limits: &Limits,
 ) -> Result<(usize, f64, usize)> {
     let mut next_nonempty = |after: usize, what: &str| -> Result<(usize, String)> {
-        for (n, raw) in lines.by_ref() {
-            let line = text(n, raw)?;
+        while let Some((n, line)) = lines.next_line()? {
             let joined = words(line).collect::<Vec<_>>().join(" ");
             if !joined.is_empty() {
                 return Ok((n, joined));
@@ -158,7 +216,7 @@ fn motion_header<'a>(
     if !(MIN_FRAME_TIME..=MAX_FRAME_TIME).contains(&frame_time) {
         return err(
             t_line,
-            format!("Frame Time must be within {MIN_FRAME_TIME} to {MAX_FRAME_TIME} s, got {frame_time}"),
+            format!("Frame Time must be within {MIN_FRAME_TIME} to {MAX_FRAME_TIME} s, got {}", Short(frame_time)),
         );
     }
     Ok((frames, frame_time, t_line))
@@ -212,7 +270,7 @@ fn hierarchy(tokens: &[Token<'_>], limits: &Limits) -> Result<Skeleton> {
                     return err(t.line, format!("joint name {} is used twice", quote(&name)));
                 }
                 if joints.len() == limits.max_joints {
-                    return err(t.line, format!("more than {} joints", limits.max_joints));
+                    return err(t.line, format!("more than {} joints (the limit)", limits.max_joints));
                 }
                 if stack.len() >= limits.max_depth {
                     return err(t.line, format!("joints nested deeper than {}", limits.max_depth));
@@ -312,7 +370,11 @@ fn joint_name<'a, I: Iterator<Item = Token<'a>>>(it: &mut std::iter::Peekable<I>
     if parts.is_empty() {
         return err(kw.line, format!("{} without a name", kw.text));
     }
-    Ok(parts.join(" "))
+    let name = parts.join(" ");
+    match joint_name_problem(&name) {
+        Some(problem) => err(kw.line, problem),
+        None => Ok(name),
+    }
 }
 
 fn expect_brace<'a>(it: &mut impl Iterator<Item = Token<'a>>, after: Token<'a>) -> Result<()> {
