@@ -27,7 +27,7 @@ WASM_BINDGEN := $(TOOLS)/bin/wasm-bindgen
 WASM_BUILD := $(or $(CARGO_TARGET_DIR),target)/wasm32-unknown-unknown/release/cpgmotion_wasm.wasm
 WEB_PKG := web/pkg/cpgmotion_wasm.js
 
-.PHONY: setup demo test test-rust test-wasm test-python test-web bench bench-rust bench-python bench-web \
+.PHONY: setup demo test test-rust test-fuzz test-wasm test-python test-web bench bench-rust bench-python bench-web \
 	optimisers view web web/pkg clean
 
 setup: $(STAMPS)/native
@@ -90,12 +90,29 @@ view: web setup
 demo: setup
 	$(BIN)/cpgmotion demo --out out
 
-test: test-rust test-wasm test-python test-web
+test: test-rust test-fuzz test-wasm test-python test-web
 
 test-rust:
 	cargo fmt --all --check
 	cargo test --release --locked --workspace --exclude cpgmotion-python
 	cargo clippy --release --locked --workspace --all-targets -- -D warnings
+
+# Each fuzz target of the core's readers for a few seconds (libFuzzer on nightly), from
+# its seed files (zero frames, zero channels) and the corpus it keeps (git-ignored).
+FUZZ_TARGETS := bvh_read asf_amc_read model_load script_parse
+FUZZ_SECONDS ?= 5
+CARGO_FUZZ := $(TOOLS)/bin/cargo-fuzz
+
+$(STAMPS)/cargo-fuzz:
+	@mkdir -p $(STAMPS)
+	@rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
+	@test -x $(CARGO_FUZZ) || cargo install --locked cargo-fuzz --root $(TOOLS)
+	@touch $@
+
+test-fuzz: $(STAMPS)/cargo-fuzz
+	cd crates/core/fuzz && for t in $(FUZZ_TARGETS); do \
+		mkdir -p corpus/$$t && PATH=$(TOOLS)/bin:$$PATH cargo +nightly fuzz run $$t corpus/$$t \
+			$$(test -d seeds/$$t && echo seeds/$$t) -- -max_total_time=$(FUZZ_SECONDS) || exit 1; done
 
 # The core must build for the browser (nothing in it may depend on the OS): the page's
 # wasm core is that build.

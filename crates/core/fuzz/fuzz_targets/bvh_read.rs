@@ -5,12 +5,17 @@
 //! - an accepted file survives write-then-read with the same skeleton, frame time and
 //!   values (bit for bit), but for the zero rotations the writer adds to a joint with
 //!   fewer than three;
-//! - reading under tighter `Limits` either refuses or gives the same motion.
+//! - reading under tighter `Limits` either refuses or gives the same motion;
+//! - reading streamed, through a one-byte buffer, gives what reading the bytes gives;
+//! - the analysis of an accepted motion refuses a clip of fewer than `MIN_FRAMES` frames
+//!   (zero frames, zero channels: the seeds in `seeds/bvh_read`) with one line, and
+//!   never panics.
 #![no_main]
 
 use common::{assert_line_error, TIGHT};
 use cpgmotion_core::mocap::bvh::{self, read::read_with};
-use cpgmotion_core::mocap::{Channel, Motion};
+use cpgmotion_core::mocap::{Channel, Limits, Motion};
+use cpgmotion_core::signals::inspect::{analyse_motion, MIN_FRAMES};
 use cpgmotion_core::Error;
 use libfuzzer_sys::fuzz_target;
 
@@ -63,8 +68,18 @@ fuzz_target!(|data: &[u8]| {
             let again =
                 bvh::read(text.as_bytes()).unwrap_or_else(|e| panic!("written file does not read back: {e}\n{text}"));
             check_round_trip(m, &again);
+            match analyse_motion(m) {
+                Ok(_) => assert!(m.frames() >= MIN_FRAMES, "{} frames analysed", m.frames()),
+                Err(e) => {
+                    let message = e.to_string();
+                    assert!(m.frames() < MIN_FRAMES, "analysis refused {} frames: {message}", m.frames());
+                    assert!(!message.contains('\n'), "not one line: {message:?}");
+                }
+            }
         }
     }
+    let streamed = bvh::read_from(std::io::BufReader::with_capacity(1, data), &Limits::default());
+    assert_eq!(streamed, first, "streamed reading differs");
     match (read_with(data, &TIGHT), &first) {
         (Err(e), _) => check_error(data, &e),
         (Ok(tight), Ok(m)) => assert_eq!(&tight, m, "tight limits read differently"),
