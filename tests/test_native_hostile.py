@@ -122,7 +122,7 @@ def test_a_fifo_or_device_is_refused_at_once_by_every_reader(kind, request, mode
 
 
 def test_a_directory_is_refused(tmp_path):
-    refused(cli("inspect", str(tmp_path)), str(tmp_path), "a directory")
+    refused(cli("inspect", str(tmp_path)), str(tmp_path), "is a directory: only regular files are read")
 
 
 def test_a_file_beyond_the_size_limit_is_refused_before_it_is_read(model_file, tmp_path):

@@ -13,7 +13,7 @@ use std::io::Read;
 /// Fails unless `meta` is a regular file of at most [`MAX_FILE_BYTES`].
 fn check_regular(path: &str, meta: &std::fs::Metadata) -> PyResult<()> {
     if !meta.is_file() {
-        let kind = if meta.is_dir() { "a directory" } else { "not a regular file (a device, FIFO or socket)" };
+        let kind = if meta.is_dir() { "is a directory" } else { "not a regular file (a device, FIFO or socket)" };
         return Err(invalid(format!("{path}: {kind}: only regular files are read")));
     }
     if meta.len() > MAX_FILE_BYTES {
