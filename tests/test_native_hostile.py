@@ -197,17 +197,20 @@ def test_every_name_the_readers_accept_reads_back_from_a_take(model_file, tmp_pa
 # Hierarchy limits
 
 
-def many_joints(path: Path, n: int) -> Path:
-    """A root with `n - 1` children, each with an End Site."""
+def many_joints(path: Path, n: int, frames: int = 0) -> Path:
+    """A root with `n - 1` children, each with an End Site; `frames` rows of zeros."""
     child = "JOINT J{i}\n{{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{{\nOFFSET 0 1 0\n}}\n}}\n"
     joints = "".join(child.format(i=i) for i in range(1, n))
+    rows = (" ".join(["0"] * (3 * n)) + "\n") * frames
     path.write_text(f"HIERARCHY\nROOT J0\n{{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\n{joints}}}\n"
-                    "MOTION\nFrames: 0\nFrame Time: 0.01\n")
+                    f"MOTION\nFrames: {frames}\nFrame Time: 0.01\n{rows}")
     return path
 
 
 def test_7700_joints_with_end_sites_are_read_and_10001_refused_naming_the_limit(tmp_path):
-    assert len(read_bvh(str(many_joints(tmp_path / "a.bvh", 7700))).joint_names) == 7700
+    result = cli("inspect", str(many_joints(tmp_path / "a.bvh", 7700, frames=3)), "--json")
+    assert result.returncode == 0, result.stderr
+    assert len(json.loads(result.stdout)["joints"]) == 7700
     big = many_joints(tmp_path / "b.bvh", 10_001)
     refused(cli("inspect", str(big)), str(big), "more than 10000 joints (the limit)")
 
