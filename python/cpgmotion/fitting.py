@@ -66,9 +66,9 @@ def fit(
 
 
 def load_model(path: Path) -> Model:
-    """Reads a model file; errors name the file and line (``CpgmotionError``)."""
-    path = Path(path)
-    return Model.from_json(read_text_input(path, "cpgmotion model"), str(path))
+    """Reads a model file (a regular file within the size limit); errors name the file and
+    line (``CpgmotionError``)."""
+    return Model.load(str(path))
 
 
 def save_model(model: Model, path: Path, report: Optional[Path] = None) -> None:

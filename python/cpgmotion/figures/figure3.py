@@ -119,7 +119,10 @@ def figure3(clips: Sequence[Path], out_dir: Path) -> Figure3:
     for clip in clips:
         clip = Path(clip)
         motion = read_clip(clip)
-        paper, auto = fit(motion, paper=True), fit(motion)
+        try:
+            paper, auto = fit(motion, paper=True), fit(motion)
+        except CpgmotionError as exc:
+            raise CpgmotionError(f"{clip}: {exc}") from None
         missing = [role for role in ROLES if auto.role_channel(role) is None]
         if missing:
             raise CpgmotionError(f"{clip}: figure 3 needs a clip with {', '.join(missing)} (the skeleton has no such joint)")
