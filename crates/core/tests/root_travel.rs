@@ -86,7 +86,7 @@ fn channel(a: &Analysis, name: &str) -> usize {
 /// (mean forward speed, vertical bob amplitude: half the range of the height) over the
 /// mean cycle of the root signals, from the core's analysis of `m`.
 fn travel_and_bob(m: &Motion) -> (f64, f64) {
-    let a = analyse_motion(m);
+    let a = analyse_motion(m).unwrap();
     assert!(a.cycles.cyclic, "{}", a.cycles.reason);
     let width = a.channel_names.len();
     let column = |c: usize| a.cycles.mean_cycle.iter().skip(c).step_by(width).copied().collect::<Vec<f64>>();
@@ -140,7 +140,7 @@ fn check_clip(path: &Path, dir: &Path) -> Vec<String> {
         // The rewrite's travel, height and sway are found in the hips: the capture's own.
         let (found_speed, found_bob) = travel_and_bob(&m);
         assert!((found_speed / speed - 1.0).abs() < 1e-9 && (found_bob / bob - 1.0).abs() < 1e-9, "{name}");
-        let report = inspect(&m);
+        let report = inspect(&m).unwrap();
         assert_eq!(report.travel_joint, hips, "{name}");
         assert!(!report.in_place, "{name}");
         let model = fit(&m, assign_roles(&m), &FitOptions::default(), &mut Silent).unwrap();
@@ -220,9 +220,9 @@ fn travel_below_a_static_root_plays_as_the_capture_did() {
 fn a_clip_captured_in_place_plays_in_place_with_the_warning() {
     let mocap = support::mocap_dir();
     let walk = bvh::read(&std::fs::read(mocap.join("walk/cmu_05_01_walk.bvh")).unwrap()).unwrap();
-    assert!(!inspect(&walk).in_place);
+    assert!(!inspect(&walk).unwrap().in_place);
     let treadmill = in_place(&walk);
-    let report = inspect(&treadmill);
+    let report = inspect(&treadmill).unwrap();
     assert!(report.in_place && report.cyclic, "{report:?}");
     assert_eq!(report.travel_joint, walk.skeleton.joints[0].name);
     let model = fit(&treadmill, assign_roles(&treadmill), &FitOptions::default(), &mut Silent).unwrap();

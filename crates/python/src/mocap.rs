@@ -227,7 +227,7 @@ impl Motion {
         let values = values.iter().copied().collect();
         let inner =
             mocap::Motion::new(self.inner.skeleton.clone(), self.inner.frame_time, values).map_err(crate::py_err)?;
-        Ok(Motion { inner })
+        Ok(Motion::new(inner))
     }
 
     fn to_bvh(&self) -> String {
