@@ -27,7 +27,7 @@ WASM_BINDGEN := $(TOOLS)/bin/wasm-bindgen
 WASM_BUILD := $(or $(CARGO_TARGET_DIR),target)/wasm32-unknown-unknown/release/cpgmotion_wasm.wasm
 WEB_PKG := web/pkg/cpgmotion_wasm.js
 
-.PHONY: setup demo test check-mocap test-rust test-fuzz test-wasm test-python test-web bench bench-rust bench-python \
+.PHONY: setup demo test check-mocap lint fmt test-rust test-fuzz test-wasm test-python test-web bench bench-rust bench-python \
 	bench-web \
 	optimisers view web web/pkg clean
 
@@ -91,7 +91,7 @@ view: web setup
 demo: setup
 	$(BIN)/cpgmotion demo --out out
 
-test: check-mocap test-rust test-fuzz test-wasm test-python test-web
+test: check-mocap lint test-rust test-fuzz test-wasm test-python test-web
 
 # The suites read real clips from ../shared/mocap; without it their clip tests would be
 # skipped (Rust: ignored), so under make test a missing folder fails the run instead.
@@ -100,12 +100,23 @@ check-mocap:
 	@test -d $(MOCAP) || { echo "error: the motion capture folder $(MOCAP) is missing: make test needs ../shared/mocap beside the repository" >&2; exit 1; }
 
 test-rust: check-mocap
-	cargo fmt --all --check
 	cargo test --release --locked --workspace --exclude cpgmotion-python
+
+# Every formatter check and linter (make test runs it first). The shipped Rust code calls
+# no std transcendental function (clippy.toml, the determinism rule); tests may, as
+# independent references.
+PY_LINTED := python tests examples
+lint: $(STAMPS)/venv
+	cargo fmt --all --check
 	cargo clippy --release --locked --workspace --all-targets -- -D warnings -A clippy::disallowed_methods
-	# The shipped code calls no std transcendental function (clippy.toml): tests may, as
-	# independent references.
 	cargo clippy --release --locked --workspace --lib --bins -- -D warnings
+	$(BIN)/ruff check $(PY_LINTED)
+	$(BIN)/ruff format --check $(PY_LINTED)
+
+# Formats what lint checks.
+fmt: $(STAMPS)/venv
+	cargo fmt --all
+	$(BIN)/ruff format $(PY_LINTED)
 
 # Each fuzz target of the core's readers for a few seconds (libFuzzer on nightly), from
 # its seed files (zero frames, zero channels) and the corpus it keeps (git-ignored).

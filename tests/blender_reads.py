@@ -3,6 +3,7 @@ its bones, frame rate, key count and the world position of every bone's head at 
 
 Usage: blender -b --factory-startup --python blender_reads.py -- FILE.bvh FRAME
 """
+
 import builtins
 import json
 import sys
@@ -20,10 +21,15 @@ armature = bpy.context.object
 scene = bpy.context.scene
 scene.frame_set(scene.frame_start + frame)
 action = armature.animation_data.action
-print("BLENDER " + json.dumps({
-    "names": [b.name for b in armature.data.bones],
-    "parents": [b.parent.name if b.parent else None for b in armature.data.bones],
-    "fps": scene.render.fps / scene.render.fps_base,
-    "keys": max(len(c.keyframe_points) for c in action.fcurves),
-    "heads": [list(armature.matrix_world @ armature.pose.bones[b.name].head) for b in armature.data.bones],
-}))
+print(
+    "BLENDER "
+    + json.dumps(
+        {
+            "names": [b.name for b in armature.data.bones],
+            "parents": [b.parent.name if b.parent else None for b in armature.data.bones],
+            "fps": scene.render.fps / scene.render.fps_base,
+            "keys": max(len(c.keyframe_points) for c in action.fcurves),
+            "heads": [list(armature.matrix_world @ armature.pose.bones[b.name].head) for b in armature.data.bones],
+        }
+    )
+)

@@ -66,9 +66,18 @@ class Model:
             inhibition[names.index(target), names.index(source)] += weight
             angle[names.index(target), names.index(source)] += angle_weight
             damper[names.index(target), names.index(source)] += damping_weight
-        return cls(names, column("tau_x"), column("tau_a"), column("beta"),
-                   column("mutual_inhibition"), column("feedback_gain"), inhibition, angle, damper,
-                   spec.dt)
+        return cls(
+            names,
+            column("tau_x"),
+            column("tau_a"),
+            column("beta"),
+            column("mutual_inhibition"),
+            column("feedback_gain"),
+            inhibition,
+            angle,
+            damper,
+            spec.dt,
+        )
 
 
 def derivative(model: Model, controls: dict[str, np.ndarray], state: np.ndarray) -> np.ndarray:
@@ -77,10 +86,22 @@ def derivative(model: Model, controls: dict[str, np.ndarray], state: np.ndarray)
     p1, p2 = pos(x1), pos(x2)
     y = p1 - p2
     fed = (theta - model.angle @ theta) / (1.0 + np.abs(model.angle).sum(axis=1))
-    dx1 = (controls["tonic1"] - x1 - model.mutual * p2 - model.beta * a1
-           - model.inhibition @ p1 - model.feedback * pos(fed)) / model.tau_x
-    dx2 = (controls["tonic2"] - x2 - model.mutual * p1 - model.beta * a2
-           - model.inhibition @ p2 - model.feedback * pos(-fed)) / model.tau_x
+    dx1 = (
+        controls["tonic1"]
+        - x1
+        - model.mutual * p2
+        - model.beta * a1
+        - model.inhibition @ p1
+        - model.feedback * pos(fed)
+    ) / model.tau_x
+    dx2 = (
+        controls["tonic2"]
+        - x2
+        - model.mutual * p1
+        - model.beta * a2
+        - model.inhibition @ p2
+        - model.feedback * pos(-fed)
+    ) / model.tau_x
     da1 = (p1 - a1) / model.tau_a
     da2 = (p2 - a2) / model.tau_a
     damped = dtheta * (1.0 + np.abs(model.damper).sum(axis=1)) + model.damper @ dtheta

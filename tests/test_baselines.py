@@ -238,12 +238,18 @@ def test_a_rate_switch_of_naive_playback_multiplies_the_velocity_at_once():
         (lambda: MultiChannelDMP.fit(np.full(P, np.nan), 1.0, 10), "sample 0 of channel 0 is nan"),
         (lambda: MultiChannelDMP.fit(np.zeros(P), 1.0, 10, derivatives="euler"), "unknown derivative method 'euler'"),
         (lambda: NaivePlayback.from_cycle(np.zeros(P), 1.0, "nearest"), "unknown interpolation 'nearest'"),
-        (lambda: FourierPlayback.fit(np.zeros(P), 1.0, 2).play(Timeline(pushes=[Push(1.0, 0, 0.5)]), 2.0, 60.0),
-         "Fourier playback has no state to push"),
-        (lambda: NaivePlayback.from_cycle(np.zeros(P), 1.0).play(Timeline(pushes=[Push(1.0, 0, 0.5)]), 2.0, 60.0),
-         "naive playback has no state to push"),
-        (lambda: MultiChannelDMP.fit(np.zeros(P), 1.0, 4).play(Timeline(pushes=[Push(1.0, 3, 0.5)]), 2.0, 60.0),
-         "push 0: channel 3 out of range (the DMP has 1 channels)"),
+        (
+            lambda: FourierPlayback.fit(np.zeros(P), 1.0, 2).play(Timeline(pushes=[Push(1.0, 0, 0.5)]), 2.0, 60.0),
+            "Fourier playback has no state to push",
+        ),
+        (
+            lambda: NaivePlayback.from_cycle(np.zeros(P), 1.0).play(Timeline(pushes=[Push(1.0, 0, 0.5)]), 2.0, 60.0),
+            "naive playback has no state to push",
+        ),
+        (
+            lambda: MultiChannelDMP.fit(np.zeros(P), 1.0, 4).play(Timeline(pushes=[Push(1.0, 3, 0.5)]), 2.0, 60.0),
+            "push 0: channel 3 out of range (the DMP has 1 channels)",
+        ),
         (lambda: FourierPlayback.fit(np.zeros(P), 1.0, 2).play(Timeline(), -1.0, 60.0), "invalid duration: -1 s"),
     ],
 )
@@ -274,8 +280,10 @@ def test_dmp_and_fourier_fit_the_mean_cycle_of_a_real_walk():
     )
     # The DMP: its error falls as basis functions are added; with 64 the hips and knees
     # are within a quarter of a degree, under the clip's own cycle-to-cycle variability.
-    errors = {n: rms_error(MultiChannelDMP.fit(cycle, period, n).reproduce(cycle.shape[0]), cycle, model.unit_factors)
-              for n in (8, 16, 32, 64)}
+    errors = {
+        n: rms_error(MultiChannelDMP.fit(cycle, period, n).reproduce(cycle.shape[0]), cycle, model.unit_factors)
+        for n in (8, 16, 32, 64)
+    }
     for n in (8, 16, 32):
         assert np.all(errors[2 * n][legs] < 0.6 * errors[n][legs]), (n, errors[n][legs], errors[2 * n][legs])
     assert np.all(errors[64][legs] < 0.25), errors[64][legs]

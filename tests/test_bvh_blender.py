@@ -24,11 +24,15 @@ pytestmark = [
 
 
 def blender_reads(path: Path, frame: int) -> dict:
-    out = subprocess.run([BLENDER, "-b", "--factory-startup", "--python", TESTS / "blender_reads.py", "--",
-                          path, str(frame)], capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [BLENDER, "-b", "--factory-startup", "--python", TESTS / "blender_reads.py", "--", path, str(frame)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     lines = [line for line in out.stdout.splitlines() if line.startswith("BLENDER ")]
     assert lines, out.stdout[-2000:] + out.stderr[-2000:]
-    return json.loads(lines[0][len("BLENDER "):])
+    return json.loads(lines[0][len("BLENDER ") :])
 
 
 def check(motion, path: Path, frame: int) -> None:
@@ -54,7 +58,7 @@ def test_blender_reads_our_bvh_and_agrees_on_every_joint(source, tmp_path):
 
 def test_blender_reads_a_take(tmp_path):
     model = fit(capture("walk"))
-    script = "[[event]]\ntime = 1\nspeed = 1.4\nramp = 0.5\n\n[[event]]\ntime = 2\npush = { controller = \"hip_l\", theta = 0.5 }\n"
+    script = '[[event]]\ntime = 1\nspeed = 1.4\nramp = 0.5\n\n[[event]]\ntime = 2\npush = { controller = "hip_l", theta = 0.5 }\n'
     take = synth_take(model, duration=3.0, fps=30.0, script=script, seed=2)
     path = tmp_path / "take.bvh"
     path.write_text(take.to_bvh())

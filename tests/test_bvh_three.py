@@ -25,8 +25,9 @@ pytestmark = [
 def three_reads(motion, tmp_path: Path, frame: int) -> dict:
     path = tmp_path / "take.bvh"
     path.write_text(motion.to_bvh())
-    out = subprocess.run(["node", WEB / "tests" / "bvh_three.mjs", path, str(frame)], cwd=WEB,
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        ["node", WEB / "tests" / "bvh_three.mjs", path, str(frame)], cwd=WEB, capture_output=True, text=True, check=True
+    ).stdout
     return json.loads(out)
 
 

@@ -14,9 +14,7 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 def cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "cpgmotion.cli", *args], capture_output=True, text=True, timeout=120
-    )
+    return subprocess.run([sys.executable, "-m", "cpgmotion.cli", *args], capture_output=True, text=True, timeout=120)
 
 
 def read_csv(text: str) -> tuple[str, np.ndarray]:
@@ -42,10 +40,7 @@ def test_simulate_applies_dt_and_tonic_and_writes_stdout_without_out():
     assert result.returncode == 0, result.stderr
     header, values = read_csv(result.stdout)
     spec = (
-        NetworkSpec.humanoid(50.0)
-        .with_dt(0.001)
-        .with_parameter("*", "tonic1", 1.2)
-        .with_parameter("*", "tonic2", 0.8)
+        NetworkSpec.humanoid(50.0).with_dt(0.001).with_parameter("*", "tonic1", 1.2).with_parameter("*", "tonic2", 0.8)
     )
     trace = simulate(spec, 1.0)
     assert header == HEADER
@@ -119,9 +114,21 @@ def test_demo_writes_outputs_and_prints_the_summary(tmp_path):
     result = cli("demo", "--out", str(out))
     assert result.returncode == 0, result.stderr
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["demo_script.toml", "demo_take.bvh", "demo_take.png", "demo_walk.bvh", "demo_walk.model.json",
-                     "demo_walk.report.json", "figure2a.png", "figure2b.png", "figure3_demo_walk.png", "figure5a.png",
-                     "figure5b.png", "humanoid.csv", "summary.txt"]
+    assert names == [
+        "demo_script.toml",
+        "demo_take.bvh",
+        "demo_take.png",
+        "demo_walk.bvh",
+        "demo_walk.model.json",
+        "demo_walk.report.json",
+        "figure2a.png",
+        "figure2b.png",
+        "figure3_demo_walk.png",
+        "figure5a.png",
+        "figure5b.png",
+        "humanoid.csv",
+        "summary.txt",
+    ]
     summary = (out / "summary.txt").read_text()
     assert result.stdout.startswith(summary)
     rows = [line.split() for line in summary.splitlines()]

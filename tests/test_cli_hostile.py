@@ -22,17 +22,22 @@ from cpgmotion import fit, save_model
 from cpgmotion._native import synthetic_walk
 from cpgmotion.files import INPUT_SIZE_LIMIT, atomic_writes
 
-ROLES = "[roles]\nknee_l = \"LeftLeg\"\n"
+ROLES = '[roles]\nknee_l = "LeftLeg"\n'
 
 
 def cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "cpgmotion.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "cpgmotion.cli", *map(str, args)], capture_output=True, text=True, timeout=timeout
+    )
 
 
 def start(*args: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "cpgmotion.cli", *map(str, args)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "cpgmotion.cli", *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def assert_refused(result: subprocess.CompletedProcess, *named: str) -> str:
@@ -158,7 +163,7 @@ def test_an_output_that_is_a_folder_or_socket_is_refused(tmp_path, kind):
         server.bind(str(out))
     line = assert_refused(cli(*SIMULATE, "--out", out), str(out), f"a {kind}")
     assert "not a regular file" in line
-    assert (out.is_dir() if kind == "folder" else stat.S_ISSOCK(out.lstat().st_mode))
+    assert out.is_dir() if kind == "folder" else stat.S_ISSOCK(out.lstat().st_mode)
     assert temporaries(tmp_path) == []
 
 
@@ -269,24 +274,39 @@ def test_a_signal_during_the_demo_leaves_no_folder(tmp_path):
 # --- inputs that are not regular files, too large or not UTF-8 ----------------------------
 
 
-def hostile_inputs(tmp_path: Path) -> dict[str, tuple[Path, str]]:
-    """Each hostile input and the words its refusal must hold."""
+#: The native readers' size limit (models, clips: docs/mocap.md), bytes.
+NATIVE_SIZE_LIMIT = 512 * 2**20
+
+
+def hostile_inputs(tmp_path: Path, native: bool = False) -> dict[str, tuple[Path, str]]:
+    """Each hostile input and the words its refusal must hold: from the Python layer's
+    reader (roles files, scripts) or, with ``native``, the core's (model files)."""
+    limit = NATIVE_SIZE_LIMIT if native else INPUT_SIZE_LIMIT
     big = tmp_path / "big.toml"
     with big.open("wb") as fh:
-        fh.truncate(INPUT_SIZE_LIMIT + 1)  # sparse: no disk used
+        fh.truncate(limit + 1)  # sparse: no disk used
     latin = tmp_path / "latin.toml"
     latin.write_bytes(b"# r\xf4les\n[roles]\n")
     folder = tmp_path / "folder.toml"
     folder.mkdir()
+    not_regular = "not a regular file (a device, FIFO or socket)"
     inputs = {
-        "fifo": (fifo(tmp_path / "fifo.toml"), "a FIFO, not a regular file"),
-        "big": (big, f"{INPUT_SIZE_LIMIT + 1} bytes, more than the limit of {INPUT_SIZE_LIMIT}"),
-        "latin": (latin, "not UTF-8 text (byte 3"),
-        "folder": (folder, "a folder, not a regular file"),
+        "fifo": (fifo(tmp_path / "fifo.toml"), not_regular if native else "a FIFO, not a regular file"),
+        "big": (
+            big,
+            f"{limit + 1} bytes is larger than the limit of {limit}"
+            if native
+            else f"{limit + 1} bytes, more than the limit of {limit}",
+        ),
+        "latin": (latin, "not UTF-8 text" if native else "not UTF-8 text (byte 3"),
+        "folder": (folder, "is a directory" if native else "a folder, not a regular file"),
         "missing": (tmp_path / "missing.toml", "No such file or directory"),
     }
     try:
-        inputs["zero"] = (char_device(tmp_path / "zero.toml", 5), "a character device, not a regular file")
+        inputs["zero"] = (
+            char_device(tmp_path / "zero.toml", 5),
+            not_regular if native else "a character device, not a regular file",
+        )
     except pytest.skip.Exception:
         pass
     return inputs
@@ -295,8 +315,8 @@ def hostile_inputs(tmp_path: Path) -> dict[str, tuple[Path, str]]:
 KINDS = ["fifo", "big", "latin", "folder", "missing", "zero"]
 
 
-def pick(tmp_path: Path, kind: str) -> tuple[Path, str]:
-    inputs = hostile_inputs(tmp_path)
+def pick(tmp_path: Path, kind: str, native: bool = False) -> tuple[Path, str]:
+    inputs = hostile_inputs(tmp_path, native)
     if kind not in inputs:
         pytest.skip("making a character device needs root (CAP_MKNOD)")
     return inputs[kind]
@@ -323,7 +343,7 @@ def test_fit_refuses_a_hostile_roles_file_and_writes_nothing(tmp_path, walk, kin
 @pytest.mark.parametrize("role", ["--script", "--blend-with", "model"])
 def test_synth_refuses_a_hostile_script_or_model(tmp_path, walk, kind, role):
     _, model = walk
-    path, words = pick(tmp_path, kind)
+    path, words = pick(tmp_path, kind, native=role != "--script")  # model files: the core reads them
     out = tmp_path / "take.bvh"
     before = existing(out)
     args = [path, "-o", out] if role == "model" else [model, "-o", out, role, path]
@@ -349,8 +369,9 @@ def test_fit_refuses_a_seed_out_of_range(tmp_path, walk, method, seed):
     clip, _ = walk
     out = tmp_path / "m.json"
     before = existing(out)
-    assert_refused(cli("fit", clip, "-o", out, "--method", method, "--seed", seed), f"invalid seed {seed}",
-                   "0 to 2^32 - 1")
+    assert_refused(
+        cli("fit", clip, "-o", out, "--method", method, "--seed", seed), f"invalid seed {seed}", "0 to 2^32 - 1"
+    )
     assert snapshot(out) == before
 
 
@@ -376,8 +397,12 @@ def test_option_values_out_of_range_are_one_line(tmp_path, walk, args, named):
     out = tmp_path / "out.file"
     before = existing(out)
     args = [{"MODEL": str(model), "CLIP": str(clip)}.get(a, a) for a in args]
-    outputs = {"synth": ["-o", out], "fit": ["-o", out], "simulate": ["--out", out],
-               "compare-optimisers": ["--out", out]}.get(args[0], [])
+    outputs = {
+        "synth": ["-o", out],
+        "fit": ["-o", out],
+        "simulate": ["--out", out],
+        "compare-optimisers": ["--out", out],
+    }.get(args[0], [])
     assert_refused(cli(*args, *outputs, timeout=60), named)
     assert snapshot(out) == before and temporaries(tmp_path) == []
 

@@ -44,7 +44,7 @@ def test_a_speed_change_in_the_timeline_takes_effect_at_its_time(walk):
     # frame 361 at 60 fps) and the outputs, which move from one tick's controls to the
     # next over a tick, from the next frame on.
     assert changed[0] == round(6.0 * FPS) + 2
-    before, after = period(out[: round(6 * FPS), hip]), period(out[round(10 * FPS):, hip])
+    before, after = period(out[: round(6 * FPS), hip]), period(out[round(10 * FPS) :, hip])
     assert before / after == pytest.approx(1.5, rel=0.01)
 
 
@@ -59,8 +59,10 @@ def test_an_amplitude_change_scales_every_tonic(walk):
         theta, dtheta = (np.asarray(saved["cycle"][k][i]) for k in ("theta", "dtheta"))
         # Every tonic x1.2 scales every controller's state x1.2 (the network is positively
         # homogeneous); the conversion, computed independently, reshapes that.
-        expected = np.ptp(converted_cycle(channel, theta, dtheta, 1.2)) / np.ptp(converted_cycle(channel, theta, dtheta))
-        measured = np.ptp(out[round(10 * FPS):, c]) / np.ptp(out[: round(4 * FPS), c])
+        expected = np.ptp(converted_cycle(channel, theta, dtheta, 1.2)) / np.ptp(
+            converted_cycle(channel, theta, dtheta)
+        )
+        measured = np.ptp(out[round(10 * FPS) :, c]) / np.ptp(out[: round(4 * FPS), c])
         assert measured == pytest.approx(expected, rel=0.005), (role, measured, expected)
 
 
@@ -96,8 +98,9 @@ def test_the_report_holds_every_method_the_refusal_and_the_figures(tmp_path):
     out = tmp_path / "benchmarks.md"
     report.write(evaluation, out)
     text = out.read_text()
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                            cwd=Path(__file__).parent).stdout.strip()
+    commit = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=Path(__file__).parent
+    ).stdout.strip()
     assert re.search(rf"Measured \d{{4}}-\d\d-\d\d \d\d:\d\d UTC on .+ commit {commit}", text)
     headline = text.split("## Headline")[1].split("## ")[0]
     for method in ("cpgmotion", "DMP N=16", "Fourier H=8", "naive playback", "the paper"):
@@ -125,11 +128,25 @@ def test_the_report_holds_every_method_the_refusal_and_the_figures(tmp_path):
 
 
 def test_evaluate_refuses_a_missing_mocap_folder(tmp_path):
-    result = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "evaluate", "--mocap", str(tmp_path / "none"),
-                             "--out", str(tmp_path / "b.md")], capture_output=True, text=True, timeout=60)
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "cpgmotion.cli",
+            "evaluate",
+            "--mocap",
+            str(tmp_path / "none"),
+            "--out",
+            str(tmp_path / "b.md"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert result.returncode == 2
     assert result.stderr.strip().splitlines() == [
-        f"error: {tmp_path / 'none'}: the shared motion-capture folder is missing (expected ../shared/mocap)"]
+        f"error: {tmp_path / 'none'}: the shared motion-capture folder is missing (expected ../shared/mocap)"
+    ]
 
 
 @pytest.mark.skipif(not MOCAP.is_dir(), reason=f"no motion capture at {MOCAP}")

@@ -42,8 +42,16 @@ def test_fit_writes_the_model_and_the_report(tmp_path):
     channels = report["channels"]
     assert len(channels) == len(model["channels"]) == 3 * len(model["skeleton"]) + 4
     for c in channels:
-        assert set(c) == {"name", "unit", "controller", "harmonics", "rms_error", "fourier_rms_error",
-                          "variability", "fit_time"}
+        assert set(c) == {
+            "name",
+            "unit",
+            "controller",
+            "harmonics",
+            "rms_error",
+            "fourier_rms_error",
+            "variability",
+            "fit_time",
+        }
         assert 0 <= c["harmonics"] <= 8 and c["rms_error"] >= 0 and c["fit_time"] >= 0
     assert report["fit_time"] > 0
     assert abs(report["network_period"] / report["period"] - 1) < 0.005
@@ -55,7 +63,7 @@ def test_fit_of_a_clip_that_is_not_cyclic_exits_2_with_the_reason(tmp_path):
     out = tmp_path / "static.json"
     result = cli("fit", str(STATIC), "-o", str(out))
     assert result.returncode == 2
-    line, = result.stderr.strip().splitlines()
+    (line,) = result.stderr.strip().splitlines()
     assert line.startswith(f"error: {STATIC}: the clip is not cyclic: ")
     assert "Traceback" not in result.stderr and not out.exists()
 
@@ -159,7 +167,7 @@ def test_figure_3_draws_a_walk_and_a_march(tmp_path):
     for clip in (WALK, MARCH):
         png = tmp_path / f"figure3_{clip.stem}.png"
         assert png.read_bytes()[:8] == PNG_SIGNATURE
-        line = next(l for l in result.stdout.splitlines() if l.startswith(f"figure 3 {clip.name}"))
+        line = next(out for out in result.stdout.splitlines() if out.startswith(f"figure 3 {clip.name}"))
         assert "hip_l" in line and "knee_l" in line
     result = cli("figure", "3", "--out", str(tmp_path))
     assert result.returncode == 2 and "figure 3 needs one or more clips" in result.stderr

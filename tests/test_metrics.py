@@ -152,8 +152,9 @@ def test_a_decaying_offset_recovers_in_the_predicted_cycles_against_the_aligned_
 def test_the_aligned_reference_takes_out_a_lasting_phase_shift():
     fps, period, push = 120.0, 1.2, 1.5
     pushed, calm = pushed_sine(fps, period, push, 0.5, 0.4, phase_shift=0.8)
-    found = recovery(np.column_stack([pushed, 0 * pushed]), np.column_stack([calm, 0 * calm]), fps, period, push,
-                     reference="aligned")
+    found = recovery(
+        np.column_stack([pushed, 0 * pushed]), np.column_stack([calm, 0 * calm]), fps, period, push, reference="aligned"
+    )
     assert found.cycles == pytest.approx(0.4 * math.log(0.5 / 0.05) / period, abs=1 / fps)
     # The pushed run leads by 0.8 rad: it plays the unpushed one 0.8 / w s ahead.
     assert found.shift == pytest.approx(0.8 / (2 * np.pi) * period, abs=1e-4 * period)
@@ -205,8 +206,9 @@ def test_phase_relations_and_their_change_after_a_push():
     np.testing.assert_allclose(change, [0.1, -0.03], atol=1e-5)
     # The whole body shifted together keeps its relations.
     shifted = np.column_stack([np.sin(w * t - 1.0), np.sin(w * t - np.pi - 1.0), knee(0.25 + 1.0 / (2 * np.pi))])
-    np.testing.assert_allclose(phase_relation_change(shifted, before, fps, period, 0, [1, 2], start=2.0), 0.0,
-                               atol=1e-5)
+    np.testing.assert_allclose(
+        phase_relation_change(shifted, before, fps, period, 0, [1, 2], start=2.0), 0.0, atol=1e-5
+    )
 
 
 # --- foot skate ---------------------------------------------------------------------
@@ -225,8 +227,9 @@ def test_a_foot_sliding_on_the_ground_skates_at_its_speed_and_not_when_lifted():
     assert skate.mean_speed == pytest.approx(speed, rel=1e-9) and skate.peak_speed == pytest.approx(speed, rel=1e-9)
     # The last frame down touches the lift in its central difference: 99 frames of 200.
     assert skate.contact_fraction == pytest.approx(99 / 200)
-    lifted = foot_skate(positions[on_ground] + [0.0, 5.0, 0.0], fps, ground=0.0, height_tolerance=0.5,
-                        vertical_speed_tolerance=1.0)
+    lifted = foot_skate(
+        positions[on_ground] + [0.0, 5.0, 0.0], fps, ground=0.0, height_tolerance=0.5, vertical_speed_tolerance=1.0
+    )
     assert (lifted.mean_speed, lifted.peak_speed, lifted.contact_fraction) == (0.0, 0.0, 0.0)
     planted = foot_skate(np.tile([1.0, 0.0, 2.0], (50, 1)), fps)
     assert planted.mean_speed == 0.0 and planted.contact_fraction == 1.0

@@ -56,17 +56,33 @@ def test_inspect_reports_the_cycles_of_a_walk_and_refuses_nothing_silently():
     import subprocess
     import sys
 
-    out = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "inspect", str(WALK), "--json"],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-m", "cpgmotion.cli", "inspect", str(WALK), "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     report = json.loads(out)
-    assert {"fps", "frames", "joints", "roles", "segment", "period", "cycles", "periodicity", "cyclic", "reason"} <= set(report)
+    assert {
+        "fps",
+        "frames",
+        "joints",
+        "roles",
+        "segment",
+        "period",
+        "cycles",
+        "periodicity",
+        "cyclic",
+        "reason",
+    } <= set(report)
     assert report["roles"]["knee_l"] == "LeftLeg" and report["roles"]["clavicle_r"] == "RightShoulder"
     assert report["cyclic"] and 1.0 < report["period"] < 1.4 and report["cycles"] >= 2
     start, end = report["segment"]
     assert 0.0 <= start < end <= report["duration"]
     dance = MOCAP / "noncyclic" / "cmu_05_02_dance_expressive_nonperiodic.bvh"
-    text = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "inspect", str(dance)],
-                          capture_output=True, text=True, check=True).stdout
+    text = subprocess.run(
+        [sys.executable, "-m", "cpgmotion.cli", "inspect", str(dance)], capture_output=True, text=True, check=True
+    ).stdout
     assert "not cyclic:" in text
 
 
@@ -75,7 +91,9 @@ def test_inspect_of_a_malformed_file_is_one_line_and_exit_2(tmp_path):
     import sys
 
     bad = tmp_path / "cut.bvh"
-    bad.write_text("HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 3 Xrotation Yrotation Zrotation\n}\nMOTION\nFrames: 3\nFrame Time: 0.01\n0 0 0\n")
+    bad.write_text(
+        "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 3 Xrotation Yrotation Zrotation\n}\nMOTION\nFrames: 3\nFrame Time: 0.01\n0 0 0\n"
+    )
     run = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "inspect", str(bad)], capture_output=True, text=True)
     assert run.returncode == 2 and "Traceback" not in run.stderr
     assert run.stderr.strip() == f"error: {bad}:10: file ends after 1 of 3 frames"
@@ -99,7 +117,9 @@ def test_asf_amc_errors_name_the_file_that_is_wrong(tmp_path):
     from cpgmotion import read_asf_amc
 
     asf, amc = tmp_path / "s.asf", tmp_path / "m.amc"
-    asf.write_text(":version 1.10\n:name x\n:units\n  angle deg\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n  position 0 0 0\n  orientation 0 0 0\n:bonedata\n:hierarchy\nbegin\nend\n")
+    asf.write_text(
+        ":version 1.10\n:name x\n:units\n  angle deg\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n  position 0 0 0\n  orientation 0 0 0\n:bonedata\n:hierarchy\nbegin\nend\n"
+    )
     amc.write_text(":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 zero 0 0 0\n")
     with pytest.raises(CpgmotionError, match=r"m\.amc:4: "):
         read_asf_amc(str(asf), str(amc))
@@ -116,8 +136,11 @@ def test_a_roles_file_overrides_one_role_and_a_bad_one_names_file_and_line(tmp_p
     assert report["roles"]["knee_l"] == "LeftFoot" and report["roles"]["knee_r"] == "RightLeg"
     bad = tmp_path / "bad.toml"
     bad.write_text('[roles]\n\nelbow_x = "LeftArm"\n')
-    run = subprocess.run([sys.executable, "-m", "cpgmotion.cli", "inspect", str(WALK), "--roles", str(bad)],
-                         capture_output=True, text=True)
+    run = subprocess.run(
+        [sys.executable, "-m", "cpgmotion.cli", "inspect", str(WALK), "--roles", str(bad)],
+        capture_output=True,
+        text=True,
+    )
     assert run.returncode == 2 and "Traceback" not in run.stderr
     assert run.stderr.startswith(f"error: {bad}:3: ") and "elbow_x" in run.stderr
 
@@ -130,7 +153,12 @@ def test_analyse_gives_signals_and_the_mean_cycle_with_documented_shapes():
     start, end = a["frames"]
     assert (start, end) == (1, motion.frames)  # T-pose dropped
     assert values.shape == (end - start, 3 * len(motion.joint_names) + 4)
-    assert len(names) == values.shape[1] and names[-4:] == ["root.height", "root.sway", "root.forward_speed", "root.heading_rate"]
+    assert len(names) == values.shape[1] and names[-4:] == [
+        "root.height",
+        "root.sway",
+        "root.forward_speed",
+        "root.heading_rate",
+    ]
     assert a["mean_cycle"].shape == (100, len(names)) and a["variability"].shape == (len(names),)
     cycles = np.diff(a["starts"]) * motion.frame_time
     assert len(cycles) >= 3 and np.allclose(cycles, a["period"], rtol=0.05)

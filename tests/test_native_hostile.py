@@ -172,6 +172,7 @@ def test_a_model_whose_joint_name_a_take_could_not_carry_is_refused_on_load(name
         for j in doc["skeleton"]:
             if j["parent"] == old:
                 j["parent"] = name
+
     path = edited(model_file, tmp_path / "named.json", rename)
     line = refused(cli("synth", str(path), "-o", str(tmp_path / "take.bvh")), str(path), "skeleton[1]")
     assert "joint name" in line
@@ -186,6 +187,7 @@ def test_every_name_the_readers_accept_reads_back_from_a_take(model_file, tmp_pa
                 j["parent"] = "Left Up Leg"
         doc["channels"] = [dict(c, name=c["name"].replace("LeftUpLeg.", "Left Up Leg.")) for c in doc["channels"]]
         doc["roles"] = {r: ("Left Up Leg" if j == "LeftUpLeg" else j) for r, j in doc["roles"].items()}
+
     doc = json.loads(model_file.read_text())
     assert doc["skeleton"][1]["name"] == "LeftUpLeg"
     path = edited(model_file, tmp_path / "spaced.json", rename)
@@ -199,11 +201,15 @@ def test_every_name_the_readers_accept_reads_back_from_a_take(model_file, tmp_pa
 
 def many_joints(path: Path, n: int, frames: int = 0) -> Path:
     """A root with `n - 1` children, each with an End Site; `frames` rows of zeros."""
-    child = "JOINT J{i}\n{{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{{\nOFFSET 0 1 0\n}}\n}}\n"
+    child = (
+        "JOINT J{i}\n{{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{{\nOFFSET 0 1 0\n}}\n}}\n"
+    )
     joints = "".join(child.format(i=i) for i in range(1, n))
     rows = (" ".join(["0"] * (3 * n)) + "\n") * frames
-    path.write_text(f"HIERARCHY\nROOT J0\n{{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\n{joints}}}\n"
-                    f"MOTION\nFrames: {frames}\nFrame Time: 0.01\n{rows}")
+    path.write_text(
+        f"HIERARCHY\nROOT J0\n{{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\n{joints}}}\n"
+        f"MOTION\nFrames: {frames}\nFrame Time: 0.01\n{rows}"
+    )
     return path
 
 
@@ -254,8 +260,11 @@ def test_the_work_of_a_take_is_bounded_before_it_starts(model_file, tmp_path):
     # The smallest step a model may have, and the longest take: 7.2 million steps.
     path = edited(model_file, tmp_path / "fine.json", lambda d: d["network"].update(dt=5e-4))
     out = tmp_path / "t.bvh"
-    refused(cli("synth", str(path), "-o", str(out), "--duration", "3600", "--fps", "1", timeout=20),
-            "7198000 engine steps", "more than the limit of 5000000")
+    refused(
+        cli("synth", str(path), "-o", str(out), "--duration", "3600", "--fps", "1", timeout=20),
+        "7198000 engine steps",
+        "more than the limit of 5000000",
+    )
     assert not out.exists()
 
 

@@ -22,7 +22,6 @@ WALK = MOCAP / "walk" / "cmu_05_01_walk.bvh"
 MARCH = MOCAP / "march" / "cmu_138_01_march.bvh"
 
 
-
 def require(clip: Path) -> Path:
     """``clip``, or a skip naming it: only the tests that play a fitted clip need one."""
     if not clip.is_file():
@@ -108,7 +107,7 @@ def test_speed_1_5_shortens_the_hip_period_by_1_over_1_5(walk):
     player = Player(walk, n_characters=2)
     player.set_speed(1, 1.5)
     outputs = play(player, 12.0, fps=120.0)
-    settled = outputs[round(2 * walk.period * 120.0):, :, hip]  # two cycles at speed 1
+    settled = outputs[round(2 * walk.period * 120.0) :, :, hip]  # two cycles at speed 1
     steady, fast = (measure_oscillation(np.ascontiguousarray(settled[:, ch]), 1 / 120.0) for ch in (0, 1))
     assert steady is not None and fast is not None
     assert 1.0 / steady[0] == pytest.approx(walk.period, rel=0.01)
@@ -237,11 +236,25 @@ def test_synth_take_follows_its_script(walk):
 def test_synth_writes_a_take_on_the_clip_skeleton(files, tmp_path):
     out = tmp_path / "take.bvh"
     script = tmp_path / "script.toml"
-    script.write_text("[[event]]\ntime = 1.0\nspeed = 1.5\nramp = 0.5\n\n[[event]]\ntime = 2.5\n"
-                      "tonic = { group = \"hips\", c1 = 1.2, c2 = 0.8 }\n\n[[event]]\ntime = 3.0\n"
-                      "push = { controller = \"hip_l\", theta = 0.5 }\n")
-    result = cli("synth", str(files["walk"]), "-o", str(out), "--duration", "4", "--fps", "50",
-                 "--script", str(script), "--seed", "3")
+    script.write_text(
+        "[[event]]\ntime = 1.0\nspeed = 1.5\nramp = 0.5\n\n[[event]]\ntime = 2.5\n"
+        'tonic = { group = "hips", c1 = 1.2, c2 = 0.8 }\n\n[[event]]\ntime = 3.0\n'
+        'push = { controller = "hip_l", theta = 0.5 }\n'
+    )
+    result = cli(
+        "synth",
+        str(files["walk"]),
+        "-o",
+        str(out),
+        "--duration",
+        "4",
+        "--fps",
+        "50",
+        "--script",
+        str(script),
+        "--seed",
+        "3",
+    )
     assert result.returncode == 0, result.stderr
     assert "200 frames, 4 s at 50 fps" in result.stdout and "3 events applied" in result.stdout
     assert "speed 1.5 over 0.5 s" in result.stdout and "push hip_l" in result.stdout
@@ -261,16 +274,22 @@ def test_the_take_plot_measures_what_each_event_did(files, tmp_path):
     from cpgmotion.synth import synth
 
     script = tmp_path / "script.toml"
-    script.write_text("[[event]]\ntime = 5.0\nspeed = 1.5\n\n[[event]]\ntime = 11.0\n"
-                      "tonic = { group = \"hips\", c1 = 1.3, c2 = 0.8 }\n\n[[event]]\ntime = 16.0\n"
-                      "push = { controller = \"hip_l\", theta = 0.5 }\n")
+    script.write_text(
+        "[[event]]\ntime = 5.0\nspeed = 1.5\n\n[[event]]\ntime = 11.0\n"
+        'tonic = { group = "hips", c1 = 1.3, c2 = 0.8 }\n\n[[event]]\ntime = 16.0\n'
+        'push = { controller = "hip_l", theta = 0.5 }\n'
+    )
     take = synth(files["walk"], tmp_path / "take.bvh", 21.0, 60.0, script=script)
     model = load_model(files["walk"])
     plot = take_plot(take, model, tmp_path / "take.png")
     assert (tmp_path / "take.png").read_bytes().startswith(b"\x89PNG")
     steady, faster, tonic, pushed = plot.stretches
-    assert [s.cause for s in plot.stretches] == ["start", "speed 1.5", "tonic hips 1.3/0.8",
-                                                 "push hip_l theta 0.5 dtheta 0"]
+    assert [s.cause for s in plot.stretches] == [
+        "start",
+        "speed 1.5",
+        "tonic hips 1.3/0.8",
+        "push hip_l theta 0.5 dtheta 0",
+    ]
     assert plot.degrees.shape == (take.motion.frames, 4) and plot.forward_speed.shape == (take.motion.frames,)
     # The period follows the speed, the stride (forward speed x period) and amplitudes stay.
     assert steady.period == pytest.approx(model.period, rel=0.01)
@@ -290,8 +309,11 @@ def test_three_js_reads_the_take(files, tmp_path):
     result = cli("synth", str(files["walk"]), "-o", str(out), "--duration", "3", "--fps", "30", "--speed", "1.2")
     assert result.returncode == 0, result.stderr
     take = read_bvh(str(out))
-    three = json.loads(subprocess.run(["node", WEB / "tests" / "bvh_three.mjs", out, "45"], cwd=WEB,
-                                      capture_output=True, text=True, check=True).stdout)
+    three = json.loads(
+        subprocess.run(
+            ["node", WEB / "tests" / "bvh_three.mjs", out, "45"], cwd=WEB, capture_output=True, text=True, check=True
+        ).stdout
+    )
     assert len(three["names"]) == len(take.joint_names) and three["names"] == take.joint_names
     assert three["frames"] == 90
     # three.js keeps times in float32.
@@ -306,16 +328,28 @@ def test_three_js_reads_the_take(files, tmp_path):
         (["--duration", "0"], None, "invalid take duration: 0"),
         (["--fps", "5000"], None, "invalid frames per second: 5000"),
         ([], "[[event]]\ntime = 1\nsped = 1.5\n", "script.toml:3: unknown key `sped` in event"),
-        ([], "[[event]]\ntime = 3\nspeed = 1.2\n\n[[event]]\ntime = 2\nspeed = 1\n",
-         "script.toml:5: event at 2 s comes before the previous event at 3 s"),
+        (
+            [],
+            "[[event]]\ntime = 3\nspeed = 1.2\n\n[[event]]\ntime = 2\nspeed = 1\n",
+            "script.toml:5: event at 2 s comes before the previous event at 3 s",
+        ),
         (["--duration", "5"], "[[event]]\ntime = 6\nspeed = 1.2\n", "script.toml:1: event at 6 s is after the end"),
-        ([], "[[event]]\ntime = 1\npush = { controller = \"knee\", theta = 0.5 }\n",
-         "script.toml:3: unknown controller `knee`"),
-        ([], "[[event]]\ntime = 1\ntonic = { group = \"hip\", c1 = 1.2, c2 = 0.8 }\n",
-         "script.toml:3: unknown group `hip`"),
+        (
+            [],
+            '[[event]]\ntime = 1\npush = { controller = "knee", theta = 0.5 }\n',
+            "script.toml:3: unknown controller `knee`",
+        ),
+        (
+            [],
+            '[[event]]\ntime = 1\ntonic = { group = "hip", c1 = 1.2, c2 = 0.8 }\n',
+            "script.toml:3: unknown group `hip`",
+        ),
         ([], "[[event]]\ntime = 1\nspeed = nan\n", "script.toml:3: invalid speed: NaN"),
-        ([], "[[event]]\ntime = 1\nblend = { weight = 1.0, time_constant = 0.5 }\n",
-         "script.toml:1: a blend needs a second model"),
+        (
+            [],
+            "[[event]]\ntime = 1\nblend = { weight = 1.0, time_constant = 0.5 }\n",
+            "script.toml:1: a blend needs a second model",
+        ),
     ],
 )
 def test_synth_errors_are_one_line_with_exit_code_2(files, tmp_path, args, script, named):
@@ -371,8 +405,11 @@ def test_figure5_writes_two_pngs_and_prints_the_numbers(files, tmp_path):
 
 @pytest.mark.parametrize(
     ("args", "named"),
-    [([], "figure 5 needs one model file"), (["a.json", "b.json"], "figure 5 needs one model file"),
-     (["missing.json"], "No such file")],
+    [
+        ([], "figure 5 needs one model file"),
+        (["a.json", "b.json"], "figure 5 needs one model file"),
+        (["missing.json"], "No such file"),
+    ],
 )
 def test_figure5_argument_errors_exit_2(tmp_path, args, named):
     result = cli("figure", "5", *args, "--out", str(tmp_path))

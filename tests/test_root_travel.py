@@ -33,7 +33,9 @@ def below_a_static_root(text: str) -> str:
     head, frames = motion.split("Frame Time:", 1)
     frame_time, rows = frames.split("\n", 1)
     rows = "".join(f"0 0 0 0 0 0 {row}\n" for row in rows.splitlines() if row.strip())
-    reference = "ROOT Reference\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+    reference = (
+        "ROOT Reference\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+    )
     return f"HIERARCHY\n{reference}{body.rstrip()}\n}}\nMOTION{head}Frame Time:{frame_time.strip()}\n{rows}"
 
 
@@ -79,8 +81,9 @@ def test_inspect_warns_that_a_clip_without_travel_plays_in_place(clips):
     result = cli("inspect", str(clips["treadmill"]))
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
-    assert lines[-1] == ("warning: the clip has no travel (an in-place or treadmill capture): "
-                         "a take of it plays in place")
+    assert lines[-1] == (
+        "warning: the clip has no travel (an in-place or treadmill capture): a take of it plays in place"
+    )
     report = read_bvh(str(clips["treadmill"])).inspect()
     assert report["in_place"] is True and report["cyclic"] is True
 

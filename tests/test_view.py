@@ -120,8 +120,9 @@ def test_serves_the_named_file_and_lists_it(server, named):
     assert status == 200
     listing = json.loads(listing)
     assert listing["size_limit"] == SIZE_LIMIT
-    assert listing["files"] == [{"name": "walk one.bvh", "url": "/files/0/walk%20one.bvh",
-                                  "size": (named / "walk one.bvh").stat().st_size}]
+    assert listing["files"] == [
+        {"name": "walk one.bvh", "url": "/files/0/walk%20one.bvh", "size": (named / "walk one.bvh").stat().st_size}
+    ]
     status, _, body = request(server, "GET", listing["files"][0]["url"])
     assert (status, body) == (200, (named / "walk one.bvh").read_text())
 
@@ -170,13 +171,18 @@ VIEW = (
 
 def run_view(dist: Path, *args: str, timeout: float = 30) -> subprocess.CompletedProcess:
     """`cpgmotion view ARGS` with the viewer's build folder pointed at `dist`."""
-    return subprocess.run([sys.executable, "-c", VIEW, str(dist), *args], capture_output=True, text=True,
-                          timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-c", VIEW, str(dist), *args], capture_output=True, text=True, timeout=timeout
+    )
 
 
 def test_cli_prints_the_url_and_serves_the_named_file(dist, named):
-    proc = subprocess.Popen([sys.executable, "-c", VIEW, str(dist), str(named / "walk one.bvh"), "--no-open",
-                             "--port", "0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", VIEW, str(dist), str(named / "walk one.bvh"), "--no-open", "--port", "0"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         line = proc.stdout.readline()
         match = re.fullmatch(r"cpgmotion viewer: http://127\.0\.0\.1:(\d+)/\n", line)
@@ -197,8 +203,10 @@ def test_cli_prints_the_url_and_serves_the_named_file(dist, named):
     [
         (lambda d: d / "missing.bvh", r"error: .*missing\.bvh: no such file"),
         (lambda d: d, r"error: .*clips: not a file"),
-        (lambda d: (d / "notes.txt").write_text("x") and d / "notes.txt",
-         r"error: .*notes\.txt: not a clip or a model \(expected a \.bvh or \.json file\)"),
+        (
+            lambda d: (d / "notes.txt").write_text("x") and d / "notes.txt",
+            r"error: .*notes\.txt: not a clip or a model \(expected a \.bvh or \.json file\)",
+        ),
     ],
 )
 def test_cli_refuses_bad_file_arguments_in_one_line(dist, named, make, message):
@@ -233,8 +241,12 @@ def test_cli_refuses_an_unreadable_file(dist, named):
     path = named / "walk one.bvh"
     path.chmod(0)
     script, args = (DENY_OPEN + VIEW, [str(path)]) if os.geteuid() == 0 else (VIEW, [])
-    result = subprocess.run([sys.executable, "-c", script, *args, str(dist), str(path), "--no-open"],
-                            capture_output=True, text=True, timeout=30)
+    result = subprocess.run(
+        [sys.executable, "-c", script, *args, str(dist), str(path), "--no-open"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
     assert result.returncode == 2
     assert re.fullmatch(r"error: .*walk one\.bvh: cannot be read \(.*\)\n", result.stderr), result.stderr
 
@@ -243,9 +255,19 @@ def test_cli_refuses_three_files_a_bad_port_and_a_missing_build(dist, named, tmp
     clip = str(named / "walk one.bvh")
     result = run_view(dist, clip, clip, clip, "--no-open")
     assert (result.returncode, result.stderr) == (
-        2, "error: view takes at most two files (a clip or model, and one to blend with), got 3\n")
+        2,
+        "error: view takes at most two files (a clip or model, and one to blend with), got 3\n",
+    )
     result = run_view(dist, "--port", "70000", "--no-open")
-    assert (result.returncode, result.stderr) == (2, "error: invalid --port 70000 (expected 0 to 65535; 0 picks a free one)\n")
+    assert (result.returncode, result.stderr) == (
+        2,
+        "error: invalid --port 70000 (expected 0 to 65535; 0 picks a free one)\n",
+    )
+    result = run_view(dist, "--port", str(10**300), "--no-open")
+    assert (result.returncode, result.stderr) == (
+        2,
+        "error: invalid --port 1e+300 (expected 0 to 65535; 0 picks a free one)\n",
+    )
     result = run_view(tmp_path / "no-build", "--no-open")
     assert result.returncode == 2
     assert re.fullmatch(r"error: the viewer is not built \(.*\): run `make web`\n", result.stderr)
@@ -268,16 +290,29 @@ def status_of(answer: bytes) -> int:
     return int(answer.split(b" ", 2)[1])
 
 
-@pytest.mark.parametrize("host", ["attacker.example:{port}", "attacker.example", "127.0.0.1:{other}",
-                                  "localhost:{other}", "127.0.0.1", "127.0.0.1:{port}.attacker.example",
-                                  "127.0.0.2:{port}", "0.0.0.0:{port}", "localhost.:{port}"])
+@pytest.mark.parametrize(
+    "host",
+    [
+        "attacker.example:{port}",
+        "attacker.example",
+        "127.0.0.1:{other}",
+        "localhost:{other}",
+        "127.0.0.1",
+        "127.0.0.1:{port}.attacker.example",
+        "127.0.0.2:{port}",
+        "0.0.0.0:{port}",
+        "localhost.:{port}",
+    ],
+)
 def test_refuses_a_host_other_than_this_server(server, host):
     port = server.server_address[1]
     host = host.format(port=port, other=port + 1 if port < 65535 else port - 1)
     for path in ["/files.json", "/files/0/walk%20one.bvh", "/"]:
         status, _, body = request(server, "GET", path, {"Host": host})
-        assert (status, body) == (403, f"request for {host!r} refused: this server answers only as "
-                                       f"127.0.0.1:{port} or localhost\n")
+        assert (status, body) == (
+            403,
+            f"request for {host!r} refused: this server answers only as 127.0.0.1:{port} or localhost\n",
+        )
 
 
 @pytest.mark.parametrize("path", ["/files.json", "/files/0/walk%20one.bvh"])
@@ -285,8 +320,9 @@ def test_refuses_a_request_without_a_host_or_with_two(server, path):
     port = server.server_address[1]
     answer = raw_exchange(server, f"GET {path} HTTP/1.0\r\n\r\n".encode())
     assert status_of(answer) == 403
-    assert answer.endswith(b"\r\n\r\nrequest for 0 Host headers refused: this server answers only as "
-                           b"127.0.0.1:%d or localhost\n" % port)
+    assert answer.endswith(
+        b"\r\n\r\nrequest for 0 Host headers refused: this server answers only as 127.0.0.1:%d or localhost\n" % port
+    )
     answer = raw_exchange(server, f"GET {path} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nHost: x:{port}\r\n\r\n".encode())
     assert status_of(answer) == 403 and b"2 Host headers" in answer and b"HIERARCHY" not in answer
 
@@ -300,13 +336,20 @@ def test_answers_as_loopback_and_localhost(server, host, named):
 
 def test_refuses_cross_origin_requests(server, named):
     port = server.server_address[1]
-    for origin in ["http://attacker.example", f"http://attacker.example:{port}", "null",
-                   f"http://127.0.0.1:{port + 1}", f"https://127.0.0.1:{port}"]:
-        status, _, body = request(server, "POST", "/files/0/walk%20one.bvh",
-                                  {"Origin": origin, "Content-Length": "5"}, b"hello")
+    for origin in [
+        "http://attacker.example",
+        f"http://attacker.example:{port}",
+        "null",
+        f"http://127.0.0.1:{port + 1}",
+        f"https://127.0.0.1:{port}",
+    ]:
+        status, _, body = request(
+            server, "POST", "/files/0/walk%20one.bvh", {"Origin": origin, "Content-Length": "5"}, b"hello"
+        )
         assert (status, body) == (403, f"cross-origin request from {origin!r} refused\n")
-        status, _, _ = request(server, "OPTIONS", "/files.json", {"Origin": origin,
-                                                                   "Access-Control-Request-Method": "PUT"})
+        status, _, _ = request(
+            server, "OPTIONS", "/files.json", {"Origin": origin, "Access-Control-Request-Method": "PUT"}
+        )
         assert status == 403
         status, _, body = request(server, "GET", "/files.json", {"Origin": origin})
         assert status == 403 and "walk" not in body
@@ -335,8 +378,10 @@ def test_refuses_malformed_and_oversized_request_heads(server):
 def test_drops_a_client_that_sends_its_request_too_slowly(server, monkeypatch):
     monkeypatch.setattr(view, "REQUEST_TIMEOUT", 0.5)
     port = server.server_address[1]
-    with socket.create_connection(server.server_address[:2], timeout=5) as idle, \
-            socket.create_connection(server.server_address[:2], timeout=5) as slow:
+    with (
+        socket.create_connection(server.server_address[:2], timeout=5) as idle,
+        socket.create_connection(server.server_address[:2], timeout=5) as slow,
+    ):
         start = time.monotonic()
         slow.sendall(f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n".encode())
         for _ in range(3):  # a header byte now and then, never the end of the head
@@ -456,8 +501,10 @@ def test_streams_a_large_file_whole_also_to_a_client_that_half_closes(dist, tmp_
         port = srv.server_address[1]
         for half_close in (False, True):
             with socket.create_connection(srv.server_address[:2], timeout=10) as sock:
-                sock.sendall(f"GET /files/0/big.bvh HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n"
-                             f"GET /files.json HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
+                sock.sendall(
+                    f"GET /files/0/big.bvh HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n"
+                    f"GET /files.json HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode()
+                )
                 if half_close:
                     sock.shutdown(socket.SHUT_WR)
                 answer = recv_or_reset(sock)
@@ -473,7 +520,10 @@ def test_cli_refuses_a_port_in_use_in_one_line(dist):
     with socket.create_server(("127.0.0.1", 0)) as taken:
         port = taken.getsockname()[1]
         result = run_view(dist, "--port", str(port), "--no-open")
-    assert (result.returncode, result.stderr) == (2, f"error: cannot listen on 127.0.0.1:{port} (Address already in use)\n")
+    assert (result.returncode, result.stderr) == (
+        2,
+        f"error: cannot listen on 127.0.0.1:{port} (Address already in use)\n",
+    )
 
 
 def test_cli_refuses_a_fifo_without_waiting_for_a_writer(dist, tmp_path):
@@ -487,11 +537,17 @@ def test_cli_refuses_a_fifo_without_waiting_for_a_writer(dist, tmp_path):
 def view_process(dist: Path, files: list[Path], **settings):
     """`cpgmotion view --no-open FILES` in a subprocess, its module constants overridden by
     `settings`; yields (pid, port) once it prints its URL."""
-    code = ("import json, sys; from pathlib import Path; import cpgmotion.view as v; v.DIST = Path(sys.argv[1]); "
-            "[setattr(v, k, x) for k, x in json.loads(sys.argv[2]).items()]; "
-            "from cpgmotion.cli import main; sys.argv = ['cpgmotion', 'view', *sys.argv[3:]]; main()")
-    proc = subprocess.Popen([sys.executable, "-c", code, str(dist), json.dumps(settings), "--no-open",
-                             *map(str, files)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    code = (
+        "import json, sys; from pathlib import Path; import cpgmotion.view as v; v.DIST = Path(sys.argv[1]); "
+        "[setattr(v, k, x) for k, x in json.loads(sys.argv[2]).items()]; "
+        "from cpgmotion.cli import main; sys.argv = ['cpgmotion', 'view', *sys.argv[3:]]; main()"
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, str(dist), json.dumps(settings), "--no-open", *map(str, files)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         line = proc.stdout.readline()
         match = re.fullmatch(r"cpgmotion viewer: http://127\.0\.0\.1:(\d+)/\n", line)
@@ -510,8 +566,12 @@ def proc_status(pid: int) -> dict[str, int]:
     for fd in os.listdir(f"/proc/{pid}/fd"):
         with contextlib.suppress(FileNotFoundError):  # closed since the listing
             sockets += os.readlink(f"/proc/{pid}/fd/{fd}").startswith("socket:")
-    return {"VmRSS": int(fields["VmRSS"].split()[0]) / 1024, "VmHWM": int(fields["VmHWM"].split()[0]) / 1024,
-            "Threads": int(fields["Threads"]), "Sockets": sockets}
+    return {
+        "VmRSS": int(fields["VmRSS"].split()[0]) / 1024,
+        "VmHWM": int(fields["VmHWM"].split()[0]) / 1024,
+        "Threads": int(fields["Threads"]),
+        "Sockets": sockets,
+    }
 
 
 def settled_status(pid: int) -> dict[str, int]:
@@ -569,9 +629,11 @@ def test_after_1000_slow_connections_a_request_is_answered_within_a_second(dist,
         status, body, seconds_after = timed_get(port, "/files/0/walk%20one.bvh")
         assert (status, body) == (200, clip) and seconds_after < 1.0
         assert after["Sockets"] == before["Sockets"] and after["VmRSS"] < 200 and after["VmHWM"] < 200
-    print(f"slowloris: answered in {seconds * 1000:.1f} ms (after closing: {seconds_after * 1000:.1f} ms); "
-          f"RSS {before['VmRSS']:.1f} MB before, {during['VmRSS']:.1f} during, {after['VmRSS']:.1f} after, "
-          f"peak {after['VmHWM']:.1f}; threads {during['Threads']}; sockets during {during['Sockets']}")
+    print(
+        f"slowloris: answered in {seconds * 1000:.1f} ms (after closing: {seconds_after * 1000:.1f} ms); "
+        f"RSS {before['VmRSS']:.1f} MB before, {during['VmRSS']:.1f} during, {after['VmRSS']:.1f} after, "
+        f"peak {after['VmHWM']:.1f}; threads {during['Threads']}; sockets during {during['Sockets']}"
+    )
 
 
 def test_50_clients_that_never_read_a_large_file_keep_the_server_small(dist, tmp_path):
@@ -604,6 +666,8 @@ def test_50_clients_that_never_read_a_large_file_keep_the_server_small(dist, tmp
         finally:
             for sock in clients:
                 sock.close()
-    print(f"50 non-reading clients of 60 MB: RSS {before['VmRSS']:.1f} MB before, {during['VmRSS']:.1f} during, "
-          f"peak {during['VmHWM']:.1f}; files.json answered in {seconds * 1000:.1f} ms; "
-          f"sockets {before['Sockets']} before, {during['Sockets']} during, {after['Sockets']} after the stall timeout")
+    print(
+        f"50 non-reading clients of 60 MB: RSS {before['VmRSS']:.1f} MB before, {during['VmRSS']:.1f} during, "
+        f"peak {during['VmHWM']:.1f}; files.json answered in {seconds * 1000:.1f} ms; "
+        f"sockets {before['Sockets']} before, {during['Sockets']} during, {after['Sockets']} after the stall timeout"
+    )

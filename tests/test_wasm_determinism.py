@@ -19,8 +19,18 @@ RUNNER = ROOT / "tests" / "wasm" / "run_wasi.mjs"
 
 def build_example(*target: str) -> Path:
     """Builds the trace_digest example and returns the path of its program."""
-    cmd = ["cargo", "build", "--release", "--locked", "-p", "cpgmotion-core", "--example", "trace_digest",
-           "--message-format=json-render-diagnostics", *target]
+    cmd = [
+        "cargo",
+        "build",
+        "--release",
+        "--locked",
+        "-p",
+        "cpgmotion-core",
+        "--example",
+        "trace_digest",
+        "--message-format=json-render-diagnostics",
+        *target,
+    ]
     out = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True).stdout
     for line in out.splitlines():
         message = json.loads(line)
@@ -34,8 +44,9 @@ def build_example(*target: str) -> Path:
 def test_native_and_wasm_runs_are_bit_identical():
     native = subprocess.run([build_example()], check=True, capture_output=True, text=True).stdout
     wasm_program = build_example("--target", "wasm32-wasip1")
-    wasm = subprocess.run(["node", "--no-warnings", RUNNER, wasm_program], check=True, capture_output=True,
-                          text=True).stdout
+    wasm = subprocess.run(
+        ["node", "--no-warnings", RUNNER, wasm_program], check=True, capture_output=True, text=True
+    ).stdout
     native_lines, wasm_lines = native.split(), wasm.split()
     assert len(native_lines) > 900
     differing = [i for i, (a, b) in enumerate(zip(native_lines, wasm_lines)) if a != b]

@@ -118,13 +118,19 @@ def provenance() -> str:
 
     here = Path(__file__).resolve().parent
     try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                                cwd=here, check=True, timeout=10).stdout.strip()
+        commit = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=here, check=True, timeout=10
+        ).stdout.strip()
         # Figures made from uncommitted code must not pass for the commit's (the documents
         # the figures are written into do not count).
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", *CODE],
-                               capture_output=True, text=True, cwd=here.parents[1], check=True,
-                               timeout=10).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", *CODE],
+            capture_output=True,
+            text=True,
+            cwd=here.parents[1],
+            check=True,
+            timeout=10,
+        ).stdout.strip()
         if dirty:
             commit += " with uncommitted changes"
     except (OSError, subprocess.SubprocessError):

@@ -90,9 +90,13 @@ def simulate_command(
 @app.command("figure")
 def figure_command(
     number: Annotated[int, typer.Argument(help="Figure number of the paper (2, 3 or 5).")],
-    inputs: Annotated[Optional[list[Path]], typer.Argument(
-        metavar="CLIPS|MODEL.json",
-        help="Figure 3: clips to fit (e.g. a walk and a march); figure 5: one fitted model (MODEL.json).")] = None,
+    inputs: Annotated[
+        Optional[list[Path]],
+        typer.Argument(
+            metavar="CLIPS|MODEL.json",
+            help="Figure 3: clips to fit (e.g. a walk and a march); figure 5: one fitted model (MODEL.json).",
+        ),
+    ] = None,
     out: Annotated[Path, typer.Option(help="Folder for the PNG files.")] = Path("out"),
 ) -> None:
     """Draw one of the paper's figures as PNG files, and print what was measured."""
@@ -101,8 +105,9 @@ def figure_command(
     if number in CLIP_FIGURES and not inputs:
         raise OptionError(f"figure {number} needs one or more clips (e.g. a walk and a march)")
     if number in MODEL_FIGURES and len(inputs or []) != 1:
-        raise OptionError(f"figure {number} needs one model file (MODEL.json from cpgmotion fit), "
-                          f"got {len(inputs or [])} arguments")
+        raise OptionError(
+            f"figure {number} needs one model file (MODEL.json from cpgmotion fit), got {len(inputs or [])} arguments"
+        )
     if number not in CLIP_FIGURES | MODEL_FIGURES and inputs:
         raise OptionError(f"figure {number} takes no clips")
     check_output_folder(out)
@@ -144,11 +149,14 @@ def bench_command(
 
 @app.command("evaluate")
 def evaluate_command(
-    out: Annotated[Path, typer.Option(help="The report (markdown); its PNG figures go to benchmarks/ beside it.")] = Path(
-        "docs/benchmarks.md"),
+    out: Annotated[
+        Path, typer.Option(help="The report (markdown); its PNG figures go to benchmarks/ beside it.")
+    ] = Path("docs/benchmarks.md"),
     mocap: Annotated[Optional[Path], typer.Option(help="The shared motion-capture folder.")] = None,
-    readme: Annotated[Optional[Path], typer.Option(
-        help="A README whose headline section (between benchmarks:headline markers) gets the new table.")] = None,
+    readme: Annotated[
+        Optional[Path],
+        typer.Option(help="A README whose headline section (between benchmarks:headline markers) gets the new table."),
+    ] = None,
     criterion: Annotated[Optional[Path], typer.Option(help="criterion's output folder (CRITERION_HOME).")] = None,
     web_bench: Annotated[Optional[Path], typer.Option(help="The JSON `npm run bench` printed.")] = None,
     engine_bench: Annotated[Optional[Path], typer.Option(help="The JSON `cpgmotion bench --json` printed.")] = None,
@@ -164,8 +172,13 @@ def evaluate_command(
 
     check_outputs([out, readme])
     evaluation = evaluate(mocap or MOCAP, log=lambda line: print(line, file=sys.stderr))
-    write(evaluation, out, criterion_results(criterion) if criterion else [],
-          read_json(web_bench) if web_bench else None, read_json(engine_bench) if engine_bench else None)
+    write(
+        evaluation,
+        out,
+        criterion_results(criterion) if criterion else [],
+        read_json(web_bench) if web_bench else None,
+        read_json(engine_bench) if engine_bench else None,
+    )
     print(f"wrote {out}")
     if readme is not None:
         try:
@@ -179,7 +192,9 @@ def evaluate_command(
 def inspect_command(
     clip: Annotated[Path, typer.Argument(help="A BVH file, or an AMC file with --asf.")],
     asf: Annotated[Optional[Path], typer.Option(help="The ASF skeleton of an AMC clip.")] = None,
-    roles: Annotated[Optional[Path], typer.Option(help="TOML file overriding roles ([roles] knee_l = \"LeftLeg\").")] = None,
+    roles: Annotated[
+        Optional[Path], typer.Option(help='TOML file overriding roles ([roles] knee_l = "LeftLeg").')
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
     """Joints, fps, frames, the steady segment, period, cycles and the cyclic verdict."""
@@ -191,11 +206,15 @@ def inspect_command(
         print(json.dumps(report, indent=2))
         return
     start, end = report["segment"]
-    print(f"{clip}: {len(report['joints'])} joints, {report['frames']} frames at {report['fps']:.4g} fps "
-          f"({report['duration']:.2f} s){', T-pose first frame dropped' if report['t_pose'] else ''}")
+    print(
+        f"{clip}: {len(report['joints'])} joints, {report['frames']} frames at {report['fps']:.4g} fps "
+        f"({report['duration']:.2f} s){', T-pose first frame dropped' if report['t_pose'] else ''}"
+    )
     print("roles: " + ", ".join(f"{role}={joint}" for role, joint in report["roles"].items()))
-    print(f"steady segment {start:.2f}-{end:.2f} s, period {report['period']:.3f} s, {report['cycles']} cycles, "
-          f"periodicity {report['periodicity']:.2f}")
+    print(
+        f"steady segment {start:.2f}-{end:.2f} s, period {report['period']:.3f} s, {report['cycles']} cycles, "
+        f"periodicity {report['periodicity']:.2f}"
+    )
     print(f"{'cyclic' if report['cyclic'] else 'not cyclic'}: {report['reason']}")
     print(f"travel carried by {report['travel_joint']}")
     if report["in_place"]:
@@ -242,7 +261,15 @@ def fit_command(
     with Progress(transient=True, console=console, disable=not console.is_terminal) as bar:
         task = bar.add_task(f"fitting {clip.name} ({method})", total=None)
         try:
-            model = fit(motion, harmonics, method, paper, roles, lambda done, total: bar.update(task, completed=done, total=total), seed)
+            model = fit(
+                motion,
+                harmonics,
+                method,
+                paper,
+                roles,
+                lambda done, total: bar.update(task, completed=done, total=total),
+                seed,
+            )
         except CpgmotionError as exc:
             raise CpgmotionError(f"{clip}: {exc}") from None
     model = model.with_source_file(clip.name)
@@ -263,8 +290,10 @@ def summarise_fit(model) -> str:
         c = model.role_channel(role)
         if c is not None:
             ch = r["channels"][c]
-            lines.append(f"  {role:7s} {ch['name']:18s} {ch['rms_error']:.3f} deg (Fourier {ch['fourier_rms_error']:.3f}, "
-                         f"variability {ch['variability']:.3f}, {ch['harmonics']} harmonics)")
+            lines.append(
+                f"  {role:7s} {ch['name']:18s} {ch['rms_error']:.3f} deg (Fourier {ch['fourier_rms_error']:.3f}, "
+                f"variability {ch['variability']:.3f}, {ch['harmonics']} harmonics)"
+            )
     return "\n".join(lines)
 
 
@@ -320,9 +349,13 @@ def compare_command(
 
 @app.command("view")
 def view_command(
-    files: Annotated[Optional[list[Path]], typer.Argument(
-        metavar="MODEL.json|CLIP.bvh [BLEND]",
-        help="A clip or model to open first (default: the embedded walk); a second one to blend with.")] = None,
+    files: Annotated[
+        Optional[list[Path]],
+        typer.Argument(
+            metavar="MODEL.json|CLIP.bvh [BLEND]",
+            help="A clip or model to open first (default: the embedded walk); a second one to blend with.",
+        ),
+    ] = None,
     port: Annotated[int, typer.Option(help="Port on 127.0.0.1 (0 picks a free one).")] = 0,
     no_open: Annotated[bool, typer.Option("--no-open", help="Print the URL only; do not open a browser.")] = False,
 ) -> None:

@@ -99,8 +99,10 @@ def fit_embedded_clip(out_dir: Path) -> tuple[list[Path], list[str]]:
     ]
     for role in ("hip_l", "knee_l", "hip_r", "knee_r"):
         c = report["channels"][model.role_channel(role)]
-        lines.append(f"  {c['name']:14s} ({role}) {c['rms_error']:.3f} deg (Fourier {c['fourier_rms_error']:.3f}, "
-                     f"variability {c['variability']:.3f}, {c['harmonics']} harmonics)")
+        lines.append(
+            f"  {c['name']:14s} ({role}) {c['rms_error']:.3f} deg (Fourier {c['fourier_rms_error']:.3f}, "
+            f"variability {c['variability']:.3f}, {c['harmonics']} harmonics)"
+        )
     lines += [panel.describe() for panel in figure.panels]
     return [clip, model_path, report_path, *figure.paths], lines
 
@@ -121,9 +123,13 @@ def controlled_take(out_dir: Path, model_path: Path, shown: Path | None = None) 
         take, plot = replace(take, path=shown / take.path.name), replace(plot, path=shown / plot.path.name)
     paper = fit(synthetic_walk(seed=CLIP_SEED), paper=True)
     figure = figure5(paper, out_dir, "demo_walk.bvh, paper mode")
-    lines = [f"controlled take of {model_path.name} under {script.name}:", take.describe(), plot.describe(),
-             "figure 5 of a paper-mode fit of the embedded clip (7 hinge joints, 2 modes):",
-             *(panel.describe() for panel in figure.panels)]
+    lines = [
+        f"controlled take of {model_path.name} under {script.name}:",
+        take.describe(),
+        plot.describe(),
+        "figure 5 of a paper-mode fit of the embedded clip (7 hinge joints, 2 modes):",
+        *(panel.describe() for panel in figure.panels),
+    ]
     return [script, take.path, plot.path, *figure.paths], lines
 
 

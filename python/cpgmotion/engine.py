@@ -118,9 +118,7 @@ class Trace:
             known = ", ".join(self.controller_names)
             raise CpgmotionError(f"unknown controller '{controller}' (known: {known})")
         if variable not in TRACE_VARIABLES:
-            raise CpgmotionError(
-                f"unknown variable '{variable}' (expected one of {', '.join(TRACE_VARIABLES)})"
-            )
+            raise CpgmotionError(f"unknown variable '{variable}' (expected one of {', '.join(TRACE_VARIABLES)})")
         values: FloatArray = getattr(self, variable)
         return np.ascontiguousarray(values[:, self.controller_names.index(controller)])
 

@@ -43,8 +43,13 @@ class FileError(OSError):
 
 def _kind(mode: int) -> str:
     """What a file that is not regular is, for a message (``a folder``, ``a FIFO``...)."""
-    kinds = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
-             (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
+    kinds = (
+        (stat.S_ISDIR, "a folder"),
+        (stat.S_ISFIFO, "a FIFO"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    )
     return next((name for test, name in kinds if test(mode)), "an unknown kind of file")
 
 
@@ -67,7 +72,9 @@ def read_text_input(path: Path, what: str) -> str:
             if not stat.S_ISREG(opened.st_mode):
                 raise CpgmotionError(f"{path}: not a {what}: {_kind(opened.st_mode)}, not a regular file")
             if opened.st_size > INPUT_SIZE_LIMIT:
-                raise CpgmotionError(f"{path}: {opened.st_size} bytes, more than the limit of {INPUT_SIZE_LIMIT} ({_MIB} MiB)")
+                raise CpgmotionError(
+                    f"{path}: {opened.st_size} bytes, more than the limit of {INPUT_SIZE_LIMIT} ({_MIB} MiB)"
+                )
             data = fh.read(INPUT_SIZE_LIMIT + 1)
     except OSError as exc:
         raise CpgmotionError(f"{path}: {exc.strerror or exc}") from None
@@ -308,8 +315,9 @@ def staged_folder(path: Path) -> Iterator[Path]:
             outputs = check_outputs([path / name for name in names])
             for output in outputs:
                 if output.stream:
-                    raise FileError(f"{output.named}: cannot be written: {_kind(os.stat(output.path).st_mode)} "
-                                    "in the output folder")
+                    raise FileError(
+                        f"{output.named}: cannot be written: {_kind(os.stat(output.path).st_mode)} in the output folder"
+                    )
             with _signals_deferred():
                 for name, output in zip(names, outputs):
                     os.replace(work / name, output.path)

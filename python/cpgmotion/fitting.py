@@ -85,4 +85,3 @@ def save_report(model: Model, path: Path) -> None:
     """Writes the fit report as JSON to ``path`` atomically."""
     with atomic_write(Path(path)) as fh:
         fh.write(model.report_json() + "\n")
-

@@ -66,11 +66,14 @@ def minimise(problem: FitProblem, channel: int, harmonics: int, method: str, see
     return Run(params, cost, seconds)
 
 
-def _stochastic(problem: FitProblem, channel: int, box: list[tuple[float, float]], method: str, seed: int) -> np.ndarray:
+def _stochastic(
+    problem: FitProblem, channel: int, box: list[tuple[float, float]], method: str, seed: int
+) -> np.ndarray:
     def one(x: np.ndarray) -> float:
         return float(problem.objective(channel, np.ascontiguousarray(x)[None, :])[0])
 
     if method == "ga":
+
         def many(x: np.ndarray) -> np.ndarray:  # x: (2N + 1, S) with vectorized=True
             return problem.objective(channel, np.ascontiguousarray(x.T))
 
@@ -81,7 +84,9 @@ def _stochastic(problem: FitProblem, channel: int, box: list[tuple[float, float]
         rng = np.random.default_rng(seed)
         x0 = np.array([rng.uniform(lo, hi) for lo, hi in box])
         result = minimize(
-            one, x0, method="Nelder-Mead",
+            one,
+            x0,
+            method="Nelder-Mead",
             options={"maxfev": MAX_EVALUATIONS, "xatol": 1e-10, "fatol": 1e-16, "adaptive": True},
         )
     elif method == "anneal":
@@ -139,24 +144,32 @@ def compare(problem: FitProblem, channels: Sequence[int], harmonics: int = 2, se
     """
     rows: list[Row] = []
     for channel in channels:
-        runs = {m: [minimise(problem, channel, harmonics, m, seed) for seed in range(seeds)] for m in (*STOCHASTIC, "vp")}
+        runs = {
+            m: [minimise(problem, channel, harmonics, m, seed) for seed in range(seeds)] for m in (*STOCHASTIC, "vp")
+        }
         best = min(r.cost for rs in runs.values() for r in rs)
         factor = problem.unit_factor(channel)
         for method, rs in runs.items():
             costs = np.array([r.cost for r in rs])
-            rows.append(Row(
-                channel=problem.channel_names[channel],
-                method=method,
-                success_rate=float(np.mean(costs <= 1.05 * best)),
-                median_seconds=float(np.median([r.seconds for r in rs])),
-                median_rms=float(np.sqrt(np.median(costs)) * factor),
-                best_rms=float(np.sqrt(costs.min()) * factor),
-            ))
+            rows.append(
+                Row(
+                    channel=problem.channel_names[channel],
+                    method=method,
+                    success_rate=float(np.mean(costs <= 1.05 * best)),
+                    median_seconds=float(np.median([r.seconds for r in rs])),
+                    median_rms=float(np.sqrt(np.median(costs)) * factor),
+                    best_rms=float(np.sqrt(costs.min()) * factor),
+                )
+            )
     return rows
 
 
-NAMES = {"ga": "genetic algorithm (differential_evolution)", "simplex": "simplex (Nelder-Mead)",
-         "anneal": "simulated annealing (dual_annealing)", "vp": "variable projection (cpgmotion)"}
+NAMES = {
+    "ga": "genetic algorithm (differential_evolution)",
+    "simplex": "simplex (Nelder-Mead)",
+    "anneal": "simulated annealing (dual_annealing)",
+    "vp": "variable projection (cpgmotion)",
+}
 
 
 def comparison_markdown(rows: Sequence[Row], clip: str, seeds: int, harmonics: int, provenance: str) -> str:
@@ -167,7 +180,7 @@ def comparison_markdown(rows: Sequence[Row], clip: str, seeds: int, harmonics: i
         "The paper (section 3.3) fitted each joint's conversion with a genetic algorithm, the simplex",
         "method and simulated annealing, found that only the genetic algorithm stably finds good",
         "solutions, and reports 200 to 400 s per joint on a Pentium III 650 MHz. Here scipy's",
-        "`differential_evolution`, `minimize(method=\"Nelder-Mead\")` and `dual_annealing` minimise the",
+        '`differential_evolution`, `minimize(method="Nelder-Mead")` and `dual_annealing` minimise the',
         "same objective as cpgmotion's variable projection (the mean squared error of the conversion",
         "against the clip's mean cycle, evaluated by the core), on the hip and knee flexion channels.",
         "Regenerate with `make optimisers`",

@@ -69,15 +69,18 @@ class Take:
 
     def describe(self) -> str:
         """A few lines: frames, duration, fps, the speed and every event applied."""
-        head = (f"wrote {self.path}: {self.frames} frames, {self.duration:g} s at {self.fps:g} fps, "
-                f"{self.joints} joints")
+        head = f"wrote {self.path}: {self.frames} frames, {self.duration:g} s at {self.fps:g} fps, {self.joints} joints"
         if self.speed is not None:
             head += f", speed {self.speed:g} from t = 0"
-        lines = [head + f"; {len(self.applied)} event{'s' if len(self.applied) != 1 else ''} applied"
-                 + (":" if self.applied else "")]
+        lines = [
+            head
+            + f"; {len(self.applied)} event{'s' if len(self.applied) != 1 else ''} applied"
+            + (":" if self.applied else "")
+        ]
         lines += [f"  {e.time:g} s: {e.description} (line {e.line})" for e in self.applied]
-        lines += [f"  {e.time:g} s: {e.description} (line {e.line}): after the last frame, no effect"
-                  for e in self.unreached]
+        lines += [
+            f"  {e.time:g} s: {e.description} (line {e.line}): after the last frame, no effect" for e in self.unreached
+        ]
         return "\n".join(lines)
 
 

@@ -42,6 +42,8 @@ from dataclasses import dataclass
 from http import HTTPStatus
 from pathlib import Path
 
+from .files import number_text
+
 #: Largest file (named or uploaded) the viewer accepts, bytes; the page checks the same.
 SIZE_LIMIT = 64 * 1024 * 1024
 #: Connections served at once; one more takes the place of an old one.
@@ -177,16 +179,28 @@ def named_files(paths: list[Path]) -> tuple[dict[str, Served], list[dict]]:
 
 def response_head(status: HTTPStatus, headers: list[tuple[str, str]]) -> bytes:
     """Status line and headers of a response that ends its connection."""
-    lines = [f"HTTP/1.0 {status.value} {status.phrase}", "Server: cpgmotion-view",
-             f"Date: {email.utils.formatdate(usegmt=True)}", *(f"{k}: {v}" for k, v in headers),
-             "Connection: close", "", ""]
+    lines = [
+        f"HTTP/1.0 {status.value} {status.phrase}",
+        "Server: cpgmotion-view",
+        f"Date: {email.utils.formatdate(usegmt=True)}",
+        *(f"{k}: {v}" for k, v in headers),
+        "Connection: close",
+        "",
+        "",
+    ]
     return "\r\n".join(lines).encode("latin-1")
 
 
 def text_response(status: HTTPStatus, text: str, head_only: bool = False) -> bytes:
     body = (text + "\n").encode()
-    head = response_head(status, [("Content-Type", "text/plain; charset=utf-8"),
-                                  ("Content-Length", str(len(body))), ("Cache-Control", "no-store")])
+    head = response_head(
+        status,
+        [
+            ("Content-Type", "text/plain; charset=utf-8"),
+            ("Content-Length", str(len(body))),
+            ("Cache-Control", "no-store"),
+        ],
+    )
     return head if head_only else head + body
 
 
@@ -202,8 +216,10 @@ async def read_head(reader: asyncio.StreamReader) -> tuple[str, str, http.client
         size += len(line)
         lines.append(line)
         if size > HEAD_LIMIT or len(lines) > HEADER_COUNT_LIMIT:
-            raise Refusal(HTTPStatus.REQUEST_HEADER_FIELDS_TOO_LARGE,
-                          f"request headers refused: over {HEADER_COUNT_LIMIT} lines or {HEAD_LIMIT // 1024} KiB")
+            raise Refusal(
+                HTTPStatus.REQUEST_HEADER_FIELDS_TOO_LARGE,
+                f"request headers refused: over {HEADER_COUNT_LIMIT} lines or {HEAD_LIMIT // 1024} KiB",
+            )
     lines.append(b"\r\n")
     try:
         headers = http.client.parse_headers(io.BytesIO(b"".join(lines)))
@@ -216,8 +232,9 @@ async def read_line(reader: asyncio.StreamReader) -> bytes:
     try:
         line = await reader.readline()
     except ValueError:  # the reader's limit: a line longer than HEAD_LIMIT
-        raise Refusal(HTTPStatus.REQUEST_HEADER_FIELDS_TOO_LARGE,
-                      f"request line or header over {HEAD_LIMIT // 1024} KiB refused") from None
+        raise Refusal(
+            HTTPStatus.REQUEST_HEADER_FIELDS_TOO_LARGE, f"request line or header over {HEAD_LIMIT // 1024} KiB refused"
+        ) from None
     if not line.endswith(b"\n"):
         raise EOFError
     return line
@@ -359,8 +376,11 @@ class ViewerServer:
         hosts = headers.get_all("Host") or []
         if len(hosts) != 1 or hosts[0].strip().lower() not in self.hosts:
             shown = repr(hosts[0][:80]) if len(hosts) == 1 else f"{len(hosts)} Host headers"
-            raise Refusal(HTTPStatus.FORBIDDEN, f"request for {shown} refused: this server answers only as "
-                                                f"{self.server_address[0]}:{self.server_address[1]} or localhost")
+            raise Refusal(
+                HTTPStatus.FORBIDDEN,
+                f"request for {shown} refused: this server answers only as "
+                f"{self.server_address[0]}:{self.server_address[1]} or localhost",
+            )
         origins = headers.get_all("Origin") or []
         if origins and (len(origins) > 1 or origins[0].strip().lower() not in self.origins):
             raise Refusal(HTTPStatus.FORBIDDEN, f"cross-origin request from {origins[0][:80]!r} refused")
@@ -374,23 +394,32 @@ class ViewerServer:
         path = urllib.parse.unquote(urllib.parse.urlsplit(target).path, errors="replace")
         if path == "/files.json":
             body = json.dumps({"files": self.listing, "size_limit": SIZE_LIMIT}).encode()
-            head = response_head(HTTPStatus.OK, [("Content-Type", CONTENT_TYPES[".json"]),
-                                                 ("Content-Length", str(len(body))), *FILE_HEADERS])
+            head = response_head(
+                HTTPStatus.OK,
+                [("Content-Type", CONTENT_TYPES[".json"]), ("Content-Length", str(len(body))), *FILE_HEADERS],
+            )
             writer.write(head if head_only else head + body)
             return
         served = self.routes.get(path)
         if served is None:
-            raise Refusal(HTTPStatus.NOT_FOUND, "not found (this server serves the viewer and the files named "
-                                                "on its command line only)")
+            raise Refusal(
+                HTTPStatus.NOT_FOUND,
+                "not found (this server serves the viewer and the files named on its command line only)",
+            )
         try:
             size = os.fstat(served.fd).st_size
         except OSError as exc:
             raise Refusal(HTTPStatus.INTERNAL_SERVER_ERROR, f"{served.name}: cannot be read ({exc.strerror})") from None
         if size > SIZE_LIMIT:  # grown in place since start
-            raise Refusal(HTTPStatus.GONE, f"{served.name}: now {size} bytes, over the viewer's limit of "
-                                           f"{SIZE_LIMIT // 2**20} MiB")
-        writer.write(response_head(HTTPStatus.OK, [("Content-Type", served.content_type),
-                                                   ("Content-Length", str(size)), *FILE_HEADERS]))
+            raise Refusal(
+                HTTPStatus.GONE,
+                f"{served.name}: now {size} bytes, over the viewer's limit of {SIZE_LIMIT // 2**20} MiB",
+            )
+        writer.write(
+            response_head(
+                HTTPStatus.OK, [("Content-Type", served.content_type), ("Content-Length", str(size)), *FILE_HEADERS]
+            )
+        )
         if head_only:
             return
         # Streamed: the transport holds at most about two pieces per client, whatever the file.
@@ -418,8 +447,10 @@ async def drop_body(reader: asyncio.StreamReader, headers: http.client.HTTPMessa
         raise Refusal(HTTPStatus.BAD_REQUEST, f"invalid Content-Length {lengths[0][:40]!r}")
     size = int(lengths[0])
     if size > SIZE_LIMIT:
-        raise Refusal(HTTPStatus.REQUEST_ENTITY_TOO_LARGE,
-                      f"request body of {size} bytes refused: over the limit of {SIZE_LIMIT // 2**20} MiB")
+        raise Refusal(
+            HTTPStatus.REQUEST_ENTITY_TOO_LARGE,
+            f"request body of {size} bytes refused: over the limit of {SIZE_LIMIT // 2**20} MiB",
+        )
     while size > 0:  # dropped in pieces: a refused upload is never held whole
         piece = await reader.read(min(size, CHUNK))
         if not piece:
@@ -431,7 +462,7 @@ def make_server(files: list[Path], port: int = 0, dist: Path | None = None) -> V
     """A server (bound, not yet serving) for the viewer in ``dist`` (default :data:`DIST`)
     and ``files``; port 0 picks a free one. Raises ViewError for a bad file or a missing build."""
     if not 0 <= port <= 65535:
-        raise ViewError(f"invalid --port {port} (expected 0 to 65535; 0 picks a free one)")
+        raise ViewError(f"invalid --port {number_text(port)} (expected 0 to 65535; 0 picks a free one)")
     named, listing = named_files(files)
     try:
         routes = {**dist_files(DIST if dist is None else dist), **named}

@@ -109,9 +109,7 @@ def _basis_count(n_basis: int, samples: int) -> int:
     if isinstance(n_basis, bool) or not isinstance(n_basis, (int, np.integer)) or n_basis < 1:
         raise CpgmotionError(f"invalid number of basis functions: {n_basis!r} (expected a whole number >= 1)")
     if n_basis > samples:
-        raise CpgmotionError(
-            f"invalid number of basis functions: {n_basis} is more than the cycle's {samples} samples"
-        )
+        raise CpgmotionError(f"invalid number of basis functions: {n_basis} is more than the cycle's {samples} samples")
     return int(n_basis)
 
 
@@ -153,9 +151,7 @@ class RhythmicDMP:
         of ``width`` (default :func:`half_height_width`)."""
         y = as_cycle(cycle)
         if y.shape[1] != 1:
-            raise CpgmotionError(
-                f"invalid cycle: {y.shape[1]} channels (a RhythmicDMP has one; use MultiChannelDMP)"
-            )
+            raise CpgmotionError(f"invalid cycle: {y.shape[1]} channels (a RhythmicDMP has one; use MultiChannelDMP)")
         period = as_period(period)
         n_basis = _basis_count(n_basis, y.shape[0])
         width = half_height_width(n_basis) if width is None else as_positive(width, "basis width h")
@@ -350,8 +346,9 @@ class _State:
     y: FloatArray
     z: FloatArray
 
-    def apply(self, events: list[tuple[float, str, object]], pending: int, now: float, tau0: float,
-              amplitude: FloatArray) -> int:
+    def apply(
+        self, events: list[tuple[float, str, object]], pending: int, now: float, tau0: float, amplitude: FloatArray
+    ) -> int:
         """Applies the events due at ``now`` (s, to 1e-9) from index ``pending``; returns
         the index of the next event."""
         while pending < len(events) and events[pending][0] <= now + 1e-9:

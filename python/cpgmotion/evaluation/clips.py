@@ -46,8 +46,13 @@ class Clip:
 #: Walks: the headline's clips.
 WALKS = tuple(
     Clip(f"walk/{f}", "walk")
-    for f in ("cmu_02_01_walk.bvh", "cmu_05_01_walk.bvh", "cmu_06_01_walk.bvh", "cmu_07_01_walk.bvh",
-              "cmu_104_02_walk_neutral.bvh")
+    for f in (
+        "cmu_02_01_walk.bvh",
+        "cmu_05_01_walk.bvh",
+        "cmu_06_01_walk.bvh",
+        "cmu_07_01_walk.bvh",
+        "cmu_104_02_walk_neutral.bvh",
+    )
 )
 
 #: Every cyclic kind of motion the shared clips hold (the paper's open question).

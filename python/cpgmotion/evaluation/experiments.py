@@ -138,7 +138,7 @@ def control_check(fitted: Fitted, channels: Channels, timeline: Timeline, speed:
     except CpgmotionError as e:
         return Control(False, False, math.nan, math.nan, str(e).splitlines()[0])
     main = out[:, channels.flexion[0] if channels.flexion else channels.joints[0]]
-    before, after = main[: round(CHANGE * FPS)], main[round((CHANGE + 4 * fitted.period / speed) * FPS):]
+    before, after = main[: round(CHANGE * FPS)], main[round((CHANGE + 4 * fitted.period / speed) * FPS) :]
     a, b = measure_oscillation(before, 1 / FPS), measure_oscillation(after, 1 / FPS)
     cols = channels.flexion or channels.joints
     s = sudden_change(out[:, cols], FPS, CHANGE, fitted.period, fitted.period / speed)
@@ -196,4 +196,3 @@ def frame_cost(fitted: Fitted, characters: int) -> float:
         return time_per_character_frame(lambda: player.advance(1 / 60), characters, frames=300, repeats=3)
     seconds = median_seconds(lambda: fitted.played.play(Timeline(), 10.0, 60.0), repeats=3)
     return seconds / 600
-

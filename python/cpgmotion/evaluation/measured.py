@@ -28,9 +28,14 @@ def criterion_results(folder: Path) -> list[CriterionResult]:
     for meta in sorted(folder.glob("**/new/benchmark.json")):
         estimates = json.loads(read_text_input(meta.parent / "estimates.json", "criterion estimate"))["median"]
         interval = estimates["confidence_interval"]
-        out.append(CriterionResult(json.loads(read_text_input(meta, "criterion benchmark"))["full_id"],
-                                   estimates["point_estimate"] * 1e-9, interval["lower_bound"] * 1e-9,
-                                   interval["upper_bound"] * 1e-9))
+        out.append(
+            CriterionResult(
+                json.loads(read_text_input(meta, "criterion benchmark"))["full_id"],
+                estimates["point_estimate"] * 1e-9,
+                interval["lower_bound"] * 1e-9,
+                interval["upper_bound"] * 1e-9,
+            )
+        )
     return out
 
 

@@ -69,8 +69,9 @@ class CpgPlayed:
             events.append((change.time, lambda p, f=change.value: p.set_speed(0, f)))
         for change in timeline.amplitude:
             tonics = [(c, self._tonic(c)) for c in self.model.controller_names]
-            events.append((change.time, lambda p, f=change.value, t=tonics: [p.set_tonic(0, c, f * a, f * b)
-                                                                              for c, (a, b) in t]))
+            events.append(
+                (change.time, lambda p, f=change.value, t=tonics: [p.set_tonic(0, c, f * a, f * b) for c, (a, b) in t])
+            )
         for push in timeline.pushes:
             controller = self.controllers[push.channel]
             events.append((push.time, lambda p, q=push, c=controller: p.push(0, c, q.displacement, q.velocity)))

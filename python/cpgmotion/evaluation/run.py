@@ -76,8 +76,12 @@ def headline_clip(clip: Clip, mocap: Path, log: Callable[[str], None]) -> ClipHe
         for fitted in (fit_cpgmotion(motion, str(n)), fit_fourier(cycle, period, n), fit_dmp(cycle, period, p - 1)):
             family = fitted.method.split(" ")[0]
             out.fit_error.setdefault(family, {})[p] = ex.fit_errors(fitted, model, channels)
-    methods = [cpg, fit_dmp(cycle, period, DMP_BASIS), fit_fourier(cycle, period, FOURIER_HARMONICS),
-               fit_naive(cycle, period)]
+    methods = [
+        cpg,
+        fit_dmp(cycle, period, DMP_BASIS),
+        fit_fourier(cycle, period, FOURIER_HARMONICS),
+        fit_naive(cycle, period),
+    ]
     for m in methods:
         log(f"  {clip.name}: {m.method}")
         out.speed[m.method] = ex.speed_change(m, channels)
@@ -119,8 +123,12 @@ class Evaluation:
     answers: list[ClipAnswer]
 
 
-def evaluate(mocap: Path = MOCAP, log: Callable[[str], None] = lambda _: None,
-             walks: tuple[Clip, ...] = WALKS, clips: tuple[Clip, ...] = CYCLIC + NON_CYCLIC) -> Evaluation:
+def evaluate(
+    mocap: Path = MOCAP,
+    log: Callable[[str], None] = lambda _: None,
+    walks: tuple[Clip, ...] = WALKS,
+    clips: tuple[Clip, ...] = CYCLIC + NON_CYCLIC,
+) -> Evaluation:
     """The whole evaluation (a few minutes)."""
     if not mocap.is_dir():
         raise CpgmotionError(f"{mocap}: the shared motion-capture folder is missing (expected ../shared/mocap)")

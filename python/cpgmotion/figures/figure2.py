@@ -78,8 +78,7 @@ class Panel:
     def describe(self) -> str:
         """One line: frequency and amplitude of each segment."""
         parts = [
-            f"{s.start:g}-{s.end:g} s: {s.frequency:.3f} Hz, amplitude {s.amplitude:.3f} rad, "
-            f"mean {s.mean:+.3f} rad"
+            f"{s.start:g}-{s.end:g} s: {s.frequency:.3f} Hz, amplitude {s.amplitude:.3f} rad, mean {s.mean:+.3f} rad"
             for s in self.segments
         ]
         return f"figure 2{self.key} ({self.title}): " + "; ".join(parts)
@@ -142,8 +141,9 @@ def _plot(panel: Panel) -> Figure:
     for s in panel.segments:
         ax.axvspan(s.start + TRANSIENT, s.end, color="0.93", zorder=0)
         label = f"{s.frequency:.3f} Hz\namplitude {s.amplitude:.3f} rad\nmean {s.mean:+.3f} rad"
-        ax.text(0.5 * (s.start + s.end), 0.97, label, transform=ax.get_xaxis_transform(),
-                ha="center", va="top", fontsize=8)
+        ax.text(
+            0.5 * (s.start + s.end), 0.97, label, transform=ax.get_xaxis_transform(), ha="center", va="top", fontsize=8
+        )
     peak = float(abs(trace.column(MEASURED)).max())
     ax.set_ylim(-1.15 * peak, 2.1 * peak)
     ax.set_xlim(0.0, trace.time[-1])
@@ -165,6 +165,11 @@ def figure2(out_dir: Path) -> Figure2:
     out_dir = Path(out_dir)
     panels = (stiffness_panel(), tonic_panel())
     paths = (out_dir / "figure2a.png", out_dir / "figure2b.png")
-    write_files(out_dir, [(path, "wb", lambda fh, fig=_plot(panel): fig.savefig(fh, format="png", dpi=120))
-                          for panel, path in zip(panels, paths)])
+    write_files(
+        out_dir,
+        [
+            (path, "wb", lambda fh, fig=_plot(panel): fig.savefig(fh, format="png", dpi=120))
+            for panel, path in zip(panels, paths)
+        ],
+    )
     return Figure2(panels, paths)

@@ -91,13 +91,33 @@ def _plot_joint(ax, role: str, paper: Model, auto: Model) -> Joint:
     theta = auto.cycle_theta[:, auto.controller_names.index(auto.drivers[c])]
     before = mean.mean() + (theta - theta.mean()) * (mean.std() / max(theta.std(), 1e-12))
     joint = Joint(role, auto.channel_names[c], _rms(paper, c), _rms(auto, c), auto.harmonics[c], spread)
-    ax.fill_between(t, wrap(mean - spread), wrap(mean + spread), color="0.88", label="capture: mean cycle +/- variability")
+    ax.fill_between(
+        t, wrap(mean - spread), wrap(mean + spread), color="0.88", label="capture: mean cycle +/- variability"
+    )
     ax.plot(t, wrap(mean), color="black", lw=2.0, label="capture: mean cycle")
-    ax.plot(t, wrap(before), color="tab:gray", lw=1.0, ls=":", label=f"before conversion: {auto.drivers[c]} angle (rescaled)")
-    ax.plot(t, wrap(paper.cycle_outputs()[:, c] * k), color="tab:orange", lw=1.4, ls="--",
-            label=f"after, paper (2 modes): {joint.paper_rms:.2f} deg RMS")
-    ax.plot(t, wrap(auto.cycle_outputs()[:, c] * k), color="tab:blue", lw=1.4,
-            label=f"after, auto ({joint.auto_harmonics} modes): {joint.auto_rms:.2f} deg RMS")
+    ax.plot(
+        t,
+        wrap(before),
+        color="tab:gray",
+        lw=1.0,
+        ls=":",
+        label=f"before conversion: {auto.drivers[c]} angle (rescaled)",
+    )
+    ax.plot(
+        t,
+        wrap(paper.cycle_outputs()[:, c] * k),
+        color="tab:orange",
+        lw=1.4,
+        ls="--",
+        label=f"after, paper (2 modes): {joint.paper_rms:.2f} deg RMS",
+    )
+    ax.plot(
+        t,
+        wrap(auto.cycle_outputs()[:, c] * k),
+        color="tab:blue",
+        lw=1.4,
+        label=f"after, auto ({joint.auto_harmonics} modes): {joint.auto_rms:.2f} deg RMS",
+    )
     ax.set_xlim(0.0, period)
     ax.set_xlabel("time in the cycle (s)")
     ax.set_ylabel(f"{joint.channel} (deg)")
@@ -125,15 +145,20 @@ def figure3(clips: Sequence[Path], out_dir: Path) -> Figure3:
             raise CpgmotionError(f"{clip}: {exc}") from None
         missing = [role for role in ROLES if auto.role_channel(role) is None]
         if missing:
-            raise CpgmotionError(f"{clip}: figure 3 needs a clip with {', '.join(missing)} (the skeleton has no such joint)")
+            raise CpgmotionError(
+                f"{clip}: figure 3 needs a clip with {', '.join(missing)} (the skeleton has no such joint)"
+            )
         fig = Figure(figsize=(11.0, 4.2), layout="constrained")
         axes = fig.subplots(1, len(ROLES))
         joints = tuple(_plot_joint(ax, role, paper, auto) for ax, role in zip(axes, ROLES))
-        fig.suptitle(f"Figure 3: {clip.name}, period {auto.period:.3f} s: waveforms before and after conversion",
-                     fontsize=11)
+        fig.suptitle(
+            f"Figure 3: {clip.name}, period {auto.period:.3f} s: waveforms before and after conversion", fontsize=11
+        )
         panels.append(Clip(clip.name, auto.period, joints))
         paths.append(out_dir / f"figure3_{clip.stem}.png")
         figures.append(fig)
-    write_files(out_dir, [(path, "wb", lambda fh, fig=fig: fig.savefig(fh, format="png", dpi=110))
-                          for path, fig in zip(paths, figures)])
+    write_files(
+        out_dir,
+        [(path, "wb", lambda fh, fig=fig: fig.savefig(fh, format="png", dpi=110)) for path, fig in zip(paths, figures)],
+    )
     return Figure3(tuple(panels), tuple(paths))

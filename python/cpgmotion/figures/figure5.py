@@ -109,8 +109,10 @@ class Panel:
             for c in self.channels
         ]
         c1, c2 = self.tonic
-        return (f"figure 5{self.key} (tonic at the {self.group} 1.0/1.0 -> {c1:g}/{c2:g} at "
-                f"{self.change_time:.2f} s): " + "; ".join(parts))
+        return (
+            f"figure 5{self.key} (tonic at the {self.group} 1.0/1.0 -> {c1:g}/{c2:g} at "
+            f"{self.change_time:.2f} s): " + "; ".join(parts)
+        )
 
 
 @dataclass(frozen=True)
@@ -129,8 +131,10 @@ def mode_note(model: Model) -> Optional[str]:
     if max(modes.values()) <= 2:
         return None
     listed = ", ".join(f"{role} {n}" for role, n in modes.items())
-    return (f"note: this model's hip and knee channels have {listed} modes; the paper's figure is of a two-mode "
-            "model (cpgmotion fit --paper), and large tonic changes distort the higher modes")
+    return (
+        f"note: this model's hip and knee channels have {listed} modes; the paper's figure is of a two-mode "
+        "model (cpgmotion fit --paper), and large tonic changes distort the higher modes"
+    )
 
 
 def _window(time: np.ndarray, values: np.ndarray, start: float, end: float) -> tuple[float, float]:
@@ -163,8 +167,9 @@ def play_panel(model: Model, key: str, group: str, tonic: tuple[float, float]) -
     before = (change_time - STEADY_CYCLES * period, change_time)
     after = (change_time + SETTLE_CYCLES * period, float(time[-1]))
     measured = tuple(
-        Channel(role, model.channel_names[c], *_window(time, degrees[:, k], *before),
-                *_window(time, degrees[:, k], *after))
+        Channel(
+            role, model.channel_names[c], *_window(time, degrees[:, k], *before), *_window(time, degrees[:, k], *after)
+        )
         for k, (role, c) in enumerate(zip(ROLES, channels))
     )
     return Panel(key, group, tonic, change_time, period, time, degrees, measured)
@@ -189,8 +194,15 @@ def _plot(panel: Panel, title: str) -> Figure:
                 f"mean {getattr(panel.channels[k], when + '_mean'):+.1f} deg"
                 for k in rows
             )
-            ax.text(0.5 * (start + end), 0.98, f"{when}\n{text}", transform=ax.get_xaxis_transform(),
-                    ha="center", va="top", fontsize=7.5)
+            ax.text(
+                0.5 * (start + end),
+                0.98,
+                f"{when}\n{text}",
+                transform=ax.get_xaxis_transform(),
+                ha="center",
+                va="top",
+                fontsize=7.5,
+            )
         low, high = panel.degrees[:, rows].min(), panel.degrees[:, rows].max()
         ax.set_ylim(low - 0.05 * (high - low), high + 0.55 * (high - low))
         ax.set_ylabel(f"{joint} flexion (deg)\nfrom the clip's mean")
@@ -198,8 +210,11 @@ def _plot(panel: Panel, title: str) -> Figure:
     axes[-1].set_xlim(0.0, panel.time[-1])
     axes[-1].set_xlabel("time (s)")
     c1, c2 = panel.tonic
-    fig.suptitle(f"Figure 5{panel.key}: {title}: tonic at the {panel.group} 1.0/1.0 -> {c1:g}/{c2:g} at "
-                 f"{panel.change_time:.2f} s (after {STEADY_CYCLES} cycles; shaded: measured)", fontsize=10)
+    fig.suptitle(
+        f"Figure 5{panel.key}: {title}: tonic at the {panel.group} 1.0/1.0 -> {c1:g}/{c2:g} at "
+        f"{panel.change_time:.2f} s (after {STEADY_CYCLES} cycles; shaded: measured)",
+        fontsize=10,
+    )
     return fig
 
 
@@ -220,6 +235,11 @@ def figure5(model: Union[Model, Path, str], out_dir: Path, name: Optional[str] =
     title = name or model.source_file or "model"
     panels = [play_panel(model, key, group, tonic) for key, group, tonic in PANELS]
     paths = [out_dir / f"figure5{key}.png" for key, _, _ in PANELS]
-    write_files(out_dir, [(path, "wb", lambda fh, fig=_plot(panel, title): fig.savefig(fh, format="png", dpi=110))
-                          for panel, path in zip(panels, paths)])
+    write_files(
+        out_dir,
+        [
+            (path, "wb", lambda fh, fig=_plot(panel, title): fig.savefig(fh, format="png", dpi=110))
+            for panel, path in zip(panels, paths)
+        ],
+    )
     return Figure5(tuple(panels), tuple(paths), mode_note(model))

@@ -65,8 +65,10 @@ class Stretch:
         if self.window is None:
             return head + "too short to measure (two whole cycles needed)"
         parts = ", ".join(f"{role} {a:.1f}" for role, a in zip(ROLES, self.amplitudes))
-        return (head + f"period {self.period:.3f} s, amplitudes {parts} deg, forward speed "
-                f"{self.forward_speed:.2f} units/s (measured {self.window[0]:.1f}-{self.window[1]:.1f} s)")
+        return (
+            head + f"period {self.period:.3f} s, amplitudes {parts} deg, forward speed "
+            f"{self.forward_speed:.2f} units/s (measured {self.window[0]:.1f}-{self.window[1]:.1f} s)"
+        )
 
 
 @dataclass(frozen=True)
@@ -93,8 +95,12 @@ class TakePlot:
 
     def describe(self) -> str:
         """A line per stretch, under a heading naming the file."""
-        return "\n".join([f"wrote {self.path}: the take's hips, knees and forward speed; per stretch:",
-                          *(s.describe() for s in self.stretches)])
+        return "\n".join(
+            [
+                f"wrote {self.path}: the take's hips, knees and forward speed; per stretch:",
+                *(s.describe() for s in self.stretches),
+            ]
+        )
 
 
 def _signals(take: Take, model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -113,15 +119,17 @@ def _signals(take: Take, model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return time, np.degrees(values[:, wanted]), values[:, names.index("root.forward_speed")]
 
 
-def _measure(time: np.ndarray, degrees: np.ndarray, speed: np.ndarray, start: float, end: float,
-             cause: str, dt: float) -> Stretch:
+def _measure(
+    time: np.ndarray, degrees: np.ndarray, speed: np.ndarray, start: float, end: float, cause: str, dt: float
+) -> Stretch:
     def measured(window: tuple[float, float]) -> Optional[Stretch]:
         inside = (time >= window[0] - 1e-9) & (time <= window[1] + 1e-9)
         channels = [measure_oscillation(np.ascontiguousarray(degrees[inside, k]), dt) for k in range(len(ROLES))]
         if any(m is None for m in channels):
             return None
-        return Stretch(start, end, cause, window, 1.0 / channels[0][0], tuple(m[1] for m in channels),
-                       float(speed[inside].mean()))
+        return Stretch(
+            start, end, cause, window, 1.0 / channels[0][0], tuple(m[1] for m in channels), float(speed[inside].mean())
+        )
 
     whole = measured((start, end))
     if whole is None:
@@ -149,16 +157,32 @@ def _plot(plot: TakePlot, take: Take, events: list[tuple[float, str]], path: Pat
         for t, _ in events:
             ax.axvline(t, color="0.3", ls="--", lw=0.8)
     for t, description in events:
-        axes[0].text(t, 1.01, description, transform=axes[0].get_xaxis_transform(), rotation=20,
-                     ha="left", va="bottom", fontsize=7)
+        axes[0].text(
+            t,
+            1.01,
+            description,
+            transform=axes[0].get_xaxis_transform(),
+            rotation=20,
+            ha="left",
+            va="bottom",
+            fontsize=7,
+        )
     for s in plot.stretches:
         if s.window is not None:
-            axes[2].text(0.5 * sum(s.window), 0.97, f"period {s.period:.3f} s", transform=axes[2].get_xaxis_transform(),
-                         ha="center", va="top", fontsize=7)
+            axes[2].text(
+                0.5 * sum(s.window),
+                0.97,
+                f"period {s.period:.3f} s",
+                transform=axes[2].get_xaxis_transform(),
+                ha="center",
+                va="top",
+                fontsize=7,
+            )
     axes[-1].set_xlim(0.0, plot.time[-1])
     axes[-1].set_xlabel("time (s)")
-    fig.suptitle(f"{take.path.name}: {take.duration:g} s at {take.fps:g} fps (dashed: events; shaded: measured)",
-                 fontsize=10)
+    fig.suptitle(
+        f"{take.path.name}: {take.duration:g} s at {take.fps:g} fps (dashed: events; shaded: measured)", fontsize=10
+    )
     with atomic_write(path, "wb") as fh:
         fig.savefig(fh, format="png", dpi=110)
 
@@ -173,8 +197,9 @@ def take_plot(take: Take, model: Model, path: Path) -> TakePlot:
     bounds = [0.0, *(t for t, _ in events), float(time[-1])]
     causes = ["start", *(d for _, d in events)]
     dt = 1.0 / take.fps
-    stretches = tuple(_measure(time, degrees, speed, a, b, cause, dt)
-                      for a, b, cause in zip(bounds[:-1], bounds[1:], causes) if b > a)
+    stretches = tuple(
+        _measure(time, degrees, speed, a, b, cause, dt) for a, b, cause in zip(bounds[:-1], bounds[1:], causes) if b > a
+    )
     plot = TakePlot(Path(path), time, degrees, speed, stretches)
     _plot(plot, take, events, Path(path))
     return plot

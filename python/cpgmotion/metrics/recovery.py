@@ -50,6 +50,7 @@ STILL = 1e-6
 #: References of :func:`recovery`, the default first.
 REFERENCES = ("orbit", "aligned")
 
+
 @dataclass(frozen=True)
 class Recovery:
     """How a pushed run came back to the limit cycle.
@@ -148,8 +149,9 @@ def recovery(
     outside = np.flatnonzero(deviation > tolerance)
     back = first if len(outside) == 0 else first + int(outside[-1]) + 1
     seconds = max(back / fps - push_time, 0.0) if back < last else math.inf
-    return Recovery(seconds / period, seconds, float(deviation.max()), None if shift is None else _wrap(shift, period),
-                    deviation)
+    return Recovery(
+        seconds / period, seconds, float(deviation.max()), None if shift is None else _wrap(shift, period), deviation
+    )
 
 
 def _phase_plane(x: FloatArray, fps: float, w: float) -> FloatArray:
@@ -202,8 +204,12 @@ def _alignment(target: FloatArray, reference: CubicSpline, times: FloatArray, pe
     best = float(grid[int(np.argmin([misfit(s) for s in grid]))])
     centres = [best] + ([-period] if best > -1.0 / fps else []) + ([0.0] if best < -period + 1.0 / fps else [])
     refined = [
-        minimize_scalar(misfit, bounds=(max(-period, c - 1 / fps), min(0.0, c + 1 / fps)), method="bounded",
-                        options={"xatol": 1e-6 / fps}).x
+        minimize_scalar(
+            misfit,
+            bounds=(max(-period, c - 1 / fps), min(0.0, c + 1 / fps)),
+            method="bounded",
+            options={"xatol": 1e-6 / fps},
+        ).x
         for c in centres
     ]
     return float(min(refined, key=misfit))
