@@ -260,10 +260,7 @@ fn synth_take(
     speed: Option<f64>,
 ) -> PyResult<Motion> {
     let seed = seed_value(seed)?;
-    let script = match script {
-        Some(text) => py.detach(|| Script::parse(text)).map_err(|e| file_err(script_path, e))?,
-        None => Script::default(),
-    };
+    let script = take_script(py, script, script_path)?;
     let other = blend_with.as_ref().map(|m| &m.inner);
     let inner = py
         .detach(|| {
@@ -273,6 +270,15 @@ fn synth_take(
         })
         .map_err(|e| take_err(script_path, e))?;
     Ok(Motion::new(inner))
+}
+
+/// A take's control script: `script` parsed (errors name `script_path` and the line),
+/// or none.
+fn take_script(py: Python<'_>, script: Option<&str>, script_path: &str) -> PyResult<Script> {
+    match script {
+        Some(text) => py.detach(|| Script::parse(text)).map_err(|e| file_err(script_path, e)),
+        None => Ok(Script::default()),
+    }
 }
 
 /// The player of a take: one character, `speed` applied at t = 0.
@@ -323,10 +329,7 @@ fn write_take(
     speed: Option<f64>,
 ) -> PyResult<(usize, usize)> {
     let seed = seed_value(seed)?;
-    let script = match script {
-        Some(text) => py.detach(|| Script::parse(text)).map_err(|e| file_err(script_path, e))?,
-        None => Script::default(),
-    };
+    let script = take_script(py, script, script_path)?;
     let other = blend_with.as_ref().map(|m| &m.inner);
     let skeleton = &model.inner.skeleton;
     let writer = bvh::Writer::new(skeleton);
