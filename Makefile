@@ -147,7 +147,7 @@ test-web: check-mocap web setup $(STAMPS)/chromium
 	cd web && npm test
 
 # Every benchmark, then docs/benchmarks.md and the README's headline table from them and
-# from the evaluation on the shared clips (issue 7; about 8 minutes). One BLAS thread: on
+# from the evaluation on the shared clips (about 8 minutes). One BLAS thread: on
 # two cores OpenBLAS's threads make the baselines' small solves 100x slower.
 BENCH_OUT := out/bench
 bench: bench-rust bench-python bench-web

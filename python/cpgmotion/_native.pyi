@@ -293,8 +293,8 @@ class FitProblem:
     ) -> Model: ...
 
 class Player:
-    """Many characters playing a fitted model, each with its own controls (DESIGN section
-    4), stepped together by any frame time (fixed internal step of the model's network).
+    """Many characters playing a fitted model, each with its own controls
+    (docs/player.md), stepped together by any frame time (fixed internal step of the model's network).
     Every character starts on the model's limit cycle at phase 0, where the clip's root
     started. ``blend_with``: a second model of the same skeleton to blend toward;
     ``seed`` seeds the natural variation (each character its own sequence). Controls

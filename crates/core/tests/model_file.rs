@@ -1,4 +1,4 @@
-//! The model file (issue 4): saving and loading give the same model and output, and a
+//! The model file: saving and loading give the same model and output, and a
 //! malformed file gives one clear line that names the line or the field.
 
 mod support;

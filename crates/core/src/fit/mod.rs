@@ -1,4 +1,4 @@
-//! Fitting adjustable controllers to a clip (paper section 3, DESIGN section 3).
+//! Fitting adjustable controllers to a clip (paper section 3; docs/fitting.md).
 //!
 //! 1. The clip's signals and cycles (T-pose dropped, steady segment, mean cycle).
 //! 2. The humanoid network calibrated to the clip's period ([`calibrate`]), and one

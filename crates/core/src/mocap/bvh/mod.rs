@@ -1,5 +1,5 @@
 //! BVH: our reader and writer (no maintained library reads real files correctly and
-//! safely enough; see DESIGN section 6 for the quirks handled).
+//! safely enough; see docs/mocap.md for the quirks handled).
 
 pub mod read;
 pub mod write;
