@@ -21,6 +21,7 @@ import pytest
 from cpgmotion import fit, save_model
 from cpgmotion._native import synthetic_walk
 from cpgmotion.files import INPUT_SIZE_LIMIT, atomic_writes
+from special_files import char_device, fifo
 
 ROLES = '[roles]\nknee_l = "LeftLeg"\n'
 
@@ -66,20 +67,6 @@ def temporaries(folder: Path) -> list[Path]:
     return sorted(folder.glob(".*.tmp"))
 
 
-def char_device(path: Path, minor: int) -> Path:
-    """A character device (1, minor) at ``path``: 3 is null, 5 is zero."""
-    try:
-        os.mknod(path, stat.S_IFCHR | 0o666, os.makedev(1, minor))
-    except PermissionError:
-        pytest.skip("making a character device needs root (CAP_MKNOD)")
-    return path
-
-
-def fifo(path: Path) -> Path:
-    os.mkfifo(path)
-    return path
-
-
 @pytest.fixture(scope="module")
 def walk(tmp_path_factory) -> tuple[Path, Path]:
     """The embedded walk as a BVH clip and its fitted model file."""
@@ -108,11 +95,7 @@ def test_a_character_device_output_is_written_into_not_replaced(tmp_path, walk, 
 
 
 def test_a_full_device_is_one_line_naming_the_output(tmp_path):
-    full = tmp_path / "full"
-    try:
-        os.mknod(full, stat.S_IFCHR | 0o666, os.makedev(1, 7))
-    except PermissionError:
-        pytest.skip("making a character device needs root (CAP_MKNOD)")
+    full = char_device(tmp_path / "full", 7)
     assert_refused(cli(*SIMULATE, "--out", full), str(full), "No space left on device")
     assert stat.S_ISCHR(full.lstat().st_mode)
 

@@ -4,9 +4,7 @@ panic), quickly and without growing memory, and leaves no file behind."""
 
 import hashlib
 import json
-import os
 import re
-import stat
 import subprocess
 from pathlib import Path
 
@@ -15,6 +13,8 @@ import pytest
 from cpgmotion import fit, read_bvh
 from cpgmotion._native import synth_take, synthetic_walk
 from cpgmotion.fitting import load_model, save_model
+
+import special_files
 
 CLI = Path(__file__).resolve().parents[1] / ".venv" / "bin" / "cpgmotion"
 #: The readers' size limit (crates/core/src/mocap/limits.rs, docs/mocap.md).
@@ -81,20 +81,13 @@ def edited(model_file: Path, out: Path, edit) -> Path:
 
 @pytest.fixture
 def fifo(tmp_path):
-    path = tmp_path / "pipe.bvh"
-    os.mkfifo(path)
-    return path
+    return special_files.fifo(tmp_path / "pipe.bvh")
 
 
 @pytest.fixture
 def device(tmp_path):
     """A character device like /dev/zero (1, 5), made in the test's folder (root only)."""
-    path = tmp_path / "zero"
-    try:
-        os.mknod(path, stat.S_IFCHR | 0o666, os.makedev(1, 5))
-    except PermissionError:
-        pytest.skip("mknod needs root")
-    return path
+    return special_files.char_device(tmp_path / "zero", 5)
 
 
 def commands(special: Path, model_file: Path, tmp_path: Path) -> list[tuple[str, ...]]:
