@@ -7,9 +7,23 @@
 - :mod:`.recovery`: cycles until a pushed run is back within 5% of the phase-aligned
   limit cycle, and the limbs' phase relation afterwards;
 - :mod:`.skate`: horizontal foot speed while in contact;
+- :mod:`.feet`: foot metrics by their published definitions (weighted foot sliding,
+  skating ratio, physical foot contact, foot penetration), in metres, of arrays or of a
+  BVH file;
 - :mod:`.timing`: time per character-frame and fit time (benchmark helpers).
 """
 
+from .feet import (
+    FootMetrics,
+    bvh_foot_metrics,
+    floor_height,
+    foot_metrics,
+    foot_penetration,
+    foot_sliding,
+    motion_foot_metrics,
+    physical_foot_contact,
+    skating_ratio,
+)
 from .fit_error import FitErrorRow, fit_error_table, rms_error
 from .recovery import Recovery, phase_relation_change, phase_relations, recovery
 from .skate import FootSkate, foot_contacts, foot_skate
@@ -18,21 +32,30 @@ from .timing import fit_time, median_seconds, time_per_character_frame
 
 __all__ = [
     "FitErrorRow",
+    "FootMetrics",
     "FootSkate",
     "Recovery",
     "SuddenChange",
     "angular_jerk",
+    "bvh_foot_metrics",
     "fit_error_table",
     "fit_time",
+    "floor_height",
     "foot_contacts",
+    "foot_metrics",
+    "foot_penetration",
     "foot_skate",
+    "foot_sliding",
     "largest_jump",
     "median_seconds",
+    "motion_foot_metrics",
     "peak_jerk",
     "phase_relation_change",
     "phase_relations",
+    "physical_foot_contact",
     "recovery",
     "rms_error",
+    "skating_ratio",
     "sudden_change",
     "time_per_character_frame",
 ]

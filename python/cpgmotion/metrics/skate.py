@@ -17,9 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .._native import CpgmotionError
+from ._inputs import FloatArray, check_fps, check_up, finite_positions, horizontal_norm
 
-FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 
 #: Default tolerances, as fractions of the foot's vertical range and peak vertical speed.
@@ -47,15 +46,9 @@ class FootSkate:
 
 
 def _velocities(positions: npt.ArrayLike, fps: float, up: int) -> tuple[FloatArray, FloatArray]:
-    p = np.asarray(positions, dtype=float)
-    if p.ndim != 2 or p.shape[1] != 3 or p.shape[0] < 2:
-        raise CpgmotionError(f"invalid foot positions: shape {p.shape} (expected (frames >= 2, 3))")
-    if not np.all(np.isfinite(p)):
-        raise CpgmotionError("invalid foot positions: not every value is finite")
-    if up not in (0, 1, 2):
-        raise CpgmotionError(f"invalid up axis {up} (expected 0, 1 or 2)")
-    if not (np.isfinite(fps) and fps > 0):
-        raise CpgmotionError(f"invalid frames per second: {fps} (expected > 0)")
+    p = finite_positions(positions, (None, 3), "(frames >= 2, 3)")
+    check_up(up)
+    check_fps(fps)
     return p, np.gradient(p, 1.0 / fps, axis=0)
 
 
@@ -91,7 +84,7 @@ def foot_skate(
     over the frames of :func:`foot_contacts`: units per s."""
     p, v = _velocities(positions, fps, up)
     contact = foot_contacts(p, fps, up, ground, height_tolerance, vertical_speed_tolerance)
-    horizontal = np.linalg.norm(np.delete(v, up, axis=1), axis=1)
+    horizontal = horizontal_norm(v, up)
     if not contact.any():
         return FootSkate(0.0, 0.0, 0.0)
     return FootSkate(float(horizontal[contact].mean()), float(horizontal[contact].max()), float(contact.mean()))
