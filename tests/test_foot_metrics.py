@@ -9,6 +9,9 @@ import pytest
 
 from cpgmotion import CpgmotionError
 from cpgmotion._native import read_bvh, synthetic_walk
+from cpgmotion.evaluation import experiments, report
+from cpgmotion.evaluation.run import ClipHeadline
+from cpgmotion.fitting import fit
 from cpgmotion.metrics import (
     bvh_foot_metrics,
     floor_height,
@@ -297,6 +300,22 @@ def test_a_bvh_without_toes_or_unreadable_names_the_file(tmp_path):
     with pytest.raises(CpgmotionError, match=r"legless\.bvh: no joint found for the roles ankle_l, toe_l") as e:
         bvh_foot_metrics(legless, 0.056444)
     assert "\n" not in str(e.value)
+
+
+# --- in the evaluation ---------------------------------------------------------------
+
+
+def test_the_evaluation_reports_them_for_the_capture_beside_the_takes():
+    motion = synthetic_walk()  # metres
+    figures = experiments.foot_figures(motion, fit(motion), unit=1.0)
+    assert list(figures) == ["capture", "cpgmotion", "cpgmotion 1.5x"]
+    assert figures["capture"] == motion_foot_metrics(motion, 1.0)
+    # Faster, the same stride slides further per frame.
+    assert figures["cpgmotion 1.5x"].sliding > figures["cpgmotion"].sliding > 0
+    headline = ClipHeadline("demo", feet=figures)
+    rows = [line for line in report.feet_section([headline]) if line.startswith("| demo |")]
+    assert [r.split(" | ")[1] for r in rows] == list(figures)
+    assert f"| {figures['cpgmotion'].sliding:.2f} | {figures['cpgmotion'].skating:.3f} |" in rows[1]
 
 
 # --- the shared captures --------------------------------------------------------------

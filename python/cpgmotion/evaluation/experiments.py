@@ -18,6 +18,7 @@ import numpy.typing as npt
 from .._native import CpgmotionError, Model, Motion, Player, measure_oscillation, synth_take
 from ..baselines import NaivePlayback, Push, Timeline
 from ..metrics import SuddenChange, angular_jerk, foot_skate, recovery, rms_error, sudden_change
+from ..metrics.feet import FootMetrics, motion_foot_metrics
 from ..metrics.timing import median_seconds, time_per_character_frame
 from .methods import CpgPlayed, Fitted
 
@@ -184,6 +185,19 @@ def foot_speeds(motion: Motion, model: Model) -> dict[str, float]:
     for label, speed in (("cpgmotion", 1.0), ("cpgmotion 1.5x", SPEED_UP)):
         take = synth_take(model, duration=12.0, fps=fps, speed=speed)
         out[label] = skate(np.asarray(take.world_positions()))
+    return out
+
+
+#: Metres per length unit of the shared clips (every one is CMU's).
+CMU_UNIT = 0.056444
+
+
+def foot_figures(motion: Motion, model: Model, unit: float = CMU_UNIT) -> dict[str, FootMetrics]:
+    """The published foot metrics (docs/foot-metrics.md) of the capture and of 12 s
+    cpgmotion takes at speed 1 and 1.5, lengths ``unit`` m per file unit."""
+    out = {"capture": motion_foot_metrics(motion, unit)}
+    for label, speed in (("cpgmotion", 1.0), ("cpgmotion 1.5x", SPEED_UP)):
+        out[label] = motion_foot_metrics(synth_take(model, duration=12.0, fps=FPS, speed=speed), unit)
     return out
 
 

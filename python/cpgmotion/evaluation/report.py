@@ -207,6 +207,20 @@ def skate_section(headline: list[ClipHeadline]) -> list[str]:
     ] + _table(["clip"] + keys, rows)
 
 
+def feet_section(headline: list[ClipHeadline]) -> list[str]:
+    rows = [
+        [h.clip, k, _num(m.sliding), _num(m.skating, 3), _num(m.pfc), _num(m.penetration, 3)]
+        for h in headline
+        for k, m in h.feet.items()
+    ]
+    return [
+        "By their published definitions ([foot-metrics.md](foot-metrics.md)), in metres (0.056444 per CMU unit): "
+        "weighted foot sliding, mm per 30 fps frame; skating ratio, share of 20 fps steps; physical foot contact "
+        "(x 10,000); foot penetration, share of frames. Takes last 12 s.",
+        "",
+    ] + _table(["clip", "motion", "sliding", "skating", "PFC", "penetration"], rows)
+
+
 def cost_section(headline: list[ClipHeadline]) -> list[str]:
     rows = [[m, _time(_over(headline, lambda h: h.frame_seconds[m]))] for m in headline[0].frame_seconds]
     rows += [[f"fit: {m}", _time(_over(headline, lambda h: h.fit_seconds[m]))] for m in headline[0].fit_seconds]
@@ -377,6 +391,10 @@ def write(
         "## Foot skate",
         "",
         *skate_section(h),
+        "",
+        "## Foot metrics",
+        "",
+        *feet_section(h),
         "",
         "## Time per frame and fit time",
         "",

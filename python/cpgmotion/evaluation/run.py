@@ -12,6 +12,7 @@ import numpy as np
 
 from .._native import CpgmotionError, Motion
 from ..baselines import Timeline
+from ..metrics.feet import FootMetrics
 from . import experiments as ex
 from .clips import CYCLIC, MOCAP, NON_CYCLIC, WALKS, Clip
 from .methods import Fitted, fit_cpgmotion, fit_dmp, fit_fourier, fit_naive, refused
@@ -38,6 +39,7 @@ class ClipHeadline:
     frame_seconds: dict[str, float] = field(default_factory=dict)
     fit_seconds: dict[str, float] = field(default_factory=dict)
     skate: dict[str, float] = field(default_factory=dict)
+    feet: dict[str, FootMetrics] = field(default_factory=dict)
     joints: int = 0
     auto_parameters: float = math.nan
     auto_error: tuple[float, float] = (math.nan, math.nan)
@@ -94,6 +96,7 @@ def headline_clip(clip: Clip, mocap: Path, log: Callable[[str], None]) -> ClipHe
         out.fit_seconds[m.method] = m.fit_seconds
     out.frame_seconds[f"cpgmotion ({BATCH} characters)"] = ex.frame_cost(cpg, BATCH)
     out.skate = ex.foot_speeds(motion, model)
+    out.feet = ex.foot_figures(motion, model)
     return out
 
 
