@@ -33,14 +33,21 @@ def check_up(up: int) -> None:
         raise CpgmotionError(f"invalid up axis {up} (expected 0, 1 or 2)")
 
 
+def positive_number(value: float, what: str, unit: str = "") -> float:
+    """``value`` as a float, refused unless it is a finite number above 0 (``what`` and
+    ``unit`` name it in the message)."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    if not (math.isfinite(number) and number > 0):
+        raise CpgmotionError(f"invalid {what}: {value}{unit} (expected > 0)")
+    return number
+
+
 def check_fps(fps: float) -> None:
     """Refuses a frame rate that is not a finite number above 0."""
-    try:
-        value = float(fps)
-    except (TypeError, ValueError):
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise CpgmotionError(f"invalid frames per second: {fps} (expected > 0)")
+    positive_number(fps, "frames per second")
 
 
 def horizontal_norm(vectors: FloatArray, up: int) -> FloatArray:

@@ -5,11 +5,11 @@ foot penetration.
 Inputs are world positions in metres, ``feet`` of shape (frames, 4, 3) with the joints in
 the order of :data:`FOOT_ROLES` (left ankle, left toe, right ankle, right toe), ``root``
 (frames, 3) for PFC, at ``fps`` frames per second with ``up`` the vertical axis (1 in
-BVH). Each metric first resamples the positions to its own rate by linear interpolation
-in time (frames at ``k / rate`` s up to the last input frame's time). Heights are taken
+BVH). Sliding, skating and PFC first resample the positions to their own rate by linear
+interpolation in time (frames at ``k / rate`` s up to the last input frame's time). Heights are taken
 above the floor: by default :func:`floor_height`, the 5th percentile over the frames of
-the lowest of the four foot joints' heights (at the input rate); every metric takes an
-explicit ``floor`` (m) instead.
+the lowest of the four foot joints' heights (at the input rate); the metrics with
+heights (all but PFC) take an optional ``floor`` (m) instead.
 
 - **Weighted foot sliding** (EgoEgo's ``compute_foot_sliding_for_smpl``, reused by
   CHOIS), at 30 fps: for each of the four joints, with ``H`` 8 cm for an ankle and 4 cm
@@ -55,7 +55,7 @@ import numpy.typing as npt
 from scipy.ndimage import uniform_filter1d
 
 from .._native import CpgmotionError, Motion, read_bvh
-from ._inputs import FloatArray, check_fps, check_up, finite_positions, horizontal_norm
+from ._inputs import FloatArray, check_fps, check_up, finite_positions, horizontal_norm, positive_number
 
 #: The foot joints, by the core's role names, in the order of ``feet``'s second axis.
 FOOT_ROLES = ("ankle_l", "toe_l", "ankle_r", "toe_r")
@@ -177,16 +177,11 @@ def skating_ratio(feet: npt.ArrayLike, fps: float, up: int = 1, floor: float | N
     return float(skating.any(axis=1).mean())
 
 
-def physical_foot_contact(
-    feet: npt.ArrayLike, root: npt.ArrayLike, fps: float, up: int = 1, floor: float | None = None
-) -> float:
+def physical_foot_contact(feet: npt.ArrayLike, root: npt.ArrayLike, fps: float, up: int = 1) -> float:
     """EDGE's PFC of ``feet`` (frames, 4, 3) and ``root`` (frames, 3), m, at ``fps``:
-    x 10,000, lower is better (module docstring). ``floor`` is accepted for symmetry
-    with the other metrics and not used (PFC has no heights)."""
+    x 10,000, lower is better (module docstring; it has no heights, so no floor)."""
     p = _feet(feet, fps, up)
     r = finite_positions(root, (p.shape[0], 3), f"({p.shape[0]}, 3), as many frames as the feet", "root positions")
-    if floor is not None:
-        _floor(p, up, floor)
     both = _at_rate(np.concatenate([p, r[:, None, :]], axis=1), fps, PFC_FPS, 3, "physical foot contact")
     acceleration = np.diff(both[:, 4], n=2, axis=0) * PFC_FPS**2  # (frames - 2, 3)
     acceleration[:, up] = np.maximum(acceleration[:, up], 0.0)
@@ -220,22 +215,12 @@ def foot_metrics(feet: npt.ArrayLike, root: npt.ArrayLike, fps: float, up: int =
     )
 
 
-def _check_unit(unit: float) -> float:
-    try:
-        value = float(unit)
-    except (TypeError, ValueError):
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise CpgmotionError(f"invalid length unit: {unit} m per file unit (expected > 0)")
-    return value
-
-
 def motion_foot_metrics(motion: Motion, unit: float, name: str = "motion") -> FootMetrics:
     """The four metrics of a BVH motion (a capture or a take) whose lengths are ``unit``
     m per file unit (CMU: 0.056444): its ankles, toes and pelvis found by the core's
     roles, posed by the core's forward kinematics, Y up, without a T-pose first frame.
     ``name`` (the file) prefixes an error."""
-    scale = _check_unit(unit)
+    scale = positive_number(unit, "length unit", " m per file unit")
     roles = dict(motion.roles())
     missing = [r for r in (*FOOT_ROLES, ROOT_ROLE) if r not in roles]
     if missing:
@@ -255,5 +240,5 @@ def motion_foot_metrics(motion: Motion, unit: float, name: str = "motion") -> Fo
 def bvh_foot_metrics(path: str | Path, unit: float) -> FootMetrics:
     """The four metrics of the BVH file at ``path`` (:func:`motion_foot_metrics`); a
     file the core cannot read raises its one-line ``PATH:LINE: problem``."""
-    _check_unit(unit)
+    positive_number(unit, "length unit", " m per file unit")
     return motion_foot_metrics(read_bvh(str(path)), unit, str(path))
