@@ -4,7 +4,7 @@ Units: time in s, stiffness in 1/s^2, damping in 1/s, angles in rad. State colum
 ``STATE_VARIABLES`` = (x1, x2, a1, a2, theta, dtheta).
 """
 
-from typing import IO, Callable, Sequence
+from typing import IO, Any, Callable, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -19,6 +19,8 @@ DEFAULT_DAMPING_RATIO: float
 """Default damping / stiffness, s."""
 HUMANOID_CONTROLLERS: tuple[str, ...]
 """hip_l hip_r knee_l knee_r pelvis shoulder_l shoulder_r."""
+FLEXION_ROLES: tuple[str, ...]
+"""hip_l hip_r knee_l knee_r: the roles whose main channel (flexion) the fronts list."""
 STATE_VARIABLES: tuple[str, ...]
 """Column order of state arrays: x1, x2, a1, a2, theta, dtheta."""
 CONTROLLER_KEYS: tuple[str, ...]
@@ -255,6 +257,13 @@ class Model:
     def roles(self) -> list[tuple[str, str]]: ...
     def role_channel(self, role: str) -> int | None:
         """Channel of the joint with ``role`` that moves most (its flexion), or None."""
+    def view(self) -> dict[str, Any]:
+        """What the fronts show of the model (the core's view; the viewer's
+        ``model.view()``): ``roles`` {role: joint}, ``controllers`` [{name, tonic: (c1,
+        c2)}], ``channels`` [{name, unit, factor}] (factor: model units to the report
+        unit), ``main_channels`` {role: channel index} (the channel the fit report names
+        for the role: of its joint's rotation components, the one whose mean cycle varies
+        most), ``flexion_roles`` [role] (:data:`FLEXION_ROLES`)."""
 
 def fit_motion(
     motion: Motion,

@@ -4,11 +4,13 @@
 use crate::mocap::{file_err, Motion};
 use crate::{invalid, py_err};
 use cpgmotion_core::fit::{self, FitReport, Harmonics, Observer, Problem};
+use cpgmotion_core::front::view::{ModelView, FLEXION_ROLES};
 use cpgmotion_core::mocap::roles::Role;
 use cpgmotion_core::model::{self, schema};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::{IntoPyDict, PyDict, PyTuple};
 use std::time::Instant;
 
 /// Times the fit and forwards progress to an optional Python callable(done, total).
@@ -195,6 +197,43 @@ impl Model {
     fn role_channel(&self, role: &str) -> PyResult<Option<usize>> {
         let role: Role = role.parse().map_err(py_err)?;
         Ok(self.inner.role_channel(role))
+    }
+
+    /// What the fronts show of the model, the core's view (the browser's
+    /// `model.view()`): roles {role: joint}, controllers [{name, tonic: (c1, c2)}],
+    /// channels [{name, unit, factor}] (factor: model units to the report unit),
+    /// main_channels {role: channel index} (the channel the fit report names for the
+    /// role), flexion_roles [role] (the roles the fronts list, found or not).
+    fn view<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let view = ModelView::of(&self.inner);
+        let out = PyDict::new(py);
+        out.set_item("roles", view.roles.into_py_dict(py)?)?;
+        let controllers = view
+            .controllers
+            .into_iter()
+            .map(|c| {
+                let d = PyDict::new(py);
+                d.set_item("name", c.name)?;
+                d.set_item("tonic", (c.tonic[0], c.tonic[1]))?;
+                Ok(d)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        out.set_item("controllers", controllers)?;
+        let channels = view
+            .channels
+            .into_iter()
+            .map(|c| {
+                let d = PyDict::new(py);
+                d.set_item("name", c.name)?;
+                d.set_item("unit", c.unit)?;
+                d.set_item("factor", c.factor)?;
+                Ok(d)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        out.set_item("channels", channels)?;
+        out.set_item("main_channels", view.main_channels.into_py_dict(py)?)?;
+        out.set_item("flexion_roles", view.flexion_roles)?;
+        Ok(out)
     }
 
     fn __repr__(&self) -> String {
@@ -389,5 +428,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_class::<FitProblem>()?;
     m.add_function(wrap_pyfunction!(fit_motion, m)?)?;
+    m.add("FLEXION_ROLES", PyTuple::new(m.py(), FLEXION_ROLES.map(|r| r.name()))?)?;
     Ok(())
 }

@@ -3,7 +3,7 @@
 use crate::clip::Clip;
 use crate::{js, skeleton, Fallible};
 use cpgmotion_core::fit::{self, FitOptions, Harmonics, Observer};
-use cpgmotion_core::front::file_error;
+use cpgmotion_core::front::{file_error, view::ModelView};
 use cpgmotion_core::mocap::roles::assign_roles;
 use cpgmotion_core::model::{self, schema};
 use std::rc::Rc;
@@ -105,6 +105,14 @@ impl Model {
         schema::report_json(&self.inner.report)
     }
 
+    /// What the page shows of the model, the core's view (the Python binding's
+    /// `Model.view()`) as JSON: roles {role: joint}, controllers [{name, tonic: [c1, c2]}],
+    /// channels [{name, unit, factor}] (factor: model units to the report unit),
+    /// main_channels {role: channel index}, flexion_roles [role].
+    pub fn view(&self) -> String {
+        ModelView::of(&self.inner).to_json()
+    }
+
     /// The clip's period, s.
     #[wasm_bindgen(getter)]
     pub fn period(&self) -> f64 {
@@ -170,6 +178,23 @@ mod tests {
         assert_eq!(again.to_json(), model.to_json());
         let report: serde_json::Value = serde_json::from_str(&model.report()).unwrap();
         assert!(report.is_object());
+    }
+
+    #[test]
+    fn the_view_names_the_channel_the_report_lists_for_each_flexion_role() {
+        let clip = Clip::synthetic().unwrap();
+        let model = Model::fit_clip(&clip, "auto", false, &mut Silent).unwrap();
+        let view: serde_json::Value = serde_json::from_str(&model.view()).unwrap();
+        let names = model.channel_names();
+        for role in view["flexion_roles"].as_array().unwrap() {
+            let role = role.as_str().unwrap();
+            let c = view["main_channels"][role].as_u64().unwrap() as usize;
+            let expected = model.inner.role_channel(role.parse().unwrap()).unwrap();
+            assert_eq!(c, expected, "{role}");
+            let joint = view["roles"][role].as_str().unwrap();
+            assert!(names[c].starts_with(&format!("{joint}.r")), "{role}: {}", names[c]);
+        }
+        assert_eq!(view["channels"].as_array().unwrap().len(), names.len());
     }
 
     #[test]

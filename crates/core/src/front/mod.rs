@@ -1,12 +1,14 @@
 //! What every front (the Python bindings, the browser's wasm core) does the same way with
 //! its user's input, written once so their checks and messages cannot drift apart:
 //! errors about a named file, tonic targets and noise settings given as text
-//! ([`controls`]), the clip summary behind `cpgmotion inspect` ([`summary`]), and the
-//! world positions of a played pose ([`pose`]).
+//! ([`controls`]), the clip summary behind `cpgmotion inspect` ([`summary`]), the
+//! world positions of a played pose ([`pose`]), and what they show of a model
+//! ([`view`]).
 
 pub mod controls;
 pub mod pose;
 pub mod summary;
+pub mod view;
 
 use crate::error::Error;
 
