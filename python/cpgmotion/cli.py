@@ -286,8 +286,9 @@ def summarise_fit(model) -> str:
         f"{len(r['channels'])} channels, harmonics {r['harmonics']}, method {r['method']}, "
         f"fit time {1e3 * (r['fit_time'] or 0):.1f} ms"
     ]
-    for role in ("hip_l", "hip_r", "knee_l", "knee_r"):
-        c = model.role_channel(role)
+    view = model.view()
+    for role in view["flexion_roles"]:
+        c = view["main_channels"].get(role)
         if c is not None:
             ch = r["channels"][c]
             lines.append(
@@ -325,7 +326,7 @@ def compare_command(
     harmonics: Annotated[int, typer.Option(help="Modes per channel (the paper's 2).")] = 2,
 ) -> None:
     """The paper's optimiser comparison on the hip and knee channels of a clip."""
-    from ._native import FitProblem
+    from ._native import FLEXION_ROLES, FitProblem
     from .fitting import read_clip
     from .optimisers import compare, comparison_markdown
     from .bench import provenance
@@ -337,7 +338,7 @@ def compare_command(
     refuse_overwrite([out], [clip])
     check_outputs([out])
     problem = FitProblem(read_clip(clip))
-    channels = [c for c in (problem.role_channel(r) for r in ("hip_l", "hip_r", "knee_l", "knee_r")) if c is not None]
+    channels = [c for c in (problem.role_channel(r) for r in FLEXION_ROLES) if c is not None]
     text = comparison_markdown(compare(problem, channels, harmonics, seeds), clip.name, seeds, harmonics, provenance())
     if out is None:
         print(text, end="")

@@ -97,8 +97,9 @@ def fit_embedded_clip(out_dir: Path) -> tuple[list[Path], list[str]]:
         f"fit (auto harmonics): period {report['period']:.4f} s, network {report['network_period']:.4f} s at stiffness "
         f"{report['stiffness']:.3f} 1/s^2, {len(report['channels'])} channels in {1e3 * report['fit_time']:.1f} ms",
     ]
-    for role in ("hip_l", "knee_l", "hip_r", "knee_r"):
-        c = report["channels"][model.role_channel(role)]
+    view = model.view()
+    for role in view["flexion_roles"]:
+        c = report["channels"][view["main_channels"][role]]
         lines.append(
             f"  {c['name']:14s} ({role}) {c['rms_error']:.3f} deg (Fourier {c['fourier_rms_error']:.3f}, "
             f"variability {c['variability']:.3f}, {c['harmonics']} harmonics)"

@@ -31,8 +31,6 @@ SPEED_UP, AMPLITUDE_UP = 1.5, 1.2
 PUSH_SIZE, PUSH_ROLE = 0.5, "hip_l"
 #: Share of a take's frames in which a foot counts as planted: its lowest.
 CONTACT_SHARE = 0.3
-#: Roles of the flexion channels.
-LEG_ROLES = ("hip_l", "hip_r", "knee_l", "knee_r")
 
 
 @dataclass(frozen=True)
@@ -45,9 +43,13 @@ class Channels:
 
     @staticmethod
     def of(model: Model) -> "Channels":
-        flexion = [c for c in (model.role_channel(r) for r in LEG_ROLES) if c is not None]
-        joints = [i for i, u in enumerate(model.units) if u == "deg"]
-        return Channels(flexion, joints, np.asarray(model.unit_factors))
+        """From the core's model view: the main channels of its flexion roles found (in
+        their order), the channels in degrees, and every channel's unit factor."""
+        view = model.view()
+        main = view["main_channels"]
+        flexion = [main[r] for r in view["flexion_roles"] if r in main]
+        joints = [i for i, c in enumerate(view["channels"]) if c["unit"] == "deg"]
+        return Channels(flexion, joints, np.array([c["factor"] for c in view["channels"]]))
 
 
 def fit_errors(fitted: Fitted, model: Model, channels: Channels) -> tuple[float, float]:

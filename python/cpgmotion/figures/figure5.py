@@ -22,12 +22,12 @@ from typing import Optional, Union
 import numpy as np
 from matplotlib.figure import Figure
 
-from .._native import CpgmotionError, Model, Player
+from .._native import FLEXION_ROLES, CpgmotionError, Model, Player
 from ..files import write_files
 from ..fitting import load_model
 
-#: The channels shown, by role (each joint's main channel).
-ROLES = ("hip_l", "hip_r", "knee_l", "knee_r")
+#: The channels shown, by role (each joint's main channel): the core's hips and knees.
+ROLES = FLEXION_ROLES
 #: Cycles played before the change (and measured "before").
 STEADY_CYCLES = 3
 #: Cycles left after the change for the motion to settle before it is measured.

@@ -20,12 +20,12 @@ from typing import Optional
 import numpy as np
 from matplotlib.figure import Figure
 
-from .._native import CpgmotionError, Model, measure_oscillation
+from .._native import FLEXION_ROLES, CpgmotionError, Model, measure_oscillation
 from ..files import atomic_write
 from ..synth import Take
 
-#: The channels shown, by role (each joint's main channel).
-ROLES = ("hip_l", "hip_r", "knee_l", "knee_r")
+#: The channels shown, by role (each joint's main channel): the core's hips and knees.
+ROLES = FLEXION_ROLES
 #: Shortest measured window, in periods of the stretch: it holds two whole cycles
 #: (measure_oscillation's minimum) wherever they start.
 MEASURED_PERIODS = 3.0
