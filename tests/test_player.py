@@ -335,6 +335,11 @@ def test_three_js_reads_the_take(files, tmp_path):
         ),
         (["--duration", "5"], "[[event]]\ntime = 6\nspeed = 1.2\n", "script.toml:1: event at 6 s is after the end"),
         (
+            ["--duration", "5", "--fps", "10"],
+            "[[event]]\ntime = 4.95\nspeed = 1.2\n",
+            "script.toml:1: event at 4.95 s comes after the take's last frame at 4.9000 s (5 s at 10 fps)",
+        ),
+        (
             [],
             '[[event]]\ntime = 1\npush = { controller = "knee", theta = 0.5 }\n',
             "script.toml:3: unknown controller `knee`",

@@ -15,10 +15,6 @@ from ._native import Motion, parse_script, read_bvh, write_take
 from .files import atomic_write, read_text_input
 from .fitting import load_model
 
-#: Tolerance of "at or after" when an event's time is compared with a frame's, s (the core's).
-EVENT_TOLERANCE = 1e-9
-
-
 @dataclass(frozen=True)
 class Event:
     """One event of the script: ``time`` s, ``action`` (speed, tonic, push, blend, noise),
@@ -47,9 +43,8 @@ class Take:
     speed : float or None
         The speed factor applied at t = 0 (before the script), if any.
     applied : tuple of Event
-        The script's events applied (each at the first frame at or after its time).
-    unreached : tuple of Event
-        Events after the last frame (at most at the end of the take): accepted, no effect.
+        The script's events, each applied at the first frame at or after its time (the
+        core refuses a script with an event after the take's last frame).
     """
 
     path: Path
@@ -59,7 +54,6 @@ class Take:
     fps: float
     speed: Optional[float]
     applied: tuple[Event, ...]
-    unreached: tuple[Event, ...]
 
     @property
     def motion(self) -> Motion:
@@ -78,9 +72,6 @@ class Take:
             + (":" if self.applied else "")
         ]
         lines += [f"  {e.time:g} s: {e.description} (line {e.line})" for e in self.applied]
-        lines += [
-            f"  {e.time:g} s: {e.description} (line {e.line}): after the last frame, no effect" for e in self.unreached
-        ]
         return "\n".join(lines)
 
 
@@ -113,10 +104,7 @@ def synth(
     other = None if blend_with is None else load_model(Path(blend_with))
     text = None if script is None else read_script(script)
     script_name = str(script) if script is not None else "script.toml"
-    events = [] if text is None else [Event(*e) for e in parse_script(text, script_name)]
+    events = () if text is None else tuple(Event(*e) for e in parse_script(text, script_name))
     with atomic_write(Path(out)) as fh:
         frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed)
-    last_frame = (frames - 1) / fps
-    applied = tuple(e for e in events if e.time <= last_frame + EVENT_TOLERANCE)
-    unreached = tuple(e for e in events if e.time > last_frame + EVENT_TOLERANCE)
-    return Take(Path(out), frames, joints, duration, fps, speed, applied, unreached)
+    return Take(Path(out), frames, joints, duration, fps, speed, events)
