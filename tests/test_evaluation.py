@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from cpgmotion import CpgmotionError, fit, measure_oscillation, read_bvh
-from cpgmotion._native import synthetic_walk
+from cpgmotion._native import Player, synthetic_walk
 from cpgmotion.baselines import Push, Timeline
 from cpgmotion.evaluation import evaluate, experiments, report
 from cpgmotion.evaluation.clips import CYCLIC, MOCAP, NON_CYCLIC, WALKS
@@ -75,6 +75,37 @@ def test_a_push_on_a_channel_pushes_its_driving_controller(walk):
     drivers = set(np.asarray(model.drivers)[moved])
     assert drivers <= {"knee_l"} and knee in moved  # only what the left knee drives, at once
     assert np.all(pushed[: round(3 * FPS) + 1] == calm[: round(3 * FPS) + 1])
+
+
+def test_the_core_plays_a_timeline_as_a_player_stepped_by_hand_would(walk):
+    # The core's take loop against the player driven frame by frame from Python: the
+    # same bits, each change at the first frame at or after its time.
+    model = walk.played.model
+    hip, knee = model.role_channel("hip_l"), model.role_channel("knee_r")
+    timeline = Timeline(
+        speed=[(1.0, 1.2), (2.0, 0.8)],
+        amplitude=[(1.0, 1.1)],
+        pushes=[Push(1.0, hip, 0.3, -0.2), Push(2.51, knee, 0.0, 0.4)],
+    )
+    out = walk.played.play(timeline, 3.0, FPS)
+    player = Player(model)
+    by_hand = np.empty_like(out)
+    for k in range(out.shape[0]):
+        if k:
+            player.advance(1 / FPS)
+        if k == 60:
+            player.set_speed(0, 1.2)
+            for name, (c1, c2) in zip(model.controller_names, model.tonics):
+                player.set_tonic(0, name, 1.1 * c1, 1.1 * c2)
+            player.push(0, model.drivers[hip], 0.3, -0.2)
+        if k == 120:
+            player.set_speed(0, 0.8)
+        if k == 151:  # 2.51 s: the first frame after it
+            player.push(0, model.drivers[knee], 0.0, 0.4)
+        by_hand[k] = player.outputs()[0]
+    assert np.array_equal(out, by_hand)
+    with pytest.raises(CpgmotionError, match=r"^timeline:\d+: event at 2\.995 s comes after the take's last frame"):
+        walk.played.play(Timeline(speed=[(2.995, 1.2)]), 3.0, FPS)
 
 
 @pytest.mark.skipif(not MOCAP.is_dir(), reason=f"no motion capture at {MOCAP}")

@@ -369,6 +369,20 @@ def synth_take(
     on the model's skeleton with round(duration * fps) frames. Script errors raise
     CpgmotionError 'SCRIPT_PATH:LINE: problem'."""
 
+def take_outputs(
+    model: Model,
+    duration: float = 10.0,
+    fps: float = 60.0,
+    script: str | None = None,
+    script_path: str = "script.toml",
+    blend_with: Model | None = None,
+    seed: int = 0,
+    speed: float | None = None,
+) -> FloatArray:
+    """The outputs of every frame of the take :func:`synth_take` records with the same
+    arguments: shape (round(duration * fps), channels), model units (as
+    ``Player.outputs``)."""
+
 def write_take(
     out: IO[str],
     model: Model,

@@ -1,5 +1,6 @@
 //! The player: `Player` (many characters playing a fitted model, each with its own
-//! controls) and `synth_take` (a controlled take as a `Motion`), and `parse_script`.
+//! controls) and `synth_take` (a controlled take as a `Motion`; `take_outputs`, its
+//! channels' outputs), and `parse_script`.
 //! Every check is the core's; this layer converts Python values and indices.
 
 use crate::fit::Model;
@@ -272,6 +273,45 @@ fn synth_take(
     Ok(Motion::new(inner))
 }
 
+/// The outputs of every frame of the take `synth_take` records with the same arguments,
+/// shape (frames, channels), in model units (those of `Player.outputs`): the core's take
+/// loop, each event at the first frame at or after its time.
+#[pyfunction]
+#[pyo3(
+    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None),
+    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None)"
+)]
+#[allow(clippy::too_many_arguments)]
+fn take_outputs<'py>(
+    py: Python<'py>,
+    model: &Model,
+    duration: f64,
+    fps: f64,
+    script: Option<&str>,
+    script_path: &str,
+    blend_with: Option<PyRef<'_, Model>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    speed: Option<f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let seed = seed_value(seed)?;
+    let script = take_script(py, script, script_path)?;
+    let other = blend_with.as_ref().map(|m| &m.inner);
+    let width = model.inner.channels.len();
+    let (frames, values) = py
+        .detach(|| {
+            let frames = take::check_work(&model.inner, duration, fps)?;
+            let mut p = take_player(&model.inner, other, seed, speed)?;
+            let mut values = Vec::with_capacity(frames * width);
+            take::play_frames(&mut p, &script, duration, fps, |_, p| {
+                values.extend_from_slice(p.outputs(0));
+                Ok(())
+            })?;
+            Ok((frames, values))
+        })
+        .map_err(|e| take_err(script_path, e))?;
+    Ok(Array2::from_shape_vec((frames, width), values).expect("one row per frame").into_pyarray(py))
+}
+
 /// A take's control script: `script` parsed (errors name `script_path` and the line),
 /// or none.
 fn take_script(py: Python<'_>, script: Option<&str>, script_path: &str) -> PyResult<Script> {
@@ -375,6 +415,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Player>()?;
     m.add_function(wrap_pyfunction!(synth_take, m)?)?;
     m.add_function(wrap_pyfunction!(write_take, m)?)?;
+    m.add_function(wrap_pyfunction!(take_outputs, m)?)?;
     m.add_function(wrap_pyfunction!(parse_script, m)?)?;
     Ok(())
 }

@@ -3,10 +3,10 @@
 of shape (frames, channels) at frames ``k / fps``, in model units (rad for the joints'
 rotation-vector components), with the same channels as the clip's analysis.
 
-- ``cpgmotion``: the fitted model played by the core's :class:`~cpgmotion.Player` (speed:
-  ``set_speed``; amplitude: every tonic scaled by the factor, which by the network's
-  homogeneity scales every controller's amplitude; a push: ``push`` on the controller that
-  drives the channel);
+- ``cpgmotion``: the fitted model played by the core's take loop (``take_outputs``) under
+  the timeline written as a control script (speed: a ``speed`` event; amplitude: every
+  tonic scaled by the factor, which by the network's homogeneity scales every
+  controller's amplitude; a push: ``push`` on the controller that drives the channel);
 - ``DMP``: :class:`~cpgmotion.baselines.MultiChannelDMP`;
 - ``Fourier``: :class:`~cpgmotion.baselines.FourierPlayback`;
 - ``naive playback``: :class:`~cpgmotion.baselines.NaivePlayback` of the mean cycle.
@@ -20,8 +20,8 @@ from typing import Callable, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from .._native import CpgmotionError, Model, Motion, Player, fit_motion
-from ..baselines import FourierPlayback, MultiChannelDMP, NaivePlayback, Timeline, frame_times
+from .._native import CpgmotionError, Model, Motion, fit_motion, take_outputs
+from ..baselines import FourierPlayback, MultiChannelDMP, NaivePlayback, Timeline
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -59,38 +59,35 @@ class CpgPlayed:
         self.model = model
         self.controllers = model.drivers
 
-    def player(self) -> Player:
-        return Player(self.model)
-
     def play(self, timeline: Timeline, duration: float, fps: float) -> FloatArray:
-        """Plays ``timeline``; each event acts at the first frame at or after its time."""
-        events: list[tuple[float, Callable[[Player], None]]] = []
+        """Plays ``timeline`` through the core's take loop (``take_outputs``, as a control
+        script, :meth:`script`); each event acts at the first frame at or after its time."""
+        return np.asarray(take_outputs(self.model, duration, fps, self.script(timeline) or None, "timeline"))
+
+    def script(self, timeline: Timeline) -> str:
+        """``timeline`` as a control script (docs/control-script.md), in time order; at
+        the same time the speed first, then the amplitude, then the pushes. An amplitude
+        change sets every controller's tonic to its fitted one times the factor; a push
+        acts on the controller that drives the channel."""
+        events: list[tuple[float, str]] = []
         for change in timeline.speed:
-            events.append((change.time, lambda p, f=change.value: p.set_speed(0, f)))
+            events.append((change.time, f"speed = {_number(change.value)}"))
         for change in timeline.amplitude:
-            tonics = [(c, self._tonic(c)) for c in self.model.controller_names]
-            events.append(
-                (change.time, lambda p, f=change.value, t=tonics: [p.set_tonic(0, c, f * a, f * b) for c, (a, b) in t])
-            )
+            f = change.value
+            for name, (a, b) in zip(self.model.controller_names, self.model.tonics):
+                tonic = f'{{ controller = "{name}", c1 = {_number(f * a)}, c2 = {_number(f * b)} }}'
+                events.append((change.time, f"tonic = {tonic}"))
         for push in timeline.pushes:
             controller = self.controllers[push.channel]
-            events.append((push.time, lambda p, q=push, c=controller: p.push(0, c, q.displacement, q.velocity)))
+            theta, dtheta = _number(push.displacement), _number(push.velocity)
+            events.append((push.time, f'push = {{ controller = "{controller}", theta = {theta}, dtheta = {dtheta} }}'))
         events.sort(key=lambda e: e[0])
-        times = frame_times(duration, fps)
-        player = self.player()
-        out = np.empty((len(times), len(self.model.channel_names)))
-        pending = 0
-        for k, t in enumerate(times):
-            if k:
-                player.advance(1.0 / fps)
-            while pending < len(events) and events[pending][0] <= t + 1e-9:
-                events[pending][1](player)
-                pending += 1
-            out[k] = player.outputs()[0]
-        return out
+        return "".join(f"[[event]]\ntime = {_number(t)}\n{action}\n" for t, action in events)
 
-    def _tonic(self, controller: str) -> tuple[float, float]:
-        return self.model.tonics[self.model.controller_names.index(controller)]
+
+def _number(value: float) -> str:
+    """A number as TOML that reads back to the same double (Python's shortest repr)."""
+    return repr(float(value))
 
 
 def _timed(fit: Callable[[], object]) -> tuple[object, float]:

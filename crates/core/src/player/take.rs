@@ -5,6 +5,8 @@
 //! [`TakeRecorder`] turns poses into frames, one call per frame; [`record_take`] drives a
 //! player through a script with it (the CLI's `synth`), and the browser viewer records
 //! its live playback with the same recorder, so both exports are the same code.
+//! [`play_frames`] is the loop alone, for a front that reads something else of each
+//! frame (the evaluation reads the channels' outputs).
 
 use super::euler::bvh_angles;
 use super::script::Script;
@@ -213,6 +215,35 @@ pub fn play_take(
 ) -> Result<TakeRecorder> {
     let frames = check_work(player.model(), duration, fps)?;
     let mut recorder = TakeRecorder::new(player.model().skeleton.clone(), fps)?;
+    recorder.reserve(frames.min(chunk));
+    let mut since_flush = 0;
+    play_frames(player, script, duration, fps, |f, player| {
+        recorder.record(player, 0)?;
+        since_flush += 1;
+        if since_flush == chunk || f + 1 == frames {
+            flush(&mut recorder)?;
+            since_flush = 0;
+        }
+        Ok(())
+    })?;
+    Ok(recorder)
+}
+
+/// The frames of a take, without recording them: character 0 of `player` played for
+/// `duration` s at `fps` under `script`, calling `frame(f, player)` at each frame f (at
+/// f / fps s) once its events have taken effect (each event at the first frame at or
+/// after its time). Frame 0 is the start. Returns the number of frames,
+/// [`frame_count`]. Fails before playing if the take would exceed [`MAX_DURATION`],
+/// [`FPS_RANGE`] or [`MAX_STEPS`], or if an event comes after the take's end or its
+/// last frame.
+pub fn play_frames(
+    player: &mut Player,
+    script: &Script,
+    duration: f64,
+    fps: f64,
+    mut frame: impl FnMut(usize, &Player) -> Result<()>,
+) -> Result<usize> {
+    let frames = check_work(player.model(), duration, fps)?;
     script.validate_duration(duration)?;
     // An event between the last frame and the end would be accepted and never act.
     let last = (frames - 1) as f64 / fps;
@@ -226,9 +257,7 @@ pub fn play_take(
             ),
         });
     }
-    recorder.reserve(frames.min(chunk));
     let mut next_event = 0;
-    let mut since_flush = 0;
     for f in 0..frames {
         if f > 0 {
             player.advance(1.0 / fps)?;
@@ -238,14 +267,9 @@ pub fn play_take(
             player.apply(0, &e.action).map_err(|err| Error::Parse { line: e.line, message: err.to_string() })?;
             next_event += 1;
         }
-        recorder.record(player, 0)?;
-        since_flush += 1;
-        if since_flush == chunk || f + 1 == frames {
-            flush(&mut recorder)?;
-            since_flush = 0;
-        }
+        frame(f, player)?;
     }
-    Ok(recorder)
+    Ok(frames)
 }
 
 #[cfg(test)]
