@@ -15,6 +15,7 @@ from ._native import Motion, parse_script, read_bvh, write_take
 from .files import atomic_write, read_text_input
 from .fitting import load_model
 
+
 @dataclass(frozen=True)
 class Event:
     """One event of the script: ``time`` s, ``action`` (speed, tonic, push, blend, noise),
