@@ -5,7 +5,7 @@ import { Clip, Model, Player, messageOf } from "./core.js";
 import { ControlPanel, TONIC_GROUPS } from "./controls.js";
 import { isModelFile } from "./files.js";
 import { Fitter } from "./fitter.js";
-import { describeModel, meanCycleAt, roleChannel } from "./modelinfo.js";
+import { describeModel, meanCycleAt } from "./modelinfo.js";
 import { showFit, showInspect } from "./panels.js";
 import { PeriodMeter } from "./period.js";
 import { LivePlot } from "./plot.js";
@@ -15,8 +15,6 @@ import { Figure, poseExtent } from "./skeleton.js";
 export const FRAME_TIME = 1 / 60;
 /** A take restarts after this many frames (10 minutes), so memory stays bounded. */
 const MAX_TAKE_FRAMES = 10 * 60 * 60;
-/** Roles whose flexion channels the period is measured on and the fit panel lists. */
-const FLEXION_ROLES = ["hip_l", "hip_r", "knee_l", "knee_r"];
 const NAME_OF_EMBEDDED_WALK = "embedded walk (synthetic)";
 
 /** A fitted or loaded model with what the page reads from it. */
@@ -26,7 +24,7 @@ class Loaded {
     this.model = model;
     this.json = json;
     this.fitMs = fitMs;
-    this.info = describeModel(model, json);
+    this.info = describeModel(model);
   }
 }
 
@@ -202,14 +200,13 @@ export class Viewer {
     this.pose();
   }
 
-  /** Channels of the hip and knee flexions in the main model, by role. */
+  /**
+   * The main channels of the roles the core lists (the hip and knee flexions) that the
+   * main model has, by role: the period is measured on them and the fit panel shows them.
+   */
   flexion() {
-    const out = {};
-    for (const role of FLEXION_ROLES) {
-      const c = roleChannel(this.main.info, role);
-      if (c >= 0) out[role] = c;
-    }
-    return out;
+    const { flexionRoles, mainChannels } = this.main.info;
+    return Object.fromEntries(flexionRoles.filter((r) => r in mainChannels).map((r) => [r, mainChannels[r]]));
   }
 
   buildFigures() {

@@ -57,6 +57,43 @@ describe("a real clip", { skip: WALK ? false : NO_MOCAP }, () => {
     await hook(session.viewer.page, "setSlider", "speed", 1);
   });
 
+  test("the fit panel and the plot show the channels cpgmotion fit prints for the hips and knees", async () => {
+    const folder = await mkdtemp(join(tmpdir(), "cpgmotion-fit-"));
+    let printed;
+    try {
+      const result = cli("fit", WALK, "-o", join(folder, "walk.json"));
+      assert.equal(result.status, 0, result.stderr);
+      printed = result.stdout;
+    } finally {
+      await rm(folder, { recursive: true, force: true });
+    }
+    // "  hip_l   LeftUpLeg.rx   1.234 deg (Fourier ...": the channel of each role's line.
+    const lines = Object.fromEntries([...printed.matchAll(/^ {2}(\w+)\s+(\S+)\s+[0-9.]+ deg \(Fourier/gm)].map((m) => [m[1], m[2]]));
+    assert.deepEqual(Object.keys(lines), ["hip_l", "hip_r", "knee_l", "knee_r"]);
+    assert.equal(lines.hip_l, "LeftUpLeg.rx");
+    const page = session.viewer.page;
+    const state = await hook(page, "state");
+    assert.deepEqual(Object.keys(state.flexion), Object.keys(lines));
+    const panel = await page.evaluate(() => document.getElementById("fit").textContent);
+    for (const [role, name] of Object.entries(lines)) {
+      assert.equal(state.report.channels[state.flexion[role]].name, name, role);
+      assert.ok(panel.includes(`${role}${name} `), `the fit panel's ${role} line names ${name}: ${panel}`);
+    }
+    // The plot starts on the left knee's channel, and draws the hip's when chosen.
+    assert.equal(state.plotted.label, lines.knee_l);
+    assert.equal(state.plotted.channel, state.flexion.knee_l);
+    await hook(page, "setSlider", "plotChannel", String(state.flexion.hip_l));
+    await hook(page, "step", 3);
+    const hip = await hook(page, "state");
+    assert.equal(hip.plotted.label, lines.hip_l);
+    assert.equal(hip.plotted.unit, "deg");
+    // The last sample drawn is that channel's output, in degrees.
+    assert.equal(hip.plotted.last[0], hip.time);
+    assert.equal(hip.plotted.last[1], hip.pose.outputs[state.flexion.hip_l] * (180 / Math.PI));
+    await hook(page, "setSlider", "plotChannel", String(state.flexion.knee_l));
+    assert.deepEqual(session.viewer.errors, []);
+  });
+
   test("a malformed file shows the core's error; the clip keeps playing", async () => {
     const text = await readFile(WALK, "utf8");
     const lines = text.split("\n");
