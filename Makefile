@@ -104,14 +104,18 @@ test-rust: check-mocap
 
 # Every formatter check and linter (make test runs it first). The shipped Rust code calls
 # no std transcendental function (clippy.toml, the determinism rule); tests may, as
-# independent references.
+# independent references. mypy checks python/ (pyproject.toml); stubtest checks the native
+# module's stubs against the built module, so lint needs it built.
 PY_LINTED := python tests examples
-lint: $(STAMPS)/venv
+lint: $(STAMPS)/native
 	cargo fmt --all --check
 	cargo clippy --release --locked --workspace --all-targets -- -D warnings -A clippy::disallowed_methods
 	cargo clippy --release --locked --workspace --lib --bins -- -D warnings
 	$(BIN)/ruff check $(PY_LINTED)
 	$(BIN)/ruff format --check $(PY_LINTED)
+	$(BIN)/mypy
+	$(BIN)/python -m mypy.stubtest cpgmotion._native --mypy-config-file pyproject.toml \
+		--allowlist python/stubtest-allowlist.txt
 
 # Formats what lint checks.
 fmt: $(STAMPS)/venv

@@ -4,7 +4,7 @@ Units: time in s, stiffness in 1/s^2, damping in 1/s, angles in rad. State colum
 ``STATE_VARIABLES`` = (x1, x2, a1, a2, theta, dtheta).
 """
 
-from typing import IO, Callable, Sequence
+from typing import IO, Any, Callable, Self, Sequence, final
 
 import numpy as np
 import numpy.typing as npt
@@ -30,6 +30,7 @@ CONTROLS: tuple[str, ...]
 class CpgmotionError(ValueError):
     """Every error of the core: a one-line message naming the parameter or input."""
 
+@final
 class NetworkSpec:
     """Parameters of a network: controllers, coupling graph and fixed step.
 
@@ -44,14 +45,14 @@ class NetworkSpec:
     e (same signs; docs/engine.md).
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         controllers: Sequence[dict[str, float | str]],
         couplings: Sequence[
             tuple[str, str, float] | tuple[str, str, float, float] | tuple[str, str, float, float, float]
-        ] = (),
+        ] = ...,
         dt: float = ...,
-    ) -> None: ...
+    ) -> Self: ...
     @staticmethod
     def humanoid(stiffness: float = ..., dt: float = ...) -> NetworkSpec:
         """The paper's seven-controller humanoid, every controller at ``stiffness``,
@@ -78,7 +79,7 @@ class NetworkSpec:
 def simulate(
     spec: NetworkSpec,
     duration: float,
-    schedule: Sequence[tuple[float, str, str, float]] = (),
+    schedule: Sequence[tuple[float, str, str, float]] = ...,
     initial: FloatArray | None = None,
 ) -> dict[str, FloatArray]:
     """Simulates ``duration`` s under ``schedule`` entries (time, controller or '*',
@@ -87,17 +88,18 @@ def simulate(
     round(duration / dt) + 1). ``initial``: (n_controllers, 6) or None for the start
     state."""
 
-def measure_oscillation(signal: FloatArray, dt: float) -> tuple[float, float, float, int] | None:
+def measure_oscillation(s: FloatArray, dt: float) -> tuple[float, float, float, int] | None:
     """(frequency Hz, amplitude, mean, whole cycles) of a 1-D signal (any stride) sampled
     every dt s, or None with fewer than two whole cycles."""
 
 def phase_lag(reference: FloatArray, other: FloatArray, dt: float) -> float | None:
     """Phase of ``other`` behind ``reference``, rad in (-pi, pi], or None."""
 
+@final
 class Network:
     """One character's network, stepped in real time."""
 
-    def __init__(self, spec: NetworkSpec) -> None: ...
+    def __new__(cls, spec: NetworkSpec) -> Self: ...
     @property
     def time(self) -> float: ...
     @property
@@ -115,10 +117,11 @@ class Network:
     def set_control(self, controller: str, control: str, value: float) -> None:
         """``controller='*'`` sets every controller."""
 
+@final
 class NetworkBatch:
     """Many independent characters of one network, stepped together."""
 
-    def __init__(self, spec: NetworkSpec, n_characters: int) -> None: ...
+    def __new__(cls, spec: NetworkSpec, n_characters: int) -> Self: ...
     @property
     def n_characters(self) -> int: ...
     @property
@@ -131,6 +134,7 @@ class NetworkBatch:
         """Shape (n_characters, n_controllers)."""
     def set_control(self, character: int, controller: str, control: str, value: float) -> None: ...
 
+@final
 class Motion:
     """A captured motion: a skeleton and frame-major channel values (file units, degrees)."""
 
@@ -161,12 +165,12 @@ class Motion:
         """(role, joint name) for every role found (pelvis, hip_l, knee_l, ...), decided by
         topology and geometry with names as hints; ``overrides`` is a TOML text with a
         ``[roles]`` table (``knee_l = "LeftLeg"``, ``"" `` clears)."""
-    def inspect(self, overrides: str | None = None, overrides_path: str = "roles.toml") -> dict[str, object]:
+    def inspect(self, overrides: str | None = None, overrides_path: str = "roles.toml") -> dict[str, Any]:
         """Summary: fps, frames, duration (s), joints, roles {role: joint}, t_pose
         (dropped first frame), segment (start, end) s, period s, cycles, periodicity,
         cyclic, reason, travel_joint (the joint that carries the travel), in_place (no
         travel: a take plays in place)."""
-    def analyse(self) -> dict[str, object]:
+    def analyse(self) -> dict[str, Any]:
         """Signals and cycles. Keys: channel_names (list, three per joint ``J.rx ry rz``
         rotation vector in rad relative to the joint's mean rotation, then ``root.height``,
         ``root.sway`` (file units), ``root.forward_speed`` (units/s), ``root.heading_rate``
@@ -195,6 +199,7 @@ def synthetic_walk(
     """The project's own demo clip: a seeded walk of ``cycles`` strides of ``period`` s on a
     CMU-style skeleton (metres, degrees), with relative cycle-to-cycle ``variation``."""
 
+@final
 class Model:
     """A fitted model: skeleton, roles, calibrated network, one conversion per channel,
     the clip's mean cycles and the fit report (file format: docs/model.md)."""
@@ -266,10 +271,11 @@ def fit_motion(
 ) -> Model:
     """Fits by variable projection; a clip that is not cyclic raises CpgmotionError with the reason."""
 
+@final
 class FitProblem:
     """The per-channel objectives of a clip, for other optimisers."""
 
-    def __init__(self, motion: Motion, roles: str | None = None, roles_path: str = "roles.toml") -> None: ...
+    def __new__(cls, motion: Motion, roles: str | None = None, roles_path: str = "roles.toml") -> Self: ...
     @property
     def channel_names(self) -> list[str]: ...
     def role_channel(self, role: str) -> int | None: ...
@@ -292,6 +298,7 @@ class FitProblem:
         fit_time: float | None,
     ) -> Model: ...
 
+@final
 class Player:
     """Many characters playing a fitted model, each with its own controls
     (docs/player.md), stepped together by any frame time (fixed internal step of the model's network).
@@ -302,7 +309,7 @@ class Player:
     (NaN, out of range, an unknown controller or group, a character index out of range)
     raise CpgmotionError with a one-line message."""
 
-    def __init__(self, model: Model, blend_with: Model | None = None, n_characters: int = 1, seed: int = 0) -> None: ...
+    def __new__(cls, model: Model, blend_with: Model | None = None, n_characters: int = 1, seed: int = 0) -> Self: ...
     @property
     def time(self) -> float:
         """Time since the start, s (whole fixed steps)."""

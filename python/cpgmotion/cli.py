@@ -22,7 +22,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from ._native import DEFAULT_DT, CpgmotionError, NetworkSpec
+from ._native import DEFAULT_DT, CpgmotionError, Model, NetworkSpec
 from .engine import simulate
 from .files import (
     Stopped,
@@ -114,7 +114,7 @@ def figure_command(
     from . import figures  # matplotlib loads only for the commands that draw
 
     if number in MODEL_FIGURES:
-        (model,) = inputs
+        (model,) = inputs or []
         refuse_overwrite([out / f"figure{number}{key}.png" for key in "ab"], [model])
         result = getattr(figures, FIGURES[number])(model, out, model.name)
     else:
@@ -278,7 +278,7 @@ def fit_command(
     print(f"wrote {out}" + (f" and {report}" if report is not None else ""))
 
 
-def summarise_fit(model) -> str:
+def summarise_fit(model: Model) -> str:
     """A few lines on a fitted model: period, time, hip and knee errors, the worst channels."""
     r = json.loads(model.report_json())
     lines = [
@@ -362,12 +362,13 @@ def view_command(
     """Serve the browser viewer (web/dist, built by `make web`) and the files named, until Ctrl-C."""
     from .view import serve
 
-    if len(files or []) > 2:
+    files = files or []
+    if len(files) > 2:
         raise OptionError(f"view takes at most two files (a clip or model, and one to blend with), got {len(files)}")
     # The viewer writes no file: SIGTERM and SIGHUP end it as they end any server.
     for signum in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(signum, signal.SIG_DFL)
-    serve(files or [], port, open_browser=not no_open)
+    serve(files, port, open_browser=not no_open)
 
 
 @app.command("demo")

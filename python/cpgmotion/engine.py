@@ -6,7 +6,7 @@ No maths here: the core integrates; this module only names its inputs and output
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple, Sequence
+from typing import NamedTuple, Sequence, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -164,5 +164,7 @@ def simulate(
         For any invalid parameter, schedule entry or initial state; the message names it.
     """
     state = None if initial is None else np.ascontiguousarray(initial, dtype=np.float64)
-    arrays = _native.simulate(spec, duration, [tuple(change) for change in schedule], state)
+    # The core checks each entry's length and types.
+    entries = cast("list[tuple[float, str, str, float]]", [tuple(change) for change in schedule])
+    arrays = _native.simulate(spec, duration, entries, state)
     return Trace(**arrays, controller_names=tuple(spec.controller_names), dt=spec.dt)

@@ -25,6 +25,7 @@ import tempfile
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from types import FrameType
 from typing import IO, Callable, Iterator, Literal, Sequence
 
 from ._native import CpgmotionError
@@ -156,7 +157,7 @@ def _raise_stop(signum: int) -> None:
     raise Stopped(signum)
 
 
-def _on_signal(signum: int, _frame) -> None:
+def _on_signal(signum: int, _frame: FrameType | None) -> None:
     if _uninterruptible:
         _pending.append(signum)
     else:
@@ -214,10 +215,12 @@ def atomic_writes(outputs: Sequence[tuple[Path, Mode]]) -> Iterator[list[IO]]:
             # Signals wait until the temporary file is on the list that the clean-up removes.
             with _signals_deferred():
                 try:
-                    fd, tmp = tempfile.mkstemp(dir=output.path.parent, prefix=f".{output.path.name}.", suffix=".tmp")
+                    fd, temporary = tempfile.mkstemp(
+                        dir=output.path.parent, prefix=f".{output.path.name}.", suffix=".tmp"
+                    )
                 except OSError as exc:
                     raise FileError(f"{output.named}: cannot be written: {exc.strerror or exc}") from None
-                opened.append((output, os.fdopen(fd, mode, encoding=encoding), tmp))
+                opened.append((output, os.fdopen(fd, mode, encoding=encoding), temporary))
         try:
             yield [fh for _, fh, _ in opened]
             for _, fh, _ in opened:

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Callable, Optional
 
 from ._native import CpgmotionError, FitProblem, Model, Motion, fit_motion, read_asf_amc, read_bvh
-from .files import atomic_write, atomic_writes, number_text, read_text_input
+from .files import Mode, atomic_write, atomic_writes, number_text, read_text_input
 
 #: Optimisers of ``fit``: the core's variable projection, and the paper's comparison.
 METHODS = ("vp", "ga", "simplex", "anneal")
@@ -74,7 +74,9 @@ def load_model(path: Path) -> Model:
 def save_model(model: Model, path: Path, report: Optional[Path] = None) -> None:
     """Writes ``model`` to ``path`` atomically (a temporary file renamed into place) and,
     with ``report``, its fit report too: both or neither (``cpgmotion.files``)."""
-    outputs = [(Path(path), "w")] + ([] if report is None else [(Path(report), "w")])
+    outputs: list[tuple[Path, Mode]] = [(Path(path), "w")]
+    if report is not None:
+        outputs.append((Path(report), "w"))
     with atomic_writes(outputs) as files:
         files[0].write(model.to_json())
         if report is not None:

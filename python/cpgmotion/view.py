@@ -294,6 +294,7 @@ class ViewerServer:
         """Stops ``serve_forever`` (called in another thread) and waits for it to return."""
         while not self.stopped.is_set():  # set too when it ended, or failed before serving
             if self.started.wait(0.05):
+                assert self.loop is not None and self.stop is not None  # main() sets both before started
                 self.loop.call_soon_threadsafe(self.stop.set)
                 self.stopped.wait()
 
@@ -330,7 +331,9 @@ class ViewerServer:
             self.make_room()
         # The kernel's own buffer for a client that does not read stays small too.
         writer.get_extra_info("socket").setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, SEND_BUFFER)
-        self.connections[writer] = asyncio.current_task()
+        task = asyncio.current_task()
+        assert task is not None  # a coroutine always runs in a task
+        self.connections[writer] = task
         self.waiting[writer] = None
         try:
             await self.exchange(reader, writer)

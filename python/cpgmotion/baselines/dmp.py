@@ -212,7 +212,7 @@ class MultiChannelDMP:
         self.amplitude = np.array([d.amplitude for d in channels])  # (C,)
         self.width = first.width
         self.period = first.period
-        self._spectrum: tuple[FloatArray, FloatArray] | None = None
+        self._spectrum: tuple[FloatArray, npt.NDArray[np.complex128]] | None = None
 
     @classmethod
     def fit(
@@ -249,7 +249,7 @@ class MultiChannelDMP:
         """f at r = 1 for ``phases`` (M,) rad: shape (M, channels)."""
         return _forcing(np.atleast_1d(np.asarray(phases, dtype=float)), self.weights, self.width)
 
-    def _limit_cycle_spectrum(self) -> tuple[FloatArray, FloatArray]:
+    def _limit_cycle_spectrum(self) -> tuple[FloatArray, npt.NDArray[np.complex128]]:
         """Harmonics k = 0..K (K + 1,) and amplitudes (K + 1, C) of the periodic solution
         y(phi) = Re sum_k c_k Y_k exp(i k phi), the factors c_k (1 for k = 0 and the
         Nyquist term, else 2) folded in."""

@@ -64,7 +64,7 @@ class CpgPlayed:
 
     def play(self, timeline: Timeline, duration: float, fps: float) -> FloatArray:
         """Plays ``timeline``; each event acts at the first frame at or after its time."""
-        events: list[tuple[float, Callable[[Player], None]]] = []
+        events: list[tuple[float, Callable[..., object]]] = []
         for change in timeline.speed:
             events.append((change.time, lambda p, f=change.value: p.set_speed(0, f)))
         for change in timeline.amplitude:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
@@ -328,7 +328,7 @@ def update_readme(evaluation: Evaluation, readme: Path, report_link: str) -> Non
 def write(
     evaluation: Evaluation,
     out: Path,
-    criterion: list[CriterionResult] = (),
+    criterion: Sequence[CriterionResult] = (),
     web: dict | None = None,
     engine: dict | None = None,
 ) -> None:

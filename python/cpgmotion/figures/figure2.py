@@ -118,7 +118,7 @@ def stiffness_panel() -> Panel:
     spec = NetworkSpec.single(MEASURED)
     (controller,) = spec.controllers()
     schedule = [
-        Change(time, MEASURED, parameter, factor * controller[parameter])
+        Change(time, MEASURED, parameter, factor * float(controller[parameter]))
         for time, factor in ((10.0, 2.0), (20.0, 4.0))
         for parameter in ("stiffness", "damping")
     ]

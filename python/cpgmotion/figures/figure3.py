@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from .._native import CpgmotionError, Model
@@ -79,8 +80,9 @@ def _rms(model: Model, channel: int) -> float:
     return float(np.sqrt(np.mean(error**2)) * model.unit_factors[channel])
 
 
-def _plot_joint(ax, role: str, paper: Model, auto: Model) -> Joint:
+def _plot_joint(ax: Axes, role: str, paper: Model, auto: Model) -> Joint:
     c = auto.role_channel(role)
+    assert c is not None  # figure3 refuses a clip without the role first
     k = float(auto.unit_factors[c])
     period = auto.period
     p = auto.mean_cycles.shape[0]

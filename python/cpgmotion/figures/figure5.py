@@ -127,8 +127,9 @@ class Figure5:
 
 def mode_note(model: Model) -> Optional[str]:
     """A warning when a hip or knee channel of ``model`` has more than two modes."""
-    modes = {role: model.harmonics[model.role_channel(role)] for role in ROLES}
-    if max(modes.values()) <= 2:
+    channels = {role: model.role_channel(role) for role in ROLES}
+    modes = {role: model.harmonics[c] for role, c in channels.items() if c is not None}
+    if not modes or max(modes.values()) <= 2:
         return None
     listed = ", ".join(f"{role} {n}" for role, n in modes.items())
     return (
@@ -146,10 +147,11 @@ def _window(time: np.ndarray, values: np.ndarray, start: float, end: float) -> t
 def play_panel(model: Model, key: str, group: str, tonic: tuple[float, float]) -> Panel:
     """Plays ``model`` for ``CYCLES`` cycles at ``FPS``, changing the tonic of ``group``
     to ``tonic`` after ``STEADY_CYCLES`` cycles, and measures the channels of ``ROLES``."""
-    channels = [model.role_channel(role) for role in ROLES]
-    missing = [role for role, c in zip(ROLES, channels) if c is None]
+    found = [model.role_channel(role) for role in ROLES]
+    missing = [role for role, c in zip(ROLES, found) if c is None]
     if missing:
         raise CpgmotionError(f"figure 5 needs a model with {', '.join(missing)} (the skeleton has no such joint)")
+    channels = [c for c in found if c is not None]
     period = model.period
     frames = round(CYCLES * period * FPS) + 1
     change = round(STEADY_CYCLES * period * FPS)

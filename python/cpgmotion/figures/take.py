@@ -124,15 +124,16 @@ def _measure(
 ) -> Stretch:
     def measured(window: tuple[float, float]) -> Optional[Stretch]:
         inside = (time >= window[0] - 1e-9) & (time <= window[1] + 1e-9)
-        channels = [measure_oscillation(np.ascontiguousarray(degrees[inside, k]), dt) for k in range(len(ROLES))]
-        if any(m is None for m in channels):
+        found = [measure_oscillation(np.ascontiguousarray(degrees[inside, k]), dt) for k in range(len(ROLES))]
+        channels = [m for m in found if m is not None]
+        if len(channels) < len(found):
             return None
         return Stretch(
             start, end, cause, window, 1.0 / channels[0][0], tuple(m[1] for m in channels), float(speed[inside].mean())
         )
 
     whole = measured((start, end))
-    if whole is None:
+    if whole is None or whole.period is None:  # (measured() gives each stretch it returns a period)
         return Stretch(start, end, cause, None, None, (), None)
     length = max(0.5 * (end - start), MEASURED_PERIODS * whole.period)
     # The settled end when it holds two whole cycles, else the whole stretch.

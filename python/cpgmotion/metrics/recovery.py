@@ -67,7 +67,7 @@ class Recovery:
     shift : float or None
         ``"aligned"`` only: delta, s, wrapped to (-period / 2, period / 2]; at the end
         the pushed run plays the unpushed one ``shift`` s ahead (its lasting phase shift).
-    deviation : array or None
+    deviation : array
         The worst channel's deviation at each frame from the push on, in multiples of its
         amplitude (what ``cycles`` and ``peak`` are read from), shape (frames after the push,).
     """
@@ -75,8 +75,8 @@ class Recovery:
     cycles: float
     seconds: float
     peak: float
-    shift: float | None = None
-    deviation: FloatArray | None = field(default=None, compare=False, repr=False)
+    shift: float | None
+    deviation: FloatArray = field(compare=False, repr=False)
 
 
 def _runs(pushed: npt.ArrayLike, unpushed: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
