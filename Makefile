@@ -33,6 +33,8 @@ WEB_PKG := web/pkg/cpgmotion_wasm.js
 
 setup: $(STAMPS)/native
 
+# requirements.lock pins the extras too (cpgmotion[plots] and [eval]: matplotlib, scipy), so
+# make demo, the evaluation and the tests have them.
 $(STAMPS)/venv: requirements.lock
 	@mkdir -p $(STAMPS)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)

@@ -1,11 +1,12 @@
 """The ``cpgmotion`` command line.
 
-Every error of the core (``CpgmotionError``), bad option value and file error prints one
-line ``error: <message>`` to stderr and exits with code 2; typer's own usage errors keep
-their message and also exit with 2. Every output of a command is checked before the work
-starts and written by the rules of :mod:`cpgmotion.files` (atomic, all or none). SIGTERM
-and SIGHUP stop a command as Ctrl-C does: temporary files are removed, one line is
-printed and the exit code is 128 + the signal's number.
+Every error of the core (``CpgmotionError``), bad option value, file error and missing
+optional package (:mod:`cpgmotion.extras`) prints one line ``error: <message>`` to stderr
+and exits with code 2; typer's own usage errors keep their message and also exit with 2.
+Every output of a command is checked before the work starts and written by the rules of
+:mod:`cpgmotion.files` (atomic, all or none). SIGTERM and SIGHUP stop a command as Ctrl-C
+does: temporary files are removed, one line is printed and the exit code is 128 + the
+signal's number.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from rich.table import Table
 
 from ._native import DEFAULT_DT, CpgmotionError, Model, NetworkSpec
 from .engine import simulate
+from .extras import MissingExtra, needs
 from .files import (
     Stopped,
     atomic_write,
@@ -165,10 +167,11 @@ def evaluate_command(
     playback) on the shared clips, and answer the paper's open question on every clip;
     writes OUT and its figures (a few minutes; run with OPENBLAS_NUM_THREADS=1 for stable
     baseline fit times)."""
-    from .evaluation import evaluate
-    from .evaluation.clips import MOCAP
-    from .evaluation.measured import criterion_results, read_json
-    from .evaluation.report import update_readme, write
+    with needs("eval", "the evaluation"):
+        from .evaluation import evaluate
+        from .evaluation.clips import MOCAP
+        from .evaluation.measured import criterion_results, read_json
+        from .evaluation.report import update_readme, write
 
     check_outputs([out, readme])
     evaluation = evaluate(mocap or MOCAP, log=lambda line: print(line, file=sys.stderr))
@@ -391,7 +394,7 @@ def main() -> None:
     stop_on_signals()
     try:
         app()
-    except (CpgmotionError, OptionError, OSError) as exc:
+    except (CpgmotionError, OptionError, OSError, MissingExtra) as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     except Stopped as exc:

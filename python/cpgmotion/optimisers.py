@@ -17,9 +17,12 @@ from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
 
 import numpy as np
-from scipy.optimize import differential_evolution, dual_annealing, minimize
 
 from ._native import FitProblem, Model
+from .extras import needs
+
+with needs("eval", "the optimisers ga, simplex and anneal"):
+    from scipy.optimize import differential_evolution, dual_annealing, minimize
 
 #: The stochastic optimisers, in the paper's order.
 STOCHASTIC = ("ga", "simplex", "anneal")

@@ -22,11 +22,14 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
-from scipy.interpolate import CubicSpline
 
 from .._native import CpgmotionError
+from ..extras import needs
 from .controls import Timeline, frame_times, integral, value_at
 from .cycle import as_cycle, as_period, as_positive
+
+with needs("eval", "the baselines"):
+    from scipy.interpolate import CubicSpline
 
 FloatArray = npt.NDArray[np.float64]
 

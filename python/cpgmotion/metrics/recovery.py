@@ -36,10 +36,13 @@ from typing import Sequence
 
 import numpy as np
 import numpy.typing as npt
-from scipy.interpolate import CubicSpline
-from scipy.optimize import minimize_scalar
 
 from .._native import CpgmotionError
+from ..extras import needs
+
+with needs("eval", "the push-recovery metric"):
+    from scipy.interpolate import CubicSpline
+    from scipy.optimize import minimize_scalar
 
 FloatArray = npt.NDArray[np.float64]
 
