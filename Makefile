@@ -109,7 +109,9 @@ test-rust: check-mocap
 # independent references. mypy checks python/ (pyproject.toml); stubtest checks the native
 # module's stubs against the built module, so lint needs it built.
 PY_LINTED := python tests examples
-lint: $(STAMPS)/native
+# The browser front's JavaScript, by prettier (web/.prettierrc.json); prettier expands the globs.
+WEB_FORMATTED := "src/**/*.{js,mjs}" "tests/**/*.{js,mjs}" "bench/**/*.{js,mjs}"
+lint: $(STAMPS)/native $(STAMPS)/web
 	cargo fmt --all --check
 	cargo clippy --release --locked --workspace --all-targets -- -D warnings -A clippy::disallowed_methods
 	cargo clippy --release --locked --workspace --lib --bins -- -D warnings
@@ -118,11 +120,13 @@ lint: $(STAMPS)/native
 	$(BIN)/mypy
 	$(BIN)/python -m mypy.stubtest cpgmotion._native --mypy-config-file pyproject.toml \
 		--allowlist python/stubtest-allowlist.txt
+	cd web && node_modules/.bin/prettier --check --log-level warn $(WEB_FORMATTED)
 
 # Formats what lint checks.
-fmt: $(STAMPS)/venv
+fmt: $(STAMPS)/venv $(STAMPS)/web
 	cargo fmt --all
 	$(BIN)/ruff format $(PY_LINTED)
+	cd web && node_modules/.bin/prettier --write --log-level warn $(WEB_FORMATTED)
 
 # Each fuzz target of the core's readers for a few seconds (libFuzzer on nightly), from
 # its seed files (zero frames, zero channels) and the corpus it keeps (git-ignored).
