@@ -14,7 +14,9 @@ try {
   await stat(join(web, "pkg", "cpgmotion_wasm.js"));
   await stat(wasm);
 } catch {
-  console.error(`error: the wasm core is not built (${join(web, "pkg")} has no cpgmotion_wasm.js or .wasm): run \`make web/pkg\``);
+  console.error(
+    `error: the wasm core is not built (${join(web, "pkg")} has no cpgmotion_wasm.js or .wasm): run \`make web/pkg\``,
+  );
   process.exit(2);
 }
 

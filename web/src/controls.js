@@ -46,7 +46,9 @@ export class ControlPanel {
 
   /** Every control's value: speed, tonic {group: [c1, c2]}, noise (0..1 or "calibrated"), blend, blendTime, ... */
   values() {
-    const tonic = Object.fromEntries(Object.keys(TONIC_GROUPS).map((g) => [g, [this.read(`${g}.c1`), this.read(`${g}.c2`)]]));
+    const tonic = Object.fromEntries(
+      Object.keys(TONIC_GROUPS).map((g) => [g, [this.read(`${g}.c1`), this.read(`${g}.c2`)]]),
+    );
     return {
       speed: this.read("speed"),
       tonic,
@@ -122,7 +124,8 @@ export class ControlPanel {
       const output = element.parentElement.querySelector("output");
       if (!output) continue;
       const v = Number(element.value);
-      output.textContent = name === "speed" ? `${v.toFixed(2)}x` : name === "blendTime" ? `${v.toFixed(1)} s` : v.toFixed(2);
+      output.textContent =
+        name === "speed" ? `${v.toFixed(2)}x` : name === "blendTime" ? `${v.toFixed(1)} s` : v.toFixed(2);
     }
   }
 }

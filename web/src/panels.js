@@ -28,7 +28,10 @@ export function showInspect(list, name, inspect) {
   );
   rows(list, [
     ["clip", name, "clip-name"],
-    ["frames", `${inspect.frames} at ${+inspect.fps.toFixed(3)} fps (${inspect.duration.toFixed(2)} s), ${inspect.joints.length} joints${inspect.t_pose ? ", T-pose dropped" : ""}`],
+    [
+      "frames",
+      `${inspect.frames} at ${+inspect.fps.toFixed(3)} fps (${inspect.duration.toFixed(2)} s), ${inspect.joints.length} joints${inspect.t_pose ? ", T-pose dropped" : ""}`,
+    ],
     ["segment", `${start.toFixed(2)} to ${end.toFixed(2)} s`],
     ["period", `${inspect.period.toFixed(4)} s`, "inspect-period"],
     ["cycles", `${inspect.cycles}, periodicity ${inspect.periodicity.toFixed(2)}`],
@@ -50,13 +53,22 @@ export function showFit(list, info, fitMs, flexion) {
   const entries = [
     ["period", `${r.period.toFixed(4)} s`, "model-period"],
     ["network", `${r.network_period.toFixed(4)} s at stiffness ${r.stiffness.toFixed(3)} 1/s²`],
-    ["fit", `${r.method}, harmonics ${r.harmonics}${fitMs === null ? " (loaded)" : `, ${fitMs.toFixed(0)} ms in the page`}`],
-    ["rms error", `median ${median.toFixed(3)}°, worst ${worst ? `${worst.rms_error.toFixed(3)}° (${worst.name})` : "-"}`],
+    [
+      "fit",
+      `${r.method}, harmonics ${r.harmonics}${fitMs === null ? " (loaded)" : `, ${fitMs.toFixed(0)} ms in the page`}`,
+    ],
+    [
+      "rms error",
+      `median ${median.toFixed(3)}°, worst ${worst ? `${worst.rms_error.toFixed(3)}° (${worst.name})` : "-"}`,
+    ],
   ];
   for (const [role, index] of Object.entries(flexion)) {
     const c = r.channels[index];
     if (c) {
-      entries.push([role, `${c.name} ${c.rms_error.toFixed(3)}° (Fourier ${c.fourier_rms_error.toFixed(3)}°, variability ${c.variability.toFixed(3)}°)`]);
+      entries.push([
+        role,
+        `${c.name} ${c.rms_error.toFixed(3)}° (Fourier ${c.fourier_rms_error.toFixed(3)}°, variability ${c.variability.toFixed(3)}°)`,
+      ]);
     }
   }
   rows(list, entries);

@@ -64,7 +64,10 @@ export class LivePlot {
       ctx.fillText(v.toFixed(1), 4, y(v) + 4);
     }
     ctx.fillText(`${this.label} (${this.unit}), last ${this.seconds} s`, left, ch - 6);
-    for (const [index, name] of [[2, "captured"], [1, "generated"]]) {
+    for (const [index, name] of [
+      [2, "captured"],
+      [1, "generated"],
+    ]) {
       ctx.strokeStyle = COLORS[name];
       ctx.lineWidth = WIDTHS[name];
       ctx.beginPath();
@@ -80,7 +83,10 @@ export class LivePlot {
       }
       ctx.stroke();
     }
-    const legend = [["generated", "generated output"], ["captured", "captured mean cycle"]];
+    const legend = [
+      ["generated", "generated output"],
+      ["captured", "captured mean cycle"],
+    ];
     legend.forEach(([name, text], i) => {
       const width = ctx.measureText(text).width;
       ctx.fillStyle = COLORS[name];

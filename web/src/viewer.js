@@ -151,14 +151,25 @@ export class Viewer {
     this.main = model;
     this.start(player);
     const tonic = Object.fromEntries(
-      Object.entries(TONIC_GROUPS).map(([g, c]) => [g, model.info.controllers.find((x) => x.name === c)?.tonic ?? [1, 1]]),
+      Object.entries(TONIC_GROUPS).map(([g, c]) => [
+        g,
+        model.info.controllers.find((x) => x.name === c)?.tonic ?? [1, 1],
+      ]),
     );
     this.fitted = tonic; // the model's own tonic per group: the sliders' start
     this.panel.reset({ tonic });
-    this.panel.setOptions("pushController", model.info.controllers.map(({ name }) => [name, name]), "hip_l");
+    this.panel.setOptions(
+      "pushController",
+      model.info.controllers.map(({ name }) => [name, name]),
+      "hip_l",
+    );
     const flexion = this.flexion();
     const plotted = flexion.knee_l ?? 0;
-    this.panel.setOptions("plotChannel", model.info.channels.map((c, i) => [String(i), c]), String(plotted));
+    this.panel.setOptions(
+      "plotChannel",
+      model.info.channels.map((c, i) => [String(i), c]),
+      String(plotted),
+    );
     this.plotChannel(plotted);
     showInspect(this.dom.inspect, capture.name, capture.inspect);
     showFit(this.dom.fit, model.info, model.fitMs, flexion);
@@ -216,12 +227,19 @@ export class Viewer {
     const model = this.main.model;
     const extent = poseExtent(this.player.worldPositions(0));
     const thickness = extent.height * 0.012;
-    const generated = new Figure(model.jointNames(), model.parents(), model.offsets(),
-      { color: 0xe07020, thickness, travelJoint: model.travelJoint });
+    const generated = new Figure(model.jointNames(), model.parents(), model.offsets(), {
+      color: 0xe07020,
+      thickness,
+      travelJoint: model.travelJoint,
+    });
     const clip = this.capture?.clip;
     const captured = clip
-      ? new Figure(clip.jointNames(), clip.parents(), clip.offsets(),
-        { color: 0x3a6ea5, opacity: 0.85, thickness, travelJoint: clip.travelJoint })
+      ? new Figure(clip.jointNames(), clip.parents(), clip.offsets(), {
+          color: 0x3a6ea5,
+          opacity: 0.85,
+          thickness,
+          travelJoint: clip.travelJoint,
+        })
       : null;
     this.figures = { generated, captured };
     this.stage?.show(captured ? [generated, captured] : [generated], extent);
@@ -229,7 +247,9 @@ export class Viewer {
 
   showPartner() {
     this.panel.enableBlend(Boolean(this.partner));
-    this.dom.blendName.textContent = this.partner ? `blending with ${this.partner.name}` : "no second clip or model loaded";
+    this.dom.blendName.textContent = this.partner
+      ? `blending with ${this.partner.name}`
+      : "no second clip or model loaded";
   }
 
   // ---- controls ----------------------------------------------------------------------

@@ -29,11 +29,20 @@ describe("a real clip", { skip: WALK ? false : NO_MOCAP }, () => {
     assert.equal(state.inspect.cycles, inspected.cycles);
     const shownInspect = Number.parseFloat(state.shown.inspectPeriod);
     const shownModel = Number.parseFloat(state.shown.modelPeriod);
-    for (const [what, period] of [["inspect", shownInspect], ["model", shownModel], ["state", state.modelPeriod]]) {
+    for (const [what, period] of [
+      ["inspect", shownInspect],
+      ["model", shownModel],
+      ["state", state.modelPeriod],
+    ]) {
       const off = Math.abs(period / inspected.period - 1);
-      assert.ok(off < 0.005, `${what} period ${period} against cpgmotion inspect ${inspected.period} (${(100 * off).toFixed(3)}%)`);
+      assert.ok(
+        off < 0.005,
+        `${what} period ${period} against cpgmotion inspect ${inspected.period} (${(100 * off).toFixed(3)}%)`,
+      );
     }
-    t.diagnostic(`inspect ${inspected.period} s, page shows ${state.shown.inspectPeriod} and ${state.shown.modelPeriod}`);
+    t.diagnostic(
+      `inspect ${inspected.period} s, page shows ${state.shown.inspectPeriod} and ${state.shown.modelPeriod}`,
+    );
     // The fit report's errors are shown: hip and knee flexions within a few degrees.
     const flexion = Object.values(state.flexion).map((c) => state.report.channels[c].rms_error);
     assert.equal(flexion.length, 4);
@@ -52,8 +61,13 @@ describe("a real clip", { skip: WALK ? false : NO_MOCAP }, () => {
     assert.equal(fast.controls.speed, 1.5);
     assert.ok(Math.abs(normal.measuredPeriod / normal.modelPeriod - 1) < 0.02, `at speed 1: ${normal.measuredPeriod}`);
     const ratio = normal.measuredPeriod / fast.measuredPeriod;
-    assert.ok(Math.abs(ratio / 1.5 - 1) < 0.02, `periods ${normal.measuredPeriod} and ${fast.measuredPeriod}: ratio ${ratio}`);
-    t.diagnostic(`measured ${normal.measuredPeriod.toFixed(5)} s at 1x, ${fast.measuredPeriod.toFixed(5)} s at 1.5x: ratio ${ratio.toFixed(5)}`);
+    assert.ok(
+      Math.abs(ratio / 1.5 - 1) < 0.02,
+      `periods ${normal.measuredPeriod} and ${fast.measuredPeriod}: ratio ${ratio}`,
+    );
+    t.diagnostic(
+      `measured ${normal.measuredPeriod.toFixed(5)} s at 1x, ${fast.measuredPeriod.toFixed(5)} s at 1.5x: ratio ${ratio.toFixed(5)}`,
+    );
     await hook(session.viewer.page, "setSlider", "speed", 1);
   });
 
@@ -121,7 +135,10 @@ describe("a real clip", { skip: WALK ? false : NO_MOCAP }, () => {
       await hook(opened.page, "setSlider", "blend", 1);
       await hook(opened.page, "step", 60);
       const state = await hook(opened.page, "state");
-      assert.deepEqual(state.calls.filter(([m]) => m === "setBlend"), [["setBlend", 0, 1, 2]]);
+      assert.deepEqual(
+        state.calls.filter(([m]) => m === "setBlend"),
+        [["setBlend", 0, 1, 2]],
+      );
       assert.deepEqual(opened.errors, []);
     } finally {
       await second.browser?.close();

@@ -139,7 +139,11 @@ export function bitsOf(x) {
 
 /** Runs a Python script with the repository's venv, `input` as JSON on stdin; its stdout parsed as JSON. */
 export function python(script, input) {
-  const result = spawnSync(PYTHON, ["-c", script], { input: JSON.stringify(input), encoding: "utf8", maxBuffer: 1 << 28 });
+  const result = spawnSync(PYTHON, ["-c", script], {
+    input: JSON.stringify(input),
+    encoding: "utf8",
+    maxBuffer: 1 << 28,
+  });
   if (result.status !== 0) throw new Error(`python failed (${result.status}): ${result.stderr}`);
   return JSON.parse(result.stdout);
 }

@@ -70,15 +70,25 @@ test("the characters are drawn: hiding one changes at least its limbs' pixels, o
     // 1.3 times that: the box around the joints' centres, grown by that and a pixel of
     // antialiasing, holds every pixel of the figure.
     const margin = 0.02 * height + 1;
-    const grown = { left: box.left - margin, top: box.top - margin, right: box.right + margin, bottom: box.bottom + margin };
+    const grown = {
+      left: box.left - margin,
+      top: box.top - margin,
+      right: box.right + margin,
+      bottom: box.bottom + margin,
+    };
     const { inside, outside } = await changedPixels(page, shown, hidden, grown);
     // At least one chain of limbs runs from the head to the feet: the figure's height
     // times a limb's width.
     const least = height * (0.024 * height);
     const size = `${Math.round(box.right - box.left)} x ${Math.round(height)} px`;
-    t.diagnostic(`${role}: ${inside} pixels changed in its ${size} box (at least ${Math.round(least)}), ${outside} outside`);
+    t.diagnostic(
+      `${role}: ${inside} pixels changed in its ${size} box (at least ${Math.round(least)}), ${outside} outside`,
+    );
     assert.ok(height > 100, `${role}: the figure is ${height.toFixed(1)} px tall on the canvas`);
-    assert.ok(inside >= least, `${role}: hiding it changed ${inside} pixels in its box, fewer than ${Math.round(least)}`);
+    assert.ok(
+      inside >= least,
+      `${role}: hiding it changed ${inside} pixels in its box, fewer than ${Math.round(least)}`,
+    );
     assert.equal(outside, 0, `${role}: hiding it changed ${outside} pixels outside its box`);
   }
   assert.deepEqual(session.viewer.errors, []);
@@ -89,7 +99,8 @@ test("the figure drawn is the core's pose: three.js joint positions equal worldP
     await hook(session.viewer.page, "setSlider", "inPlace", inPlace);
     await hook(session.viewer.page, "step", 37);
     const { pose } = await hook(session.viewer.page, "state");
-    const height = Math.max(...pose.world.filter((_, i) => i % 3 === 1)) - Math.min(...pose.world.filter((_, i) => i % 3 === 1));
+    const height =
+      Math.max(...pose.world.filter((_, i) => i % 3 === 1)) - Math.min(...pose.world.filter((_, i) => i % 3 === 1));
     const worst = Math.max(...pose.world.map((w, i) => Math.abs(w - pose.drawn[i])));
     assert.ok(worst < 1e-9 * height, `in place ${inPlace}: drawn joints off by ${worst} (height ${height})`);
   }
@@ -130,7 +141,9 @@ test("live mode (no ?test) plays on animation frames: the measured period appear
   try {
     await page.goto(session.server.url);
     // The window needs a few cycles of the 1.1 s walk before the core finds a period.
-    await page.waitForFunction(() => /^\d/.test(document.getElementById("measured-period").textContent), null, { timeout: 30_000 });
+    await page.waitForFunction(() => /^\d/.test(document.getElementById("measured-period").textContent), null, {
+      timeout: 30_000,
+    });
     const [measured, model] = await page.evaluate(() =>
       ["measured-period", "model-period"].map((id) => Number.parseFloat(document.getElementById(id).textContent)),
     );

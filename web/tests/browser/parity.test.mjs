@@ -97,32 +97,39 @@ const WALK = mocapClip("walk/cmu_02_01_walk.bvh");
 // Same joint names as the walk (a blend needs the same skeleton).
 const STRIDE = mocapClip("march/cmu_08_07_walk_exaggerated_stride.bvh");
 
-test("a real clip's fit in the page is the native fit, and its blend plays the same bits", { skip: WALK && STRIDE ? false : NO_MOCAP }, async () => {
-  const { page } = session.viewer;
-  const loaded = await hook(page, "loadText", basename(WALK), await readFile(WALK, "utf8"));
-  assert.equal(loaded.error, "");
-  const native = JSON.parse(python(FIT, WALK));
-  const page_ = JSON.parse(await hook(page, "modelJson", "main"));
-  // Everything but the clocks (null in the browser) and the file name is the same, to the bit.
-  for (const m of [native, page_]) {
-    m.source.file = "";
-    for (const key of ["setup_time", "fit_time"]) m.report[key] = null;
-    for (const c of m.report.channels) c.fit_time = null;
-  }
-  assert.deepEqual(page_, native);
-  const blended = await hook(page, "loadText", basename(STRIDE), await readFile(STRIDE, "utf8"), "blend");
-  assert.equal(blended.error, "");
-  assert.equal(blended.blendName, basename(STRIDE));
-  await hook(page, "step", 30);
-  await hook(page, "setSlider", "blendTime", 1.5);
-  await hook(page, "setSlider", "blend", 0.75);
-  await hook(page, "step", 150);
-  await hook(page, "setSlider", "knees.c1", 1.15);
-  await hook(page, "step", 60);
-  const state = await comparePoses(page);
-  assert.ok(state.calls.some(([m, , w]) => m === "setBlend" && w === 0.75), "no blend in the log");
-  assert.deepEqual(session.viewer.errors, []);
-});
+test(
+  "a real clip's fit in the page is the native fit, and its blend plays the same bits",
+  { skip: WALK && STRIDE ? false : NO_MOCAP },
+  async () => {
+    const { page } = session.viewer;
+    const loaded = await hook(page, "loadText", basename(WALK), await readFile(WALK, "utf8"));
+    assert.equal(loaded.error, "");
+    const native = JSON.parse(python(FIT, WALK));
+    const page_ = JSON.parse(await hook(page, "modelJson", "main"));
+    // Everything but the clocks (null in the browser) and the file name is the same, to the bit.
+    for (const m of [native, page_]) {
+      m.source.file = "";
+      for (const key of ["setup_time", "fit_time"]) m.report[key] = null;
+      for (const c of m.report.channels) c.fit_time = null;
+    }
+    assert.deepEqual(page_, native);
+    const blended = await hook(page, "loadText", basename(STRIDE), await readFile(STRIDE, "utf8"), "blend");
+    assert.equal(blended.error, "");
+    assert.equal(blended.blendName, basename(STRIDE));
+    await hook(page, "step", 30);
+    await hook(page, "setSlider", "blendTime", 1.5);
+    await hook(page, "setSlider", "blend", 0.75);
+    await hook(page, "step", 150);
+    await hook(page, "setSlider", "knees.c1", 1.15);
+    await hook(page, "step", 60);
+    const state = await comparePoses(page);
+    assert.ok(
+      state.calls.some(([m, , w]) => m === "setBlend" && w === 0.75),
+      "no blend in the log",
+    );
+    assert.deepEqual(session.viewer.errors, []);
+  },
+);
 
 test("the page's pose equals the native one bit for bit with calibrated noise", async () => {
   const { page } = session.viewer;
@@ -133,5 +140,8 @@ test("the page's pose equals the native one bit for bit with calibrated noise", 
   await hook(page, "setSlider", "noise", "calibrated");
   await hook(page, "step", 200);
   const compared = await comparePoses(page);
-  assert.deepEqual(compared.calls.filter(([m]) => m === "setNoise"), [["setNoise", 0, "calibrated"]]);
+  assert.deepEqual(
+    compared.calls.filter(([m]) => m === "setNoise"),
+    [["setNoise", 0, "calibrated"]],
+  );
 });

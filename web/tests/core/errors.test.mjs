@@ -49,7 +49,9 @@ test("a bad model file names the file (and the line where there is one)", () => 
   fails(() => core.Model.fromJson("[1, 2]", "list.json"), /^list\.json:1: .*JSON object/);
   fails(() => core.Model.fromJson("{}", "empty.json"), /^empty\.json: .*not a cpgmotion model/);
   // A real model file with one number spoiled.
-  const text = model().toJson().replace(/"period": [0-9.]+/, '"period": -1');
+  const text = model()
+    .toJson()
+    .replace(/"period": [0-9.]+/, '"period": -1');
   fails(() => core.Model.fromJson(text, "spoiled.json"), /^spoiled\.json(:\d+)?: .*period/);
 });
 

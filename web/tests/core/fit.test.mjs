@@ -31,7 +31,10 @@ test("the embedded walk fitted in wasm is the natively fitted model", { skip: no
   assert.deepStrictEqual(comparable(model.toJson()), comparable(nativeModel("synthetic_walk()")));
   // Progress: once per channel, in order, ending at the total.
   const total = model.channelNames().length;
-  assert.deepStrictEqual(calls, Array.from({ length: total }, (_, i) => [i + 1, total]));
+  assert.deepStrictEqual(
+    calls,
+    Array.from({ length: total }, (_, i) => [i + 1, total]),
+  );
   const report = JSON.parse(model.report());
   assert.equal(report.channels.length, total);
   assert.ok(report.fit_time > 0, "the fit is timed with performance.now()");
@@ -48,7 +51,15 @@ test("a real walk fitted in wasm is the natively fitted model", { skip: noVenv()
 
 /** Modes of each channel the paper's setting moves, by role: the seven hinges, and the elbows. */
 const PAPER_MODES = {
-  hip_l: 2, hip_r: 2, knee_l: 2, knee_r: 2, pelvis: 2, shoulder_l: 2, shoulder_r: 2, elbow_l: 1, elbow_r: 1,
+  hip_l: 2,
+  hip_r: 2,
+  knee_l: 2,
+  knee_r: 2,
+  pelvis: 2,
+  shoulder_l: 2,
+  shoulder_r: 2,
+  elbow_l: 1,
+  elbow_r: 1,
 };
 
 /** Variance of an array of numbers. */
@@ -60,7 +71,9 @@ function variance(values) {
 /** The paper-mode column (hips, knees: hip_l hip_r knee_l knee_r, degrees) of docs/fitting.md's table for `clip`. */
 function documentedPaperErrors(clip) {
   const doc = path.join(repo, "docs/fitting.md");
-  const row = readFileSync(doc, "utf8").split("\n").find((line) => line.includes(`\`${clip}\``));
+  const row = readFileSync(doc, "utf8")
+    .split("\n")
+    .find((line) => line.includes(`\`${clip}\``));
   assert.ok(row, `${doc}: no row for ${clip} in the table of what was measured`);
   const cells = row.split("|").map((cell) => cell.trim());
   const errors = cells[cells.length - 2].split(/\s+/).map(Number);
@@ -70,63 +83,77 @@ function documentedPaperErrors(clip) {
 
 const needs = () => noVenv() || noMocap();
 
-test("a real walk fitted in wasm in paper mode moves the paper's hinges with two modes, as natively", { skip: needs() }, () => {
-  const file = path.join(mocap, "walk/cmu_02_01_walk.bvh");
-  const clip = core.Clip.fromBvh(readFileSync(file, "utf8"), "cmu_02_01_walk.bvh");
-  const paper = core.Model.fit(clip, "auto", true);
-  const text = paper.toJson();
-  assert.deepStrictEqual(comparable(text), comparable(nativeModel(`read_bvh(${JSON.stringify(file)})`, ", paper=True")));
-  const m = JSON.parse(text);
-  const report = m.report;
-  assert.equal(report.harmonics, "paper");
-  assert.deepStrictEqual(
-    m.network.controllers.map((c) => c.name),
-    ["hip_l", "hip_r", "knee_l", "knee_r", "pelvis", "shoulder_l", "shoulder_r"],
-  );
-  // Each role's joint moves about its main axis: of its three rotation-vector channels,
-  // the one whose mean cycle varies most.
-  const byName = new Map(m.channels.map((ch, c) => [ch.name, c]));
-  const moved = new Map();
-  for (const [role, modes] of Object.entries(PAPER_MODES)) {
-    const joint = m.roles[role];
-    assert.ok(joint, `the walk has no ${role}: roles ${JSON.stringify(m.roles)}`);
-    const axes = ["rx", "ry", "rz"].map((a) => byName.get(`${joint}.${a}`));
-    const spread = (c) => variance(m.channels[c].mean_cycle);
-    const main = axes.reduce((best, c) => (spread(c) > spread(best) ? c : best));
-    moved.set(main, { role, modes });
-  }
-  assert.equal(moved.size, Object.keys(PAPER_MODES).length);
-  m.channels.forEach((ch, c) => {
-    const modes = moved.get(c)?.modes ?? 0;
-    assert.equal(ch.phases.length, modes, `${ch.name}: ${ch.phases.length} modes, the paper's setting gives it ${modes}`);
-    assert.equal(ch.coefficients.length, modes + 1, `${ch.name}: ${ch.coefficients.length} coefficients`);
-    assert.equal(report.channels[c].harmonics, modes, `${ch.name}: the report's modes`);
-    if (modes === 0) {
-      // Every other channel holds its mean cycle's mean.
-      const mean = ch.mean_cycle.reduce((a, b) => a + b, 0) / ch.mean_cycle.length;
-      const held = ch.coefficients[0];
-      assert.ok(Math.abs(held - mean) <= 1e-12 * (1 + Math.abs(mean)), `${ch.name}: held at ${held}, mean ${mean}`);
+test(
+  "a real walk fitted in wasm in paper mode moves the paper's hinges with two modes, as natively",
+  { skip: needs() },
+  () => {
+    const file = path.join(mocap, "walk/cmu_02_01_walk.bvh");
+    const clip = core.Clip.fromBvh(readFileSync(file, "utf8"), "cmu_02_01_walk.bvh");
+    const paper = core.Model.fit(clip, "auto", true);
+    const text = paper.toJson();
+    assert.deepStrictEqual(
+      comparable(text),
+      comparable(nativeModel(`read_bvh(${JSON.stringify(file)})`, ", paper=True")),
+    );
+    const m = JSON.parse(text);
+    const report = m.report;
+    assert.equal(report.harmonics, "paper");
+    assert.deepStrictEqual(
+      m.network.controllers.map((c) => c.name),
+      ["hip_l", "hip_r", "knee_l", "knee_r", "pelvis", "shoulder_l", "shoulder_r"],
+    );
+    // Each role's joint moves about its main axis: of its three rotation-vector channels,
+    // the one whose mean cycle varies most.
+    const byName = new Map(m.channels.map((ch, c) => [ch.name, c]));
+    const moved = new Map();
+    for (const [role, modes] of Object.entries(PAPER_MODES)) {
+      const joint = m.roles[role];
+      assert.ok(joint, `the walk has no ${role}: roles ${JSON.stringify(m.roles)}`);
+      const axes = ["rx", "ry", "rz"].map((a) => byName.get(`${joint}.${a}`));
+      const spread = (c) => variance(m.channels[c].mean_cycle);
+      const main = axes.reduce((best, c) => (spread(c) > spread(best) ? c : best));
+      moved.set(main, { role, modes });
     }
-  });
-  // Each hinge is driven by its own controller; each elbow by its shoulder's (the paper's
-  // elbow proportional to the shoulder).
-  for (const [c, { role }] of moved) {
-    const driver = role.startsWith("elbow") ? role.replace("elbow", "shoulder") : role;
-    assert.equal(m.channels[c].controller, driver, `${m.channels[c].name} (${role})`);
-  }
-  // The hip and knee flexions' errors are the figures docs/fitting.md states for this
-  // clip (to their two decimals), and two modes cost at most the documented worst of
-  // 1.38 times the best two-harmonic Fourier series.
-  const documented = documentedPaperErrors("cmu_02_01");
-  ["hip_l", "hip_r", "knee_l", "knee_r"].forEach((role, i) => {
-    const c = [...moved].find(([, v]) => v.role === role)[0];
-    const line = report.channels[c];
-    assert.equal(line.unit, "deg");
-    const { name, rms_error: error, fourier_rms_error: fourier } = line;
-    assert.equal(error.toFixed(2), documented[i].toFixed(2), `${name} (${role}): RMS error ${error} deg`);
-    assert.ok(error <= 1.38 * fourier, `${name} (${role}): RMS error ${error} deg, ${error / fourier} x Fourier's ${fourier}`);
-  });
-});
+    assert.equal(moved.size, Object.keys(PAPER_MODES).length);
+    m.channels.forEach((ch, c) => {
+      const modes = moved.get(c)?.modes ?? 0;
+      assert.equal(
+        ch.phases.length,
+        modes,
+        `${ch.name}: ${ch.phases.length} modes, the paper's setting gives it ${modes}`,
+      );
+      assert.equal(ch.coefficients.length, modes + 1, `${ch.name}: ${ch.coefficients.length} coefficients`);
+      assert.equal(report.channels[c].harmonics, modes, `${ch.name}: the report's modes`);
+      if (modes === 0) {
+        // Every other channel holds its mean cycle's mean.
+        const mean = ch.mean_cycle.reduce((a, b) => a + b, 0) / ch.mean_cycle.length;
+        const held = ch.coefficients[0];
+        assert.ok(Math.abs(held - mean) <= 1e-12 * (1 + Math.abs(mean)), `${ch.name}: held at ${held}, mean ${mean}`);
+      }
+    });
+    // Each hinge is driven by its own controller; each elbow by its shoulder's (the paper's
+    // elbow proportional to the shoulder).
+    for (const [c, { role }] of moved) {
+      const driver = role.startsWith("elbow") ? role.replace("elbow", "shoulder") : role;
+      assert.equal(m.channels[c].controller, driver, `${m.channels[c].name} (${role})`);
+    }
+    // The hip and knee flexions' errors are the figures docs/fitting.md states for this
+    // clip (to their two decimals), and two modes cost at most the documented worst of
+    // 1.38 times the best two-harmonic Fourier series.
+    const documented = documentedPaperErrors("cmu_02_01");
+    ["hip_l", "hip_r", "knee_l", "knee_r"].forEach((role, i) => {
+      const c = [...moved].find(([, v]) => v.role === role)[0];
+      const line = report.channels[c];
+      assert.equal(line.unit, "deg");
+      const { name, rms_error: error, fourier_rms_error: fourier } = line;
+      assert.equal(error.toFixed(2), documented[i].toFixed(2), `${name} (${role}): RMS error ${error} deg`);
+      assert.ok(
+        error <= 1.38 * fourier,
+        `${name} (${role}): RMS error ${error} deg, ${error / fourier} x Fourier's ${fourier}`,
+      );
+    });
+  },
+);
 
 test("a model's arrays have their documented shapes", () => {
   const model = core.Model.fit(core.Clip.syntheticWalk(), "2", false);

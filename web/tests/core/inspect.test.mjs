@@ -25,7 +25,8 @@ for (const rel of ["walk/cmu_02_01_walk.bvh", "noncyclic/cmu_62_07_hammering_nea
 }
 
 test("the embedded walk inspects as the Python binding's synthetic walk", { skip: noVenv() }, () => {
-  const code = "import json; from cpgmotion._native import synthetic_walk; print(json.dumps(synthetic_walk().inspect()))";
+  const code =
+    "import json; from cpgmotion._native import synthetic_walk; print(json.dumps(synthetic_walk().inspect()))";
   const native = JSON.parse(runVenv("python", ["-c", code]));
   const wasm = JSON.parse(core.Clip.syntheticWalk().inspect());
   assert.deepStrictEqual(wasm, native);

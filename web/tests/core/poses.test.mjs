@@ -62,7 +62,9 @@ function compare(plan) {
   // The characters did play differently (the comparison is not of idle copies).
   const last = wasm.poses[plan.frames - 1].rotations;
   const perCharacter = last.length / plan.characters;
-  const chunks = new Set(Array.from({ length: plan.characters }, (_, c) => last.slice(c * perCharacter, (c + 1) * perCharacter)));
+  const chunks = new Set(
+    Array.from({ length: plan.characters }, (_, c) => last.slice(c * perCharacter, (c + 1) * perCharacter)),
+  );
   assert.equal(chunks.size, plan.characters);
   if (plan.take) assert.equal(wasm.take, native.take, "the recorded take differs from synth_take's");
 }
