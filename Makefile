@@ -33,6 +33,8 @@ WEB_PKG := web/pkg/cpgmotion_wasm.js
 
 setup: $(STAMPS)/native
 
+# requirements.lock pins the extras too (cpgmotion[plots] and [eval]: matplotlib, scipy), so
+# make demo, the evaluation and the tests have them.
 $(STAMPS)/venv: requirements.lock
 	@mkdir -p $(STAMPS)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -104,19 +106,27 @@ test-rust: check-mocap
 
 # Every formatter check and linter (make test runs it first). The shipped Rust code calls
 # no std transcendental function (clippy.toml, the determinism rule); tests may, as
-# independent references.
+# independent references. mypy checks python/ (pyproject.toml); stubtest checks the native
+# module's stubs against the built module, so lint needs it built.
 PY_LINTED := python tests examples
-lint: $(STAMPS)/venv
+# The browser front's JavaScript, by prettier (web/.prettierrc.json); prettier expands the globs.
+WEB_FORMATTED := "src/**/*.{js,mjs}" "tests/**/*.{js,mjs}" "bench/**/*.{js,mjs}"
+lint: $(STAMPS)/native $(STAMPS)/web
 	cargo fmt --all --check
 	cargo clippy --release --locked --workspace --all-targets -- -D warnings -A clippy::disallowed_methods
 	cargo clippy --release --locked --workspace --lib --bins -- -D warnings
 	$(BIN)/ruff check $(PY_LINTED)
 	$(BIN)/ruff format --check $(PY_LINTED)
+	$(BIN)/mypy
+	$(BIN)/python -m mypy.stubtest cpgmotion._native --mypy-config-file pyproject.toml \
+		--allowlist python/stubtest-allowlist.txt
+	cd web && node_modules/.bin/prettier --check --log-level warn $(WEB_FORMATTED)
 
 # Formats what lint checks.
-fmt: $(STAMPS)/venv
+fmt: $(STAMPS)/venv $(STAMPS)/web
 	cargo fmt --all
 	$(BIN)/ruff format $(PY_LINTED)
+	cd web && node_modules/.bin/prettier --write --log-level warn $(WEB_FORMATTED)
 
 # Each fuzz target of the core's readers for a few seconds (libFuzzer on nightly), from
 # its seed files (zero frames, zero channels) and the corpus it keeps (git-ignored).

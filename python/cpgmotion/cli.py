@@ -1,11 +1,12 @@
 """The ``cpgmotion`` command line.
 
-Every error of the core (``CpgmotionError``), bad option value and file error prints one
-line ``error: <message>`` to stderr and exits with code 2; typer's own usage errors keep
-their message and also exit with 2. Every output of a command is checked before the work
-starts and written by the rules of :mod:`cpgmotion.files` (atomic, all or none). SIGTERM
-and SIGHUP stop a command as Ctrl-C does: temporary files are removed, one line is
-printed and the exit code is 128 + the signal's number.
+Every error of the core (``CpgmotionError``), bad option value, file error and missing
+optional package (:mod:`cpgmotion.extras`) prints one line ``error: <message>`` to stderr
+and exits with code 2; typer's own usage errors keep their message and also exit with 2.
+Every output of a command is checked before the work starts and written by the rules of
+:mod:`cpgmotion.files` (atomic, all or none). SIGTERM and SIGHUP stop a command as Ctrl-C
+does: temporary files are removed, one line is printed and the exit code is 128 + the
+signal's number.
 """
 
 from __future__ import annotations
@@ -22,8 +23,9 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from ._native import DEFAULT_DT, CpgmotionError, NetworkSpec
+from ._native import DEFAULT_DT, CpgmotionError, Model, NetworkSpec
 from .engine import simulate
+from .extras import MissingExtra, needs
 from .files import (
     Stopped,
     atomic_write,
@@ -114,7 +116,7 @@ def figure_command(
     from . import figures  # matplotlib loads only for the commands that draw
 
     if number in MODEL_FIGURES:
-        (model,) = inputs
+        (model,) = inputs or []
         refuse_overwrite([out / f"figure{number}{key}.png" for key in "ab"], [model])
         result = getattr(figures, FIGURES[number])(model, out, model.name)
     else:
@@ -165,10 +167,11 @@ def evaluate_command(
     playback) on the shared clips, and answer the paper's open question on every clip;
     writes OUT and its figures (a few minutes; run with OPENBLAS_NUM_THREADS=1 for stable
     baseline fit times)."""
-    from .evaluation import evaluate
-    from .evaluation.clips import MOCAP
-    from .evaluation.measured import criterion_results, read_json
-    from .evaluation.report import update_readme, write
+    with needs("eval", "the evaluation"):
+        from .evaluation import evaluate
+        from .evaluation.clips import MOCAP
+        from .evaluation.measured import criterion_results, read_json
+        from .evaluation.report import update_readme, write
 
     check_outputs([out, readme])
     evaluation = evaluate(mocap or MOCAP, log=lambda line: print(line, file=sys.stderr))
@@ -278,7 +281,7 @@ def fit_command(
     print(f"wrote {out}" + (f" and {report}" if report is not None else ""))
 
 
-def summarise_fit(model) -> str:
+def summarise_fit(model: Model) -> str:
     """A few lines on a fitted model: period, time, hip and knee errors, the worst channels."""
     r = json.loads(model.report_json())
     lines = [
@@ -363,12 +366,13 @@ def view_command(
     """Serve the browser viewer (web/dist, built by `make web`) and the files named, until Ctrl-C."""
     from .view import serve
 
-    if len(files or []) > 2:
+    files = files or []
+    if len(files) > 2:
         raise OptionError(f"view takes at most two files (a clip or model, and one to blend with), got {len(files)}")
     # The viewer writes no file: SIGTERM and SIGHUP end it as they end any server.
     for signum in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(signum, signal.SIG_DFL)
-    serve(files or [], port, open_browser=not no_open)
+    serve(files, port, open_browser=not no_open)
 
 
 @app.command("demo")
@@ -391,7 +395,7 @@ def main() -> None:
     stop_on_signals()
     try:
         app()
-    except (CpgmotionError, OptionError, OSError) as exc:
+    except (CpgmotionError, OptionError, OSError, MissingExtra) as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     except Stopped as exc:

@@ -36,10 +36,13 @@ from typing import Sequence
 
 import numpy as np
 import numpy.typing as npt
-from scipy.interpolate import CubicSpline
-from scipy.optimize import minimize_scalar
 
 from .._native import CpgmotionError
+from ..extras import needs
+
+with needs("eval", "the push-recovery metric"):
+    from scipy.interpolate import CubicSpline
+    from scipy.optimize import minimize_scalar
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -67,7 +70,7 @@ class Recovery:
     shift : float or None
         ``"aligned"`` only: delta, s, wrapped to (-period / 2, period / 2]; at the end
         the pushed run plays the unpushed one ``shift`` s ahead (its lasting phase shift).
-    deviation : array or None
+    deviation : array
         The worst channel's deviation at each frame from the push on, in multiples of its
         amplitude (what ``cycles`` and ``peak`` are read from), shape (frames after the push,).
     """
@@ -75,8 +78,8 @@ class Recovery:
     cycles: float
     seconds: float
     peak: float
-    shift: float | None = None
-    deviation: FloatArray | None = field(default=None, compare=False, repr=False)
+    shift: float | None
+    deviation: FloatArray = field(compare=False, repr=False)
 
 
 def _runs(pushed: npt.ArrayLike, unpushed: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
