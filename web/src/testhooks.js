@@ -88,7 +88,12 @@ export function installTestHooks(viewer, ready) {
         measuredFrames: viewer.meter?.frames ?? 0,
         flexion: main ? viewer.flexion() : null,
         plotted: main
-          ? { channel: viewer.plotted, label: viewer.plot.label, unit: viewer.plot.unit, last: viewer.plot.samples.at(-1) ?? null }
+          ? {
+              channel: viewer.plotted,
+              label: viewer.plot.label,
+              unit: viewer.plot.unit,
+              last: viewer.plot.samples.at(-1) ?? null,
+            }
           : null,
         controls: viewer.panel.values(),
         seed: viewer.seed,

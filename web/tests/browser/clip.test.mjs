@@ -82,7 +82,9 @@ describe("a real clip", { skip: WALK ? false : NO_MOCAP }, () => {
       await rm(folder, { recursive: true, force: true });
     }
     // "  hip_l   LeftUpLeg.rx   1.234 deg (Fourier ...": the channel of each role's line.
-    const lines = Object.fromEntries([...printed.matchAll(/^ {2}(\w+)\s+(\S+)\s+[0-9.]+ deg \(Fourier/gm)].map((m) => [m[1], m[2]]));
+    const lines = Object.fromEntries(
+      [...printed.matchAll(/^ {2}(\w+)\s+(\S+)\s+[0-9.]+ deg \(Fourier/gm)].map((m) => [m[1], m[2]]),
+    );
     assert.deepEqual(Object.keys(lines), ["hip_l", "hip_r", "knee_l", "knee_r"]);
     assert.equal(lines.hip_l, "LeftUpLeg.rx");
     const page = session.viewer.page;
