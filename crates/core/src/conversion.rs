@@ -23,6 +23,10 @@
 //! The output is still a polynomial in the live state, so a tonic change that scales
 //! theta reshapes q (the paper's figure 5) instead of merely scaling it.
 
+/// Most modes a conversion may have: the fit's search, the model file and the player's
+/// fixed-size conversion lanes all stop here.
+pub const MAX_HARMONICS: usize = 8;
+
 /// One output channel's conversion.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Conversion {

@@ -56,8 +56,8 @@ fn every_channel_is_as_good_as_the_best_fourier_series_of_as_many_harmonics() {
             // error is 0.1 degree at the stride frequency (0.1 deg x 2 pi / T); for channels
             // in length units, 0.2% of their range.
             let slack = match ch.unit {
-                cpgmotion_core::fit::Unit::Angle => 0.1,
-                cpgmotion_core::fit::Unit::AngularSpeed => 0.1 * std::f64::consts::TAU / model.period,
+                cpgmotion_core::model::Unit::Angle => 0.1,
+                cpgmotion_core::model::Unit::AngularSpeed => 0.1 * std::f64::consts::TAU / model.period,
                 _ => {
                     let (lo, hi) = ch.mean_cycle.iter().fold((f64::MAX, f64::MIN), |(l, h), &x| (l.min(x), h.max(x)));
                     0.002 * (hi - lo)

@@ -92,7 +92,7 @@ fn with_no_controls_a_take_reproduces_the_mean_cycle_and_the_forward_speed() {
         let (rms, reported) = ((take[c] / count as f64).sqrt() * k, (fitted[c] / count as f64).sqrt() * k);
         let range = model.channels[c].mean_cycle.iter().fold(f64::MIN, |m, &x| m.max(x))
             - model.channels[c].mean_cycle.iter().fold(f64::MAX, |m, &x| m.min(x));
-        let slack = if model.channels[c].unit == cpgmotion_core::fit::Unit::Angle { 0.1 } else { 0.002 * range * k };
+        let slack = if model.channels[c].unit == cpgmotion_core::model::Unit::Angle { 0.1 } else { 0.002 * range * k };
         assert!(rms <= reported + slack, "{}: {rms:.4} against the fit's {reported:.4}", model.channels[c].name);
     }
     // Forward speed: distance over whole cycles against the clip's mean forward speed.

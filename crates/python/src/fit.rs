@@ -3,9 +3,7 @@
 
 use crate::mocap::{file_err, Motion};
 use crate::{invalid, py_err};
-use cpgmotion_core::fit::{self, FitReport, Harmonics, Observer, Problem};
-use cpgmotion_core::mocap::roles::Role;
-use cpgmotion_core::model::{self, schema};
+use cpgmotion_core::{FitOptions, Harmonics, Observer, Problem, Projection, Role, MAX_HARMONICS};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -35,7 +33,7 @@ impl Observer for Progress<'_> {
 /// A fitted model (see docs/model.md for its file).
 #[pyclass(frozen, module = "cpgmotion._native")]
 pub struct Model {
-    pub inner: model::Model,
+    pub inner: cpgmotion_core::Model,
 }
 
 fn matrix<'py>(py: Python<'py>, rows: usize, cols: usize, values: Vec<f64>) -> Bound<'py, PyArray2<f64>> {
@@ -48,7 +46,7 @@ impl Model {
     #[staticmethod]
     #[pyo3(signature = (text, path = "model.json"))]
     fn from_json(py: Python<'_>, text: &str, path: &str) -> PyResult<Model> {
-        let inner = py.detach(|| model::Model::from_json(text)).map_err(|e| file_err(path, e))?;
+        let inner = py.detach(|| cpgmotion_core::Model::from_json(text)).map_err(|e| file_err(path, e))?;
         Ok(Model { inner })
     }
 
@@ -71,7 +69,7 @@ impl Model {
 
     /// The fit report as JSON text.
     fn report_json(&self) -> String {
-        schema::report_json(&self.inner.report)
+        cpgmotion_core::report_json(&self.inner.report)
     }
 
     /// A copy whose source file name is `file`.
@@ -223,11 +221,10 @@ fn fit_motion(
     roles_path: &str,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Model> {
-    let options =
-        fit::FitOptions { harmonics: Harmonics::parse(harmonics).map_err(py_err)?, paper, ..Default::default() };
+    let options = FitOptions { harmonics: Harmonics::parse(harmonics).map_err(py_err)?, paper, ..Default::default() };
     let role_map = motion.role_map(roles, roles_path)?;
     let mut observer = Progress { start: Instant::now(), callback: progress.as_ref(), error: None };
-    let result = py.detach(|| fit::fit(&motion.inner, role_map, &options, &mut observer));
+    let result = py.detach(|| cpgmotion_core::fit(&motion.inner, role_map, &options, &mut observer));
     if let Some(e) = observer.error {
         return Err(e);
     }
@@ -240,7 +237,7 @@ fn fit_motion(
 /// `objective` gives, many vectors per call.
 #[pyclass(frozen, module = "cpgmotion._native")]
 pub struct FitProblem {
-    motion: cpgmotion_core::mocap::Motion,
+    motion: cpgmotion_core::Motion,
     problem: Problem,
     setup_time: f64,
 }
@@ -251,7 +248,7 @@ impl FitProblem {
     #[pyo3(signature = (motion, roles = None, roles_path = "roles.toml"))]
     fn new(py: Python<'_>, motion: &Motion, roles: Option<&str>, roles_path: &str) -> PyResult<Self> {
         let role_map = motion.role_map(roles, roles_path)?;
-        let network = fit::FitOptions::default().network;
+        let network = FitOptions::default().network;
         let start = Instant::now();
         let problem = py.detach(|| Problem::new(&motion.inner, role_map, &network)).map_err(py_err)?;
         Ok(FitProblem { motion: motion.inner.clone(), problem, setup_time: start.elapsed().as_secs_f64() })
@@ -285,10 +282,10 @@ impl FitProblem {
     #[pyo3(signature = (harmonics = "auto", paper = false))]
     fn plan(&self, py: Python<'_>, harmonics: &str, paper: bool) -> PyResult<Vec<Option<usize>>> {
         let options =
-            fit::FitOptions { harmonics: Harmonics::parse(harmonics).map_err(py_err)?, paper, ..Default::default() };
+            FitOptions { harmonics: Harmonics::parse(harmonics).map_err(py_err)?, paper, ..Default::default() };
         let samples = self.problem.targets.first().map_or(0, |t| t.cycle.len());
         Ok(py.detach(|| {
-            let mut projection = fit::projection::Projection::new(samples);
+            let mut projection = Projection::new(samples);
             self.problem
                 .plan(&options)
                 .into_iter()
@@ -317,7 +314,7 @@ impl FitProblem {
         }
         let a = params.as_array();
         let width = a.ncols();
-        if width % 2 == 0 || width > 2 * fit::projection::MAX_HARMONICS + 1 {
+        if width % 2 == 0 || width > 2 * MAX_HARMONICS + 1 {
             return Err(invalid(format!("params has {width} columns; expected 2 N + 1 for N from 0 to 8")));
         }
         let n = width / 2;
@@ -344,14 +341,14 @@ impl FitProblem {
         }
         let h = Harmonics::parse(harmonics).map_err(py_err)?;
         let samples = self.problem.targets[c].cycle.len();
-        let f = py.detach(|| self.problem.fit_channel(c, h, &mut fit::projection::Projection::new(samples)));
+        let f = py.detach(|| self.problem.fit_channel(c, h, &mut Projection::new(samples)));
         Ok((f.phases, f.coefficients, f.rms_error))
     }
 
     /// RMS error of the best Fourier series of `n` harmonics of channel `c`, model units.
     fn fourier_rms(&self, c: usize, n: usize) -> PyResult<f64> {
         let t = self.problem.targets.get(c).ok_or_else(|| invalid(format!("no channel {c}")))?;
-        Ok(fit::fourier::rms_error(&t.cycle, n.min(t.cycle.len() / 2 - 1)))
+        Ok(cpgmotion_core::fourier_rms_error(&t.cycle, n.min(t.cycle.len() / 2 - 1)))
     }
 
     /// The model of one conversion per channel, `conversions[c] = (phases,
@@ -379,8 +376,8 @@ impl FitProblem {
             .collect::<cpgmotion_core::Result<Vec<_>>>()
             .map_err(py_err)?;
         let total = fit_time.map(|t| t + self.setup_time);
-        let report = FitReport::new(&self.problem, &fits, &times, method, harmonics, Some(self.setup_time), total);
-        let inner = model::Model::from_fit(&self.motion, &self.problem, &fits, report).map_err(py_err)?;
+        let report = self.problem.report(&fits, &times, method, harmonics, Some(self.setup_time), total);
+        let inner = self.problem.model(&self.motion, &fits, report).map_err(py_err)?;
         Ok(Model { inner })
     }
 }

@@ -1,11 +1,10 @@
 //! PyO3 bindings of cpgmotion-core: thin wrappers, numpy in and out, one exception type.
 //! Every check lives in the core; this layer only converts.
 
-use cpgmotion_core::cpg::{
-    self, humanoid::DEFAULT_DAMPING_RATIO, Control, Controller, ControllerState, Coupling, NetworkParams,
-    ParameterChange,
+use cpgmotion_core::{
+    Control, Controller, ControllerState, Coupling, Error, NetworkParams, ParameterChange, DEFAULT_DAMPING_RATIO,
+    DEFAULT_DT, DEFAULT_STIFFNESS, HUMANOID_CONTROLLERS,
 };
-use cpgmotion_core::Error;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::create_exception;
@@ -181,7 +180,7 @@ impl NetworkSpec {
 #[pymethods]
 impl NetworkSpec {
     #[new]
-    #[pyo3(signature = (controllers, couplings = Vec::new(), dt = cpg::DEFAULT_DT))]
+    #[pyo3(signature = (controllers, couplings = Vec::new(), dt = DEFAULT_DT))]
     fn new(controllers: Vec<Bound<'_, PyDict>>, couplings: Vec<Bound<'_, PyAny>>, dt: f64) -> PyResult<Self> {
         let controllers = controllers.iter().map(controller_from_dict).collect::<PyResult<Vec<_>>>()?;
         let mut params = NetworkParams { controllers, couplings: Vec::new(), dt };
@@ -208,13 +207,13 @@ impl NetworkSpec {
     }
 
     #[staticmethod]
-    #[pyo3(signature = (stiffness = cpg::DEFAULT_STIFFNESS, dt = cpg::DEFAULT_DT))]
+    #[pyo3(signature = (stiffness = DEFAULT_STIFFNESS, dt = DEFAULT_DT))]
     fn humanoid(stiffness: f64, dt: f64) -> PyResult<Self> {
         Self::checked(NetworkParams { dt, ..NetworkParams::humanoid(stiffness) })
     }
 
     #[staticmethod]
-    #[pyo3(signature = (name = "joint", stiffness = cpg::DEFAULT_STIFFNESS, dt = cpg::DEFAULT_DT))]
+    #[pyo3(signature = (name = "joint", stiffness = DEFAULT_STIFFNESS, dt = DEFAULT_DT))]
     fn single(name: &str, stiffness: f64, dt: f64) -> PyResult<Self> {
         Self::checked(NetworkParams { dt, ..NetworkParams::single(name, stiffness) })
     }
@@ -278,7 +277,8 @@ fn simulate<'py>(
         changes.push(ParameterChange { time: *time, controller, control, value: *value });
     }
     let initial = initial.map(|a| states_from_array(params, &a)).transpose()?;
-    let trace = py.detach(|| cpg::simulate(params, initial.as_deref(), duration, &changes)).map_err(py_err)?;
+    let trace =
+        py.detach(|| cpgmotion_core::simulate(params, initial.as_deref(), duration, &changes)).map_err(py_err)?;
     let out = PyDict::new(py);
     let (rows, cols) = (trace.n_samples(), trace.n_controllers);
     out.set_item("time", PyArray1::from_vec(py, trace.time))?;
@@ -310,7 +310,7 @@ fn measure_oscillation(s: PyReadonlyArray1<'_, f64>, dt: f64) -> PyResult<Option
     if !(dt.is_finite() && dt > 0.0) {
         return Err(invalid(format!("invalid dt: {dt} (must be finite and > 0)")));
     }
-    Ok(cpg::measure(&signal(&s, "signal")?, dt).map(|o| (o.frequency, o.amplitude, o.mean, o.cycles)))
+    Ok(cpgmotion_core::measure(&signal(&s, "signal")?, dt).map(|o| (o.frequency, o.amplitude, o.mean, o.cycles)))
 }
 
 #[pyfunction]
@@ -318,20 +318,20 @@ fn phase_lag(reference: PyReadonlyArray1<'_, f64>, other: PyReadonlyArray1<'_, f
     if !(dt.is_finite() && dt > 0.0) {
         return Err(invalid(format!("invalid dt: {dt} (must be finite and > 0)")));
     }
-    Ok(cpg::phase_lag(&signal(&reference, "reference")?, &signal(&other, "other")?, dt))
+    Ok(cpgmotion_core::phase_lag(&signal(&reference, "reference")?, &signal(&other, "other")?, dt))
 }
 
 /// One character's network, stepped in real time.
 #[pyclass(module = "cpgmotion._native")]
 struct Network {
-    inner: cpg::Network,
+    inner: cpgmotion_core::Network,
 }
 
 #[pymethods]
 impl Network {
     #[new]
     fn new(spec: &NetworkSpec) -> PyResult<Self> {
-        Ok(Network { inner: cpg::Network::new(&spec.params).map_err(py_err)? })
+        Ok(Network { inner: cpgmotion_core::Network::new(&spec.params).map_err(py_err)? })
     }
 
     #[getter]
@@ -387,14 +387,14 @@ impl Network {
 /// Many independent characters of one network, stepped together.
 #[pyclass(module = "cpgmotion._native")]
 struct NetworkBatch {
-    inner: cpg::NetworkBatch,
+    inner: cpgmotion_core::NetworkBatch,
 }
 
 #[pymethods]
 impl NetworkBatch {
     #[new]
     fn new(spec: &NetworkSpec, n_characters: usize) -> PyResult<Self> {
-        Ok(NetworkBatch { inner: cpg::NetworkBatch::new(&spec.params, n_characters).map_err(py_err)? })
+        Ok(NetworkBatch { inner: cpgmotion_core::NetworkBatch::new(&spec.params, n_characters).map_err(py_err)? })
     }
 
     #[getter]
@@ -453,10 +453,10 @@ impl NetworkBatch {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("CpgmotionError", py.get_type::<CpgmotionError>())?;
-    m.add("DEFAULT_DT", cpg::DEFAULT_DT)?;
-    m.add("DEFAULT_STIFFNESS", cpg::DEFAULT_STIFFNESS)?;
+    m.add("DEFAULT_DT", DEFAULT_DT)?;
+    m.add("DEFAULT_STIFFNESS", DEFAULT_STIFFNESS)?;
     m.add("DEFAULT_DAMPING_RATIO", DEFAULT_DAMPING_RATIO)?;
-    m.add("HUMANOID_CONTROLLERS", PyTuple::new(py, cpg::HUMANOID_CONTROLLERS)?)?;
+    m.add("HUMANOID_CONTROLLERS", PyTuple::new(py, HUMANOID_CONTROLLERS)?)?;
     m.add("STATE_VARIABLES", PyTuple::new(py, STATE_VARIABLES)?)?;
     m.add("CONTROLLER_KEYS", PyTuple::new(py, CONTROLLER_KEYS)?)?;
     m.add("CONTROLS", PyTuple::new(py, Control::ALL.map(|c| c.name()))?)?;

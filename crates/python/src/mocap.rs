@@ -1,8 +1,7 @@
 //! Motion capture: the `Motion` class and the BVH and ASF/AMC readers.
 
 use crate::invalid;
-use cpgmotion_core::mocap::limits::MAX_FILE_BYTES;
-use cpgmotion_core::{front, mocap, Error};
+use cpgmotion_core::{Error, RoleMap, MAX_FILE_BYTES};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
@@ -52,20 +51,20 @@ pub fn read_file(path: &str) -> PyResult<Vec<u8>> {
 
 /// A core error about a file's content, as `FILE:LINE: message`.
 pub fn file_err(path: &str, e: Error) -> PyErr {
-    invalid(front::file_error(path, &e))
+    invalid(cpgmotion_core::file_error(path, &e))
 }
 
 /// A captured motion: skeleton and channel values (file units, degrees).
 #[pyclass(frozen, module = "cpgmotion._native")]
 pub struct Motion {
-    pub inner: mocap::Motion,
+    pub inner: cpgmotion_core::Motion,
     /// The file read, which the analysis's errors name.
     pub path: Option<String>,
 }
 
 impl Motion {
     /// A motion not read from a file.
-    pub fn new(inner: mocap::Motion) -> Motion {
+    pub fn new(inner: cpgmotion_core::Motion) -> Motion {
         Motion { inner, path: None }
     }
 
@@ -78,8 +77,8 @@ impl Motion {
     }
 
     /// The roles found, with the TOML `overrides` (file `overrides_path`) applied.
-    pub fn role_map(&self, overrides: Option<&str>, overrides_path: &str) -> PyResult<mocap::roles::RoleMap> {
-        let mut map = mocap::roles::assign_roles(&self.inner);
+    pub fn role_map(&self, overrides: Option<&str>, overrides_path: &str) -> PyResult<RoleMap> {
+        let mut map = cpgmotion_core::assign_roles(&self.inner);
         if let Some(text) = overrides {
             map.apply_toml(text, &self.inner.skeleton).map_err(|e| file_err(overrides_path, e))?;
         }
@@ -132,7 +131,8 @@ impl Motion {
     }
 
     fn world_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        let flat: Vec<f64> = py.detach(|| mocap::all_world_positions(&self.inner)).into_iter().flatten().collect();
+        let flat: Vec<f64> =
+            py.detach(|| cpgmotion_core::all_world_positions(&self.inner)).into_iter().flatten().collect();
         let shape = (self.inner.frames(), self.inner.skeleton.joints.len(), 3);
         Array3::from_shape_vec(shape, flat).expect("shape").into_pyarray(py)
     }
@@ -155,7 +155,7 @@ impl Motion {
         overrides_path: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         let map = self.role_map(overrides, overrides_path)?;
-        let summary = py.detach(|| front::summary::Summary::of(&self.inner, &map)).map_err(|e| self.err(e))?;
+        let summary = py.detach(|| cpgmotion_core::Summary::of(&self.inner, &map)).map_err(|e| self.err(e))?;
         let i = summary.inspection;
         let d = PyDict::new(py);
         let role_dict = PyDict::new(py);
@@ -184,7 +184,7 @@ impl Motion {
     /// cycle starts (fractional frames of the values), mean_cycle (100, channels),
     /// variability (channels,), periodicity, cyclic, reason.
     fn analyse<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let a = py.detach(|| cpgmotion_core::signals::inspect::analyse_motion(&self.inner)).map_err(|e| self.err(e))?;
+        let a = py.detach(|| cpgmotion_core::analyse_motion(&self.inner)).map_err(|e| self.err(e))?;
         let width = a.channel_names.len();
         let frames = a.signals.len();
         let samples = a.cycles.mean_cycle.len().checked_div(width).unwrap_or(0);
@@ -225,13 +225,13 @@ impl Motion {
             return Err(invalid(format!("values have {} channels, the skeleton {width}", values.ncols())));
         }
         let values = values.iter().copied().collect();
-        let inner =
-            mocap::Motion::new(self.inner.skeleton.clone(), self.inner.frame_time, values).map_err(crate::py_err)?;
+        let inner = cpgmotion_core::Motion::new(self.inner.skeleton.clone(), self.inner.frame_time, values)
+            .map_err(crate::py_err)?;
         Ok(Motion::new(inner))
     }
 
     fn to_bvh(&self) -> String {
-        mocap::bvh::write(&self.inner)
+        cpgmotion_core::write_bvh(&self.inner)
     }
 
     fn __repr__(&self) -> String {
@@ -249,15 +249,16 @@ pub fn read_bvh(py: Python<'_>, path: &str) -> PyResult<Motion> {
     let file = open_file(path)?;
     // Streamed: the clip's memory is its values, not its text.
     let reader = std::io::BufReader::with_capacity(1 << 16, file.take(MAX_FILE_BYTES));
-    let inner =
-        py.detach(|| mocap::bvh::read_from(reader, &mocap::Limits::default())).map_err(|e| file_err(path, e))?;
+    let inner = py
+        .detach(|| cpgmotion_core::read_bvh_from(reader, &cpgmotion_core::Limits::default()))
+        .map_err(|e| file_err(path, e))?;
     Ok(Motion { inner, path: Some(path.to_string()) })
 }
 
 #[pyfunction]
 pub fn read_asf_amc(py: Python<'_>, asf_path: &str, amc_path: &str) -> PyResult<Motion> {
     let (asf, amc) = (read_file(asf_path)?, read_file(amc_path)?);
-    let inner = py.detach(|| mocap::asf_amc::read(&asf, &amc)).map_err(|e| match e {
+    let inner = py.detach(|| cpgmotion_core::read_asf_amc(&asf, &amc)).map_err(|e| match e {
         // The reader's messages start with the file they are about.
         Error::Parse { line, message } => {
             let (path, rest) = match message.split_once(": ") {
@@ -284,7 +285,7 @@ pub fn synthetic_walk(
     fps: f64,
     variation: f64,
 ) -> PyResult<Motion> {
-    let options = mocap::synthetic_walk::WalkOptions { seed, cycles, period, fps, variation };
-    let inner = py.detach(|| mocap::synthetic_walk::synthetic_walk(&options)).map_err(crate::py_err)?;
+    let options = cpgmotion_core::WalkOptions { seed, cycles, period, fps, variation };
+    let inner = py.detach(|| cpgmotion_core::synthetic_walk(&options)).map_err(crate::py_err)?;
     Ok(Motion::new(inner))
 }

@@ -5,11 +5,10 @@
 use crate::fit::Model;
 use crate::mocap::{file_err, Motion};
 use crate::{invalid, py_err};
-use cpgmotion_core::front::controls;
-use cpgmotion_core::mocap::bvh;
-use cpgmotion_core::player::script::{Action, Noise, Script, Target};
-use cpgmotion_core::player::{self, take};
-use cpgmotion_core::Error;
+use cpgmotion_core::{
+    check_work, noise_scale, noise_type_error, parse_noise, parse_target, play_take, record_take, Action, BvhWriter,
+    Error, Noise, Script, Target, MAX_CHARACTERS,
+};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray2, PyArray3};
 use pyo3::exceptions::PyOverflowError;
@@ -46,13 +45,13 @@ fn seed_value(seed: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
 /// `"off"`, `"calibrated"` or a number from 0 (off) to 1.
 fn noise(value: &Bound<'_, PyAny>) -> PyResult<Noise> {
     if let Ok(s) = value.cast::<PyString>() {
-        return controls::parse_noise(s.to_str()?).map_err(py_err);
+        return parse_noise(s.to_str()?).map_err(py_err);
     }
     if value.is_instance_of::<PyBool>() {
-        return Err(py_err(controls::noise_type_error(Some("a boolean"))));
+        return Err(py_err(noise_type_error(Some("a boolean"))));
     }
-    let scale: f64 = value.extract().map_err(|_| py_err(controls::noise_type_error(None)))?;
-    Ok(controls::noise_scale(scale))
+    let scale: f64 = value.extract().map_err(|_| py_err(noise_type_error(None)))?;
+    Ok(noise_scale(scale))
 }
 
 /// One line on an action, as the CLI prints it (`speed 1.5 over 1 s`).
@@ -81,7 +80,7 @@ fn describe(action: &Action) -> String {
 /// the same skeleton), stepped together by any frame time (fixed internal step).
 #[pyclass(module = "cpgmotion._native")]
 pub struct Player {
-    inner: player::Player,
+    inner: cpgmotion_core::Player,
 }
 
 impl Player {
@@ -122,9 +121,9 @@ impl Player {
         };
         let n = value
             .and_then(|v| usize::try_from(v).ok())
-            .ok_or_else(|| invalid(format!("{text} characters (expected 1 to {})", player::MAX_CHARACTERS)))?;
+            .ok_or_else(|| invalid(format!("{text} characters (expected 1 to {})", MAX_CHARACTERS)))?;
         let other = blend_with.as_ref().map(|m| &m.inner);
-        let inner = py.detach(|| player::Player::new(&model.inner, other, n, seed)).map_err(py_err)?;
+        let inner = py.detach(|| cpgmotion_core::Player::new(&model.inner, other, n, seed)).map_err(py_err)?;
         Ok(Player { inner })
     }
 
@@ -173,7 +172,7 @@ impl Player {
         c2: f64,
         ramp: f64,
     ) -> PyResult<()> {
-        let target = controls::parse_target(target).map_err(py_err)?;
+        let target = parse_target(target).map_err(py_err)?;
         self.apply(py, character, Action::Tonic { target, c1, c2, ramp })
     }
 
@@ -188,7 +187,7 @@ impl Player {
         theta: f64,
         dtheta: f64,
     ) -> PyResult<()> {
-        cpgmotion_core::player::script::check_controller(controller).map_err(py_err)?;
+        cpgmotion_core::check_controller(controller).map_err(py_err)?;
         self.apply(py, character, Action::Push { controller: controller.to_string(), theta, dtheta })
     }
 
@@ -264,9 +263,9 @@ fn synth_take(
     let other = blend_with.as_ref().map(|m| &m.inner);
     let inner = py
         .detach(|| {
-            take::check_work(&model.inner, duration, fps)?;
+            check_work(&model.inner, duration, fps)?;
             let mut p = take_player(&model.inner, other, seed, speed)?;
-            take::record_take(&mut p, &script, duration, fps)
+            record_take(&mut p, &script, duration, fps)
         })
         .map_err(|e| take_err(script_path, e))?;
     Ok(Motion::new(inner))
@@ -283,12 +282,12 @@ fn take_script(py: Python<'_>, script: Option<&str>, script_path: &str) -> PyRes
 
 /// The player of a take: one character, `speed` applied at t = 0.
 fn take_player(
-    model: &cpgmotion_core::model::Model,
-    other: Option<&cpgmotion_core::model::Model>,
+    model: &cpgmotion_core::Model,
+    other: Option<&cpgmotion_core::Model>,
     seed: u64,
     speed: Option<f64>,
-) -> Result<player::Player, Error> {
-    let mut p = player::Player::new(model, other, 1, seed)?;
+) -> Result<cpgmotion_core::Player, Error> {
+    let mut p = cpgmotion_core::Player::new(model, other, 1, seed)?;
     if let Some(factor) = speed {
         p.apply(0, &Action::Speed { factor, ramp: 0.0 })?;
     }
@@ -332,15 +331,15 @@ fn write_take(
     let script = take_script(py, script, script_path)?;
     let other = blend_with.as_ref().map(|m| &m.inner);
     let skeleton = &model.inner.skeleton;
-    let writer = bvh::Writer::new(skeleton);
+    let writer = BvhWriter::new(skeleton);
     // Frames per chunk: about TAKE_CHUNK_BYTES of text at 20 bytes a value.
     let chunk = (TAKE_CHUNK_BYTES / (20 * skeleton.n_channels().max(1))).max(1);
     let mut header = true;
     let mut failure: Option<PyErr> = None;
     let played = py.detach(|| {
-        let frames = take::check_work(&model.inner, duration, fps)?;
+        let frames = check_work(&model.inner, duration, fps)?;
         let mut p = take_player(&model.inner, other, seed, speed)?;
-        take::play_take(&mut p, &script, duration, fps, chunk, |recorder| {
+        play_take(&mut p, &script, duration, fps, chunk, |recorder| {
             let mut text = String::with_capacity(TAKE_CHUNK_BYTES + (TAKE_CHUNK_BYTES >> 2));
             if std::mem::take(&mut header) {
                 writer.header(frames, recorder.frame_time(), &mut text);

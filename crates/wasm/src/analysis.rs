@@ -2,7 +2,7 @@
 //! generated angle, to read the played period off the page).
 
 use crate::{js, numbers, Fallible};
-use cpgmotion_core::signals::cycles::{analyse, CycleOptions};
+use cpgmotion_core::{analyse_cycles, CycleOptions};
 use wasm_bindgen::prelude::*;
 
 /// Period, s, of `values`, shape (frames * width) frame-major, sampled every
@@ -23,7 +23,7 @@ pub fn period_of(values: &[f64], width: f64, frame_time: f64) -> Fallible<f64> {
         return Err(format!("value {i} is not finite"));
     }
     let columns: Vec<usize> = (0..width).collect();
-    let cycles = analyse(values, width, &columns, frame_time, &CycleOptions::default());
+    let cycles = analyse_cycles(values, width, &columns, frame_time, &CycleOptions::default());
     Ok(if cycles.period > 0.0 { cycles.period } else { f64::NAN })
 }
 

@@ -2,11 +2,10 @@
 //! per-frame poses.
 
 use crate::{js, numbers, skeleton, Fallible};
-use cpgmotion_core::front::{file_error, summary::Summary};
-use cpgmotion_core::mocap::roles::assign_roles;
-use cpgmotion_core::mocap::synthetic_walk::{synthetic_walk, WalkOptions};
-use cpgmotion_core::mocap::{bvh, kinematics, Motion};
-use cpgmotion_core::signals::root::travel_joint;
+use cpgmotion_core::{
+    assign_roles, file_error, local_transform, read_bvh, synthetic_walk, travel_joint, world_positions, write_bvh,
+    Motion, Summary, WalkOptions,
+};
 use wasm_bindgen::prelude::*;
 
 /// The name the embedded walk goes by (as `make demo` writes it).
@@ -25,7 +24,7 @@ pub struct Clip {
 impl Clip {
     /// Reads BVH `text`; errors read `FILE_NAME:LINE: problem`.
     pub fn read_bvh(text: &str, file_name: &str) -> Fallible<Clip> {
-        let motion = bvh::read(text.as_bytes()).map_err(|e| file_error(file_name, &e))?;
+        let motion = read_bvh(text.as_bytes()).map_err(|e| file_error(file_name, &e))?;
         Ok(Clip { travel_joint: travel_joint(&motion), motion, file_name: file_name.to_string() })
     }
 
@@ -62,7 +61,7 @@ impl Clip {
     /// Every joint's world position in `frame`, shape (n_joints * 3), file units.
     pub fn world_positions_at(&self, frame: f64) -> Fallible<Vec<f64>> {
         let f = self.frame_index(frame)?;
-        Ok(kinematics::world_positions(&self.motion, f).into_iter().flatten().collect())
+        Ok(world_positions(&self.motion, f).into_iter().flatten().collect())
     }
 
     /// Each joint's local (translation, rotation) in frame `f` (checked).
@@ -72,7 +71,7 @@ impl Clip {
         let row = self.motion.frame(f);
         (0..skeleton.joints.len()).map(move |j| {
             let start = starts[j];
-            kinematics::local_transform(skeleton, j, &row[start..start + skeleton.joints[j].channels.len()])
+            local_transform(skeleton, j, &row[start..start + skeleton.joints[j].channels.len()])
         })
     }
 }
@@ -159,7 +158,7 @@ impl Clip {
     /// The clip as BVH text.
     #[wasm_bindgen(js_name = toBvh)]
     pub fn to_bvh(&self) -> String {
-        bvh::write(&self.motion)
+        write_bvh(&self.motion)
     }
 }
 

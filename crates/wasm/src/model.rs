@@ -2,10 +2,7 @@
 
 use crate::clip::Clip;
 use crate::{js, skeleton, Fallible};
-use cpgmotion_core::fit::{self, FitOptions, Harmonics, Observer};
-use cpgmotion_core::front::file_error;
-use cpgmotion_core::mocap::roles::assign_roles;
-use cpgmotion_core::model::{self, schema};
+use cpgmotion_core::{assign_roles, file_error, report_json, FitOptions, Harmonics, Observer};
 use std::rc::Rc;
 use wasm_bindgen::prelude::*;
 
@@ -13,7 +10,7 @@ use wasm_bindgen::prelude::*;
 #[wasm_bindgen]
 pub struct Model {
     /// Shared: `clone()` and the players hand the same model around.
-    pub(crate) inner: Rc<model::Model>,
+    pub(crate) inner: Rc<cpgmotion_core::Model>,
 }
 
 impl Model {
@@ -23,15 +20,15 @@ impl Model {
     pub fn fit_clip(clip: &Clip, harmonics: &str, paper: bool, observer: &mut dyn Observer) -> Fallible<Model> {
         let harmonics = Harmonics::parse(harmonics).map_err(|e| e.to_string())?;
         let options = FitOptions { harmonics, paper, ..Default::default() };
-        let mut inner =
-            fit::fit(&clip.motion, assign_roles(&clip.motion), &options, observer).map_err(|e| e.to_string())?;
+        let mut inner = cpgmotion_core::fit(&clip.motion, assign_roles(&clip.motion), &options, observer)
+            .map_err(|e| e.to_string())?;
         inner.source.file = clip.file_name.clone();
         Ok(Model { inner: Rc::new(inner) })
     }
 
     /// Parses a model file's `text`; errors read `FILE_NAME:LINE: problem`.
     pub fn read_json(text: &str, file_name: &str) -> Fallible<Model> {
-        let inner = model::Model::from_json(text).map_err(|e| file_error(file_name, &e))?;
+        let inner = cpgmotion_core::Model::from_json(text).map_err(|e| file_error(file_name, &e))?;
         Ok(Model { inner: Rc::new(inner) })
     }
 }
@@ -102,7 +99,7 @@ impl Model {
 
     /// The fit report JSON (that of `cpgmotion fit --report`).
     pub fn report(&self) -> String {
-        schema::report_json(&self.inner.report)
+        report_json(&self.inner.report)
     }
 
     /// The clip's period, s.
@@ -156,7 +153,7 @@ impl Model {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cpgmotion_core::fit::Silent;
+    use cpgmotion_core::Silent;
 
     #[test]
     fn a_fitted_model_round_trips_through_its_json() {

@@ -3,11 +3,10 @@
 
 use crate::model::Model;
 use crate::{js, numbers, Fallible};
-use cpgmotion_core::front::{controls, pose};
-use cpgmotion_core::mocap::bvh;
-use cpgmotion_core::player::script::{self, Action, Noise};
-use cpgmotion_core::player::take::TakeRecorder;
-use cpgmotion_core::player::{self, MAX_CHARACTERS};
+use cpgmotion_core::{
+    check_controller, noise_scale, noise_type_error, parse_noise, parse_target, pose_world_positions, write_bvh,
+    Action, Noise, TakeRecorder, MAX_CHARACTERS,
+};
 use wasm_bindgen::convert::TryFromJsValue;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -26,7 +25,7 @@ pub enum NoiseInput {
 /// Many characters playing a model, stepped together by any frame time.
 #[wasm_bindgen]
 pub struct Player {
-    inner: player::Player,
+    inner: cpgmotion_core::Player,
     /// The take of character 0 being recorded, one frame per advance.
     recorder: Option<TakeRecorder>,
 }
@@ -39,8 +38,8 @@ impl Player {
         let n = numbers::whole(n_characters)
             .and_then(|n| usize::try_from(n).ok())
             .ok_or_else(|| format!("{n_characters} characters (expected 1 to {MAX_CHARACTERS})"))?;
-        let inner =
-            player::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed).map_err(|e| e.to_string())?;
+        let inner = cpgmotion_core::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed)
+            .map_err(|e| e.to_string())?;
         Ok(Player { inner, recorder: None })
     }
 
@@ -56,21 +55,21 @@ impl Player {
 
     /// The tonic action for `target` (a group or controller name).
     pub fn tonic(target: &str, c1: f64, c2: f64, ramp: f64) -> Fallible<Action> {
-        Ok(Action::Tonic { target: controls::parse_target(target).map_err(|e| e.to_string())?, c1, c2, ramp })
+        Ok(Action::Tonic { target: parse_target(target).map_err(|e| e.to_string())?, c1, c2, ramp })
     }
 
     /// The push action on `controller`.
     pub fn push_action(controller: &str, theta: f64, dtheta: f64) -> Fallible<Action> {
-        script::check_controller(controller).map_err(|e| e.to_string())?;
+        check_controller(controller).map_err(|e| e.to_string())?;
         Ok(Action::Push { controller: controller.to_string(), theta, dtheta })
     }
 
     /// The noise setting `input` names.
     pub fn noise_setting(input: NoiseInput) -> Fallible<Noise> {
         match input {
-            NoiseInput::Text(text) => controls::parse_noise(&text),
-            NoiseInput::Number(scale) => Ok(controls::noise_scale(scale)),
-            NoiseInput::Other(kind) => Err(controls::noise_type_error(kind)),
+            NoiseInput::Text(text) => parse_noise(&text),
+            NoiseInput::Number(scale) => Ok(noise_scale(scale)),
+            NoiseInput::Other(kind) => Err(noise_type_error(kind)),
         }
         .map_err(|e| e.to_string())
     }
@@ -97,7 +96,7 @@ impl Player {
     /// The take recorded so far as BVH on the model's skeleton (recording goes on).
     pub fn take(&self) -> Fallible<String> {
         let recorder = self.recorder.as_ref().ok_or("no take recorded (call startRecording first)")?;
-        Ok(bvh::write(&recorder.motion().map_err(|e| e.to_string())?))
+        Ok(write_bvh(&recorder.motion().map_err(|e| e.to_string())?))
     }
 
     /// Local rotations of character `ch`, (n_joints * 4) quaternions x y z w.
@@ -123,7 +122,7 @@ impl Player {
         let ch = self.character(ch)?;
         let skeleton = &self.inner.model().skeleton;
         let translation = |j| self.inner.translation(ch, j);
-        Ok(pose::world_positions(skeleton, translation, self.inner.rotations(ch)).into_iter().flatten().collect())
+        Ok(pose_world_positions(skeleton, translation, self.inner.rotations(ch)).into_iter().flatten().collect())
     }
 }
 
@@ -294,12 +293,12 @@ impl Player {
 mod tests {
     use super::*;
     use crate::clip::Clip;
-    use cpgmotion_core::fit::Silent;
+    use cpgmotion_core::Silent;
     use std::sync::OnceLock;
 
     fn model() -> Model {
         // Fitted once for every test (a Model holds an Rc, so the static keeps the core's).
-        static MODEL: OnceLock<cpgmotion_core::model::Model> = OnceLock::new();
+        static MODEL: OnceLock<cpgmotion_core::Model> = OnceLock::new();
         let fitted = MODEL.get_or_init(|| {
             (*Model::fit_clip(&Clip::synthetic().unwrap(), "auto", false, &mut Silent).unwrap().inner).clone()
         });

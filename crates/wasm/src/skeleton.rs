@@ -1,6 +1,6 @@
 //! A skeleton's joints as flat JS arrays (shared by `Clip` and `Model`).
 
-use cpgmotion_core::mocap::Skeleton;
+use cpgmotion_core::Skeleton;
 
 /// Joint names, in file order.
 pub fn joint_names(skeleton: &Skeleton) -> Vec<String> {

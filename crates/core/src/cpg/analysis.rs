@@ -1,5 +1,5 @@
 //! Measuring an oscillation: frequency, amplitude and relative phase of sampled signals.
-//! Used to annotate figures, by tests, and (later) to calibrate stiffness to a clip.
+//! Used to annotate figures, by tests, and to calibrate stiffness to a period (`calibrate.rs`).
 
 use crate::math;
 use std::f64::consts::TAU;

@@ -13,7 +13,7 @@
 //!   cycle above 2x speed; more damping bends the sqrt(k) law and passes more of the
 //!   neurons' harmonics to the angle, less makes every transient slower (amplitude time
 //!   constant 2/b). The fit moves a clip faster than 1 Hz to less b/k
-//!   (`fit::calibrate::at_clip_frequency`), so runs keep oscillating at 2x.
+//!   (`fit::cycle::at_clip_frequency`), so runs keep oscillating at 2x.
 //! - Couplings act through the neurons (the paper's), through the angle and through
 //!   dampers between the PDs (see [`super::params::Coupling`]): the feedback dominates
 //!   the neurons, so the neuron path alone locks the gait's phases slowly. The angle

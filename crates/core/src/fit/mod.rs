@@ -2,8 +2,8 @@
 //!
 //! 1. The clip's signals and cycles (T-pose dropped, steady segment, mean cycle).
 //! 2. The humanoid network calibrated to the clip's period ([`calibrate`]), and one
-//!    steady cycle of every controller recorded, aligned so the hip's fundamental has the
-//!    phase of the clip's main hip channel.
+//!    steady cycle of every controller recorded ([`cycle`]), aligned so the hip's
+//!    fundamental has the phase of the clip's main hip channel.
 //! 3. Every channel (three per joint and four of the root) gets a conversion driven by
 //!    the controller of its limb ([`drivers`]), fitted by variable projection
 //!    ([`projection`]).
@@ -11,24 +11,24 @@
 //! [`Problem`] holds the per-channel objectives after steps 1 and 2, so other optimisers
 //! (the paper's comparison) can fit the same conversions.
 
-pub mod calibrate;
+pub mod cycle;
 pub mod drivers;
 pub mod fourier;
 pub mod least_squares;
+mod model;
 pub mod projection;
 mod report;
 
-pub use report::{ChannelReport, FitReport};
-
-use crate::conversion::Conversion;
-use crate::cpg::NetworkParams;
+use crate::conversion::{Conversion, MAX_HARMONICS};
+use crate::cpg::{calibrate, Calibration, NetworkParams};
 use crate::error::{Error, Result};
 use crate::mocap::roles::RoleMap;
 use crate::mocap::Motion;
-use crate::model::Model;
+use crate::model::{Model, Unit};
+use crate::signals::cycles::main_axis;
 use crate::signals::inspect::{analyse_motion, Analysis};
-use calibrate::{at_clip_frequency, calibrate, record_cycle, Calibration, SteadyCycle};
-use projection::{ChannelFit, Drive, Projection, MAX_HARMONICS};
+use cycle::{at_clip_frequency, record_cycle, SteadyCycle};
+use projection::{ChannelFit, Drive, Projection};
 use std::f64::consts::TAU;
 
 /// Auto harmonics: a mode must lower the error by this fraction...
@@ -97,39 +97,6 @@ pub trait Observer {
 /// An observer that reports nothing.
 pub struct Silent;
 impl Observer for Silent {}
-
-/// What a channel measures, which fixes its units.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Unit {
-    /// A rotation-vector component, rad (reported in degrees).
-    Angle,
-    /// Root height or sway, file length units.
-    Length,
-    /// Forward speed, file length units per second.
-    Speed,
-    /// Heading rate, rad/s (reported in degrees per second).
-    AngularSpeed,
-}
-
-impl Unit {
-    /// Factor from the channel's units to the report's.
-    pub fn to_report(self) -> f64 {
-        match self {
-            Unit::Angle | Unit::AngularSpeed => 180.0 / std::f64::consts::PI,
-            Unit::Length | Unit::Speed => 1.0,
-        }
-    }
-
-    /// The report's unit name.
-    pub fn report_name(self) -> &'static str {
-        match self {
-            Unit::Angle => "deg",
-            Unit::Length => "length",
-            Unit::Speed => "length/s",
-            Unit::AngularSpeed => "deg/s",
-        }
-    }
-}
 
 /// One channel to fit: its mean cycle and which controller drives it.
 #[derive(Debug, Clone, PartialEq)]
@@ -417,19 +384,8 @@ pub fn fit(motion: &Motion, roles: RoleMap, options: &FitOptions, observer: &mut
     }
     let fit_time = elapsed(start, observer.now());
     let harmonics = if options.paper { "paper".to_string() } else { options.harmonics.label() };
-    let report = FitReport::new(&problem, &fits, &times, "vp", &harmonics, setup, fit_time);
-    Model::from_fit(motion, &problem, &fits, report)
-}
-
-/// Of the three rotation components `first..first + 3`, whose cycle (`cycle(c)`) has the
-/// largest variance.
-pub fn main_axis<'a>(first: usize, cycle: impl Fn(usize) -> &'a [f64]) -> usize {
-    let spread = |c: usize| {
-        let x = cycle(c);
-        let m = x.iter().sum::<f64>() / x.len().max(1) as f64;
-        x.iter().map(|v| (v - m) * (v - m)).sum::<f64>()
-    };
-    (first..first + 3).max_by(|&a, &b| spread(a).total_cmp(&spread(b))).expect("three components")
+    let report = problem.report(&fits, &times, "vp", &harmonics, setup, fit_time);
+    problem.model(motion, &fits, report)
 }
 
 fn elapsed(start: Option<f64>, end: Option<f64>) -> Option<f64> {

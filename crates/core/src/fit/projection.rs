@@ -12,12 +12,9 @@
 
 use super::fourier;
 use super::least_squares::{dot, solve_spd, Qr};
-use crate::conversion::{chebyshev, chebyshev_derivative, mode};
+use crate::conversion::{chebyshev, chebyshev_derivative, mode, MAX_HARMONICS};
 use crate::math;
 use std::f64::consts::PI;
-
-/// Most modes a conversion may have.
-pub const MAX_HARMONICS: usize = 8;
 
 /// Relative gain below which Levenberg-Marquardt stops: the error is then known to
 /// better than a millionth, far below anything visible.

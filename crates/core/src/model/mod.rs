@@ -1,14 +1,18 @@
 //! A fitted model: everything needed to replay and steer a clip's motion, and what it
 //! was fitted from. Saved as versioned JSON ([`schema`]; documented in docs/model.md).
 
+mod report;
 pub mod schema;
+mod unit;
+
+pub use report::{ChannelReport, FitReport};
+pub use unit::Unit;
 
 use crate::conversion::Conversion;
 use crate::cpg::{ControllerState, NetworkParams};
 use crate::error::Result;
-use crate::fit::{projection::ChannelFit, FitReport, Problem, Unit};
 use crate::mocap::roles::RoleMap;
-use crate::mocap::{Motion, Skeleton};
+use crate::mocap::Skeleton;
 use glam::DQuat;
 
 /// Where a model came from.
@@ -82,51 +86,6 @@ pub struct Model {
 }
 
 impl Model {
-    /// The model of `fits` (one per target of `problem`) to `motion`.
-    pub fn from_fit(motion: &Motion, problem: &Problem, fits: &[ChannelFit], report: FitReport) -> Result<Model> {
-        let a = &problem.analysis;
-        let offset = a.signals.frames.start;
-        let time = |f: usize| (f + offset) as f64 * motion.frame_time;
-        let channels = problem
-            .targets
-            .iter()
-            .zip(fits)
-            .enumerate()
-            .map(|(c, (t, f))| Channel {
-                name: t.name.clone(),
-                unit: t.unit,
-                conversion: problem.conversion(c, f),
-                mean_cycle: t.cycle.clone(),
-                variability: t.variability,
-            })
-            .collect();
-        let model = Model {
-            source: Source {
-                file: String::new(),
-                fps: motion.fps(),
-                frames: motion.frames(),
-                dropped_t_pose: a.signals.dropped_t_pose,
-                segment: (time(a.cycles.segment.start), time(a.cycles.segment.end)),
-            },
-            skeleton: motion.skeleton.clone(),
-            roles: problem.roles.clone(),
-            network: problem.calibration.params.clone(),
-            start_state: problem.cycle.start_state.clone(),
-            period: a.cycles.period,
-            network_period: problem.calibration.period,
-            mean_rotations: a.signals.mean_rotations.clone(),
-            root_frame: a.signals.root_frame,
-            travel_joint: a.signals.travel_joint,
-            held_translations: a.signals.held_translations.clone(),
-            cycle_theta: problem.cycle.theta.clone(),
-            cycle_dtheta: problem.cycle.dtheta.clone(),
-            channels,
-            report,
-        };
-        model.validate()?;
-        Ok(model)
-    }
-
     /// Phase samples per cycle, P.
     pub fn phase_samples(&self) -> usize {
         self.cycle_theta.len() / self.network.controllers.len().max(1)
@@ -151,7 +110,7 @@ impl Model {
     /// that moves most over the mean cycle (largest standard deviation): the hinge axis
     /// of a hip or knee, its flexion.
     pub fn main_channel(&self, joint: usize) -> usize {
-        crate::fit::main_axis(3 * joint, |c| &self.channels[c].mean_cycle)
+        crate::signals::cycles::main_axis(3 * joint, |c| &self.channels[c].mean_cycle)
     }
 
     /// The main channel ([`main_channel`](Self::main_channel)) of the joint with `role`.

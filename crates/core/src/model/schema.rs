@@ -6,12 +6,10 @@
 //! (unknown fields are errors, with their line), then validates what JSON cannot say
 //! (lengths, names, ranges).
 
-use super::{Channel, Model, Source};
-use crate::conversion::Conversion;
+use super::{Channel, ChannelReport, FitReport, Model, Source, Unit};
+use crate::conversion::{Conversion, MAX_HARMONICS};
 use crate::cpg::{Controller, ControllerState, Coupling, NetworkParams, Oscillator};
 use crate::error::{Error, Result, Short};
-use crate::fit::projection::MAX_HARMONICS;
-use crate::fit::{ChannelReport, FitReport, Unit};
 use crate::mocap::motion::joint_name_problem;
 use crate::mocap::roles::{Role, RoleMap};
 use crate::mocap::{Channel as MocapChannel, Joint, Limits, Skeleton};

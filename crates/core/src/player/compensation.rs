@@ -3,9 +3,8 @@
 //! controller's gain, which its conversions divide out.
 
 use super::conversions::CompiledConversion;
-use crate::cpg::{measure, ControllerState, Network, NetworkParams};
+use crate::cpg::{calibrate, measure, ControllerState, Network, NetworkParams};
 use crate::error::{Error, Result};
-use crate::fit::calibrate::calibrate;
 
 /// Speed factors at which the compensation is measured: 2^(k/8) for k = -8..=8, the
 /// player's range 0.5 to 2 (interpolation between neighbours 9% apart stays within 0.1%

@@ -2,8 +2,7 @@
 //! precomputed, its arguments softly limited beyond the fitted range), and every
 //! channel's conversion laid out to run four channels at a time with the same bits.
 
-use crate::conversion::{chebyshev, mode};
-use crate::fit::projection::MAX_HARMONICS;
+use crate::conversion::{chebyshev, mode, MAX_HARMONICS};
 use crate::math;
 use crate::model::Model;
 use wide::f64x4;

@@ -401,3 +401,15 @@ pub fn analyse(
     };
     Cycles { period: period_s, segment, starts, periodicity, cyclic, reason, mean_cycle, variability }
 }
+
+/// A joint's main axis: of its three rotation components `first..first + 3`, the one
+/// whose cycle (`cycle(c)`, shape (P,)) has the largest variance (a hip's or knee's
+/// flexion). The model and the fit pick their channels by it.
+pub fn main_axis<'a>(first: usize, cycle: impl Fn(usize) -> &'a [f64]) -> usize {
+    let spread = |c: usize| {
+        let x = cycle(c);
+        let m = x.iter().sum::<f64>() / x.len().max(1) as f64;
+        x.iter().map(|v| (v - m) * (v - m)).sum::<f64>()
+    };
+    (first..first + 3).max_by(|&a, &b| spread(a).total_cmp(&spread(b))).expect("three components")
+}
