@@ -1,7 +1,7 @@
 //! Fitting adjustable controllers to a clip (paper section 3; docs/fitting.md).
 //!
 //! 1. The clip's signals and cycles (T-pose dropped, steady segment, mean cycle).
-//! 2. The humanoid network calibrated to the clip's period ([`calibrate`]), and one
+//! 2. The humanoid network calibrated to the clip's period ([`calibrate()`]), and one
 //!    steady cycle of every controller recorded ([`cycle`]), aligned so the hip's
 //!    fundamental has the phase of the clip's main hip channel.
 //! 3. Every channel (three per joint and four of the root) gets a conversion driven by
