@@ -377,6 +377,7 @@ def write_take(
     (frames written, joints of the skeleton). Errors as :func:`synth_take`'s; an error of
     ``out.write`` is raised as it is."""
 
-def parse_script(text: str, path: str = "script.toml") -> list[tuple[float, str, str, int]]:
-    """The events of a control script: (time s, action name, description, line) each, in
-    time order; errors raise CpgmotionError 'PATH:LINE: problem'."""
+def parse_script(text: str, model: Model, path: str = "script.toml") -> list[tuple[float, str, str, int]]:
+    """The events of a control script for ``model`` (its names are the model's controllers
+    and groups): (time s, action name, description, line) each, in time order; errors
+    raise CpgmotionError 'PATH:LINE: problem'."""

@@ -113,7 +113,7 @@ def synth(
     other = None if blend_with is None else load_model(Path(blend_with))
     text = None if script is None else read_script(script)
     script_name = str(script) if script is not None else "script.toml"
-    events = [] if text is None else [Event(*e) for e in parse_script(text, script_name)]
+    events = [] if text is None else [Event(*e) for e in parse_script(text, model, script_name)]
     with atomic_write(Path(out)) as fh:
         frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed)
     last_frame = (frames - 1) / fps

@@ -6,7 +6,7 @@
 
 use cpgmotion_core::fit::{fit, FitOptions, Silent};
 use cpgmotion_core::mocap::{bvh, roles::assign_roles};
-use cpgmotion_core::player::script::Action;
+use cpgmotion_core::player::controls::Action;
 use cpgmotion_core::player::Player;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::path::Path;

@@ -181,7 +181,7 @@ fn model() -> &'static Model {
 
 #[test]
 fn a_take_streamed_in_chunks_is_the_whole_takes_text() {
-    let script = Script::parse("[[event]]\ntime = 1\nspeed = 1.5\nramp = 0.5\n").unwrap();
+    let script = Script::parse("[[event]]\ntime = 1\nspeed = 1.5\nramp = 0.5\n", &model().network).unwrap();
     let (duration, fps) = (4.0, 50.0);
     let whole =
         bvh::write(&record_take(&mut Player::new(model(), None, 1, 3).unwrap(), &script, duration, fps).unwrap());

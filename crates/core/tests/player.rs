@@ -9,9 +9,10 @@ use cpgmotion_core::mocap::bvh;
 use cpgmotion_core::mocap::roles::{assign_roles, Role};
 use cpgmotion_core::mocap::synthetic_walk::{synthetic_walk, WalkOptions};
 use cpgmotion_core::model::Model;
+use cpgmotion_core::player::controls::{Action, Group, Noise, Target};
+use cpgmotion_core::player::noise::calibrate_noise;
 use cpgmotion_core::player::rig::Rig;
-use cpgmotion_core::player::script::{Action, Group, Noise, Target};
-use cpgmotion_core::player::{calibrate_noise, Player};
+use cpgmotion_core::player::Player;
 use std::sync::OnceLock;
 
 fn fitted(rel: &str) -> Model {
@@ -566,7 +567,7 @@ fn a_take_has_the_clips_skeleton_and_reads_back() {
     use cpgmotion_core::player::{script::Script, take::record_take};
     let model = walk();
     let mut p = Player::new(model, None, 1, 0).unwrap();
-    let script = Script::parse("[[event]]\ntime = 1\nspeed = 1.3\nramp = 0.5\n").unwrap();
+    let script = Script::parse("[[event]]\ntime = 1\nspeed = 1.3\nramp = 0.5\n", &model.network).unwrap();
     let take = record_take(&mut p, &script, 3.0, 30.0).unwrap();
     assert_eq!(take.frames(), 90);
     assert_eq!(take.skeleton, model.skeleton);
@@ -584,11 +585,12 @@ fn a_take_has_the_clips_skeleton_and_reads_back() {
         .fold(0.0, f64::max);
     assert!(jump < 45.0, "largest frame-to-frame step {jump} degrees");
     // Errors: an event after the end, with its line.
-    let late = Script::parse("[[event]]\ntime = 1\nspeed = 1.2\n\n[[event]]\ntime = 9\nspeed = 1\n").unwrap();
+    let late =
+        Script::parse("[[event]]\ntime = 1\nspeed = 1.2\n\n[[event]]\ntime = 9\nspeed = 1\n", &model.network).unwrap();
     let err = record_take(&mut Player::new(model, None, 1, 0).unwrap(), &late, 3.0, 30.0).unwrap_err().to_string();
     assert!(err.starts_with("line 5: event at 9 s is after the end of the take at 3 s"), "{err}");
     // An event at the very end comes after the last frame (3 s at 30 fps: 2.9667 s).
-    let at_end = Script::parse("[[event]]\ntime = 3\nspeed = 1.2\n").unwrap();
+    let at_end = Script::parse("[[event]]\ntime = 3\nspeed = 1.2\n", &model.network).unwrap();
     let err = record_take(&mut Player::new(model, None, 1, 0).unwrap(), &at_end, 3.0, 30.0).unwrap_err().to_string();
     assert_eq!(
         err,
@@ -621,4 +623,69 @@ fn every_run_plays_from_half_to_twice_its_speed() {
         let err = p.apply(0, &Action::Speed { factor: 2.5, ramp: 0.0 }).unwrap_err().to_string();
         assert_eq!(err, "invalid speed: 2.5 (must be a factor from 0.5 to 2; 1 plays as captured)");
     }
+}
+
+/// The humanoid network without its shoulders (and their couplings), and the synthetic
+/// walk fitted to it with no arm roles: its arms follow the pelvis, as any joint without
+/// a role follows its parent's controller.
+fn legs_only() -> &'static Model {
+    static LEGS: OnceLock<Model> = OnceLock::new();
+    LEGS.get_or_init(|| {
+        use cpgmotion_core::cpg::{Coupling, NetworkParams, DEFAULT_STIFFNESS};
+        let mut network = NetworkParams::humanoid(DEFAULT_STIFFNESS);
+        let keep: Vec<usize> =
+            (0..network.controllers.len()).filter(|&i| !network.controllers[i].name.starts_with("shoulder")).collect();
+        let new_index = |i: usize| keep.iter().position(|&k| k == i);
+        network.couplings = network
+            .couplings
+            .iter()
+            .filter_map(|c| Some(Coupling { from: new_index(c.from)?, to: new_index(c.to)?, ..*c }))
+            .collect();
+        network.controllers = keep.iter().map(|&i| network.controllers[i].clone()).collect();
+        let motion = synthetic_walk(&WalkOptions::default()).unwrap();
+        let mut roles = assign_roles(&motion);
+        use Role::*;
+        for role in [ClavicleL, ShoulderL, ElbowL, WristL, ClavicleR, ShoulderR, ElbowR, WristR] {
+            roles.set(role, None);
+        }
+        let options = FitOptions { network, ..FitOptions::default() };
+        fit(&motion, roles, &options, &mut Silent).unwrap()
+    })
+}
+
+#[test]
+fn a_model_of_another_network_is_steered_by_its_own_names() {
+    use cpgmotion_core::player::script::Script;
+    let model = legs_only();
+    assert_eq!(model.network.names(), ["hip_l", "hip_r", "knee_l", "knee_r", "pelvis"]);
+    // A controller its network lacks is refused, naming the ones it has, in a script...
+    let text = "[[event]]\ntime = 1\npush = { controller = \"shoulder_l\", theta = 0.5 }\n";
+    let err = Script::parse(text, &model.network).unwrap_err().to_string();
+    assert_eq!(err, "line 3: unknown controller `shoulder_l` (controllers: hip_l, hip_r, knee_l, knee_r, pelvis)");
+    // ... and given by hand, as is a group of none of its controllers.
+    let mut p = Player::new(model, None, 1, 0).unwrap();
+    let push = Action::Push { controller: "shoulder_l".into(), theta: 0.5, dtheta: 0.0 };
+    assert_eq!(
+        p.apply(0, &push).unwrap_err().to_string(),
+        "unknown controller `shoulder_l` (controllers: hip_l, hip_r, knee_l, knee_r, pelvis)"
+    );
+    let arms = Action::Tonic { target: Target::Group(Group::Arms), c1: 1.5, c2: 1.5, ramp: 0.0 };
+    assert!(p.apply(0, &arms).unwrap_err().to_string().starts_with("group `arms` (shoulder_l, shoulder_r) has none"));
+    // A group it has works: a larger tonic on the hips widens the hips' swing (the
+    // network is positively homogeneous), and the script's event is the same control.
+    let script =
+        Script::parse("[[event]]\ntime = 0\ntonic = { group = \"hips\", c1 = 1.5, c2 = 1.5 }\n", &model.network)
+            .unwrap();
+    let hip = model.role_channel(Role::HipL).unwrap();
+    let swing = |tonic: Option<&Action>| {
+        let mut p = Player::new(model, None, 1, 0).unwrap();
+        if let Some(action) = tonic {
+            p.apply(0, action).unwrap();
+        }
+        play(&mut p, 8.0 * model.network_period);
+        let hip = column(&play(&mut p, 2.0 * model.network_period), hip);
+        hip.iter().cloned().fold(f64::MIN, f64::max) - hip.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    let ratio = swing(Some(&script.events[0].action)) / swing(None);
+    assert!((ratio - 1.5).abs() < 0.15, "the hips' swing grew by {ratio:.3} for a tonic of 1.5");
 }

@@ -107,7 +107,7 @@ fn hip_and_knee_errors(model: &Model) -> Vec<f64> {
 /// A take of `model` with no controls: eight of its cycles at 120 fps.
 fn take(model: &Model) -> Motion {
     let mut player = Player::new(model, None, 1, 0).unwrap();
-    record_take(&mut player, &Script::parse("").unwrap(), 8.0 * model.period, 120.0).unwrap()
+    record_take(&mut player, &Script::parse("", &model.network).unwrap(), 8.0 * model.period, 120.0).unwrap()
 }
 
 fn column_of(m: &Motion, j: usize, k: usize) -> Vec<f64> {

@@ -1,19 +1,30 @@
 //! The player's control script: the example file, every error with its line and
 //! message, the limits, and the rules shared with programmatic controls.
 
-use cpgmotion_core::cpg::HUMANOID_CONTROLLERS;
+use cpgmotion_core::cpg::{Controller, NetworkParams, DEFAULT_DT, DEFAULT_STIFFNESS, HUMANOID_CONTROLLERS};
 use cpgmotion_core::error::Error;
-use cpgmotion_core::player::script::{
-    check_blend, check_controller, check_noise, check_push, check_ramp, check_speed, check_time, check_tonic, Action,
-    Event, Group, Noise, Script, Target, GROUPS, MAX_EVENTS, MAX_SCRIPT_BYTES,
+use cpgmotion_core::player::controls::{
+    check_blend, check_controller, check_noise, check_push, check_ramp, check_speed, check_time, check_tonic,
+    groups_of, parse_target, Action, Event, Group, Noise, Target, TargetKind, GROUPS,
 };
+use cpgmotion_core::player::script::{Script, MAX_EVENTS, MAX_SCRIPT_BYTES};
 
 // ---------------------------------------------------------------------------------------
 // Helpers
 
+/// The humanoid network, whose controller and group names the scripts here use.
+fn humanoid() -> NetworkParams {
+    NetworkParams::humanoid(DEFAULT_STIFFNESS)
+}
+
+/// `text` parsed for a model of the humanoid network.
+fn parse(text: &str) -> cpgmotion_core::Result<Script> {
+    Script::parse(text, &humanoid())
+}
+
 /// The parse error of `text`: (line, message). Panics if it parses or fails otherwise.
 fn parse_error(text: &str) -> (usize, String) {
-    match Script::parse(text) {
+    match parse(text) {
         Err(Error::Parse { line, message }) => (line, message),
         other => panic!("expected a parse error for\n{text}\ngot {other:?}"),
     }
@@ -32,7 +43,12 @@ fn assert_errors(cases: &[(&str, usize, &str)]) {
 
 /// The single action of a one-event script.
 fn action(text: &str) -> Action {
-    let script = Script::parse(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+    action_for(text, &humanoid())
+}
+
+/// The single action of a one-event script for a model of `network`.
+fn action_for(text: &str, network: &NetworkParams) -> Action {
+    let script = Script::parse(text, network).unwrap_or_else(|e| panic!("{text}: {e}"));
     assert_eq!(script.events.len(), 1);
     script.events[0].action.clone()
 }
@@ -48,7 +64,7 @@ fn example_text() -> String {
 #[test]
 fn example_file_parses_to_the_expected_events() {
     let text = example_text();
-    let script = Script::parse(&text).unwrap_or_else(|e| panic!("docs/control-script-example.toml:{e}"));
+    let script = parse(&text).unwrap_or_else(|e| panic!("docs/control-script-example.toml:{e}"));
     // Each event's line is that of its [[event]] header in the file.
     let header_lines: Vec<usize> =
         text.lines().enumerate().filter(|(_, l)| l.trim() == "[[event]]").map(|(i, _)| i + 1).collect();
@@ -80,13 +96,13 @@ fn example_file_is_the_one_in_the_documentation() {
 #[test]
 fn empty_scripts_are_valid() {
     for text in ["", "\n\n", "# nothing yet\n", "version = 1\n", "event = []\n", "version = 1\nevent = []\n"] {
-        assert_eq!(Script::parse(text), Ok(Script { events: vec![] }), "{text:?}");
+        assert_eq!(parse(text), Ok(Script { events: vec![] }), "{text:?}");
     }
 }
 
 #[test]
 fn round_numbers_may_be_integers() {
-    let script = Script::parse(
+    let script = parse(
         "[[event]]\ntime = 2\nspeed = 2\nramp = 1\n\
          [[event]]\ntime = 3\ntonic = { controller = \"pelvis\", c1 = 2, c2 = 1 }\n\
          [[event]]\ntime = 0x4\npush = { controller = \"knee_r\", theta = -1 }\n\
@@ -112,7 +128,7 @@ fn round_numbers_may_be_integers() {
 
 #[test]
 fn events_at_equal_times_keep_their_order() {
-    let script = Script::parse(
+    let script = parse(
         "[[event]]\ntime = 1\nspeed = 2\n\
          [[event]]\ntime = 1.0\nspeed = 0.5\n\
          [[event]]\ntime = 1\nnoise = 0.1\n\
@@ -141,8 +157,7 @@ fn other_toml_spellings_of_the_same_events() {
     assert_eq!(action(dotted), expected);
     assert_eq!(action(sub_table), expected);
 
-    let inline =
-        Script::parse("event = [\n  { time = 1, speed = 2 },\n  { time = 2, noise = \"calibrated\" },\n]\n").unwrap();
+    let inline = parse("event = [\n  { time = 1, speed = 2 },\n  { time = 2, noise = \"calibrated\" },\n]\n").unwrap();
     let lines: Vec<usize> = inline.events.iter().map(|e| e.line).collect();
     assert_eq!(lines, vec![2, 3]);
 
@@ -405,7 +420,7 @@ fn size_limits() {
     // Exactly at the limit is read.
     let at_limit = format!("#{}\n", "x".repeat(MAX_SCRIPT_BYTES - 2));
     assert_eq!(at_limit.len(), MAX_SCRIPT_BYTES);
-    assert_eq!(Script::parse(&at_limit), Ok(Script::default()));
+    assert_eq!(parse(&at_limit), Ok(Script::default()));
 
     // More than MAX_EVENTS events are refused before any is validated; empty inline
     // tables fit under the byte limit.
@@ -424,7 +439,7 @@ fn size_limits() {
     text.push_str("]\n");
     assert!(text.len() <= MAX_SCRIPT_BYTES);
     let start = std::time::Instant::now();
-    let script = Script::parse(&text).unwrap();
+    let script = parse(&text).unwrap();
     assert_eq!(script.events.len(), n);
     assert_eq!(script.events.last().unwrap().line, n + 1);
     assert!(start.elapsed().as_secs_f64() < 5.0, "{:?} for {n} events", start.elapsed());
@@ -432,14 +447,14 @@ fn size_limits() {
 
 #[test]
 fn error_display_has_the_line() {
-    let e = Script::parse("[[event]]\ntime = 1\nspeed = 0\n").unwrap_err();
+    let e = parse("[[event]]\ntime = 1\nspeed = 0\n").unwrap_err();
     assert_eq!(e.to_string(), "line 3: invalid speed: 0 (must be a factor from 0.5 to 2; 1 plays as captured)");
 }
 
 #[test]
 fn events_after_the_end_of_the_take_name_their_line() {
     let text = example_text();
-    let script = Script::parse(&text).unwrap();
+    let script = parse(&text).unwrap();
     let last = script.events.last().unwrap();
     assert_eq!(script.validate_duration(16.0), Ok(()), "an event exactly at the end is accepted");
     assert_eq!(script.validate_duration(100.0), Ok(()));
@@ -465,26 +480,106 @@ fn events_after_the_end_of_the_take_name_their_line() {
 // ---------------------------------------------------------------------------------------
 // Groups, targets and the rules for programmatic controls
 
+/// The names of controllers `indices` of `network`.
+fn names(network: &NetworkParams, indices: &[usize]) -> Vec<String> {
+    indices.iter().map(|&i| network.controllers[i].name.clone()).collect()
+}
+
 #[test]
 fn groups_and_targets() {
-    let names: Vec<&str> = GROUPS.iter().map(|g| g.name()).collect();
-    assert_eq!(names, ["hips", "knees", "arms", "pelvis", "all"]);
+    let net = humanoid();
+    let names_of = |g: Group| names(&net, &g.controllers(&net));
+    let group_names: Vec<&str> = GROUPS.iter().map(|g| g.name()).collect();
+    assert_eq!(group_names, ["hips", "knees", "arms", "pelvis", "all"]);
+    assert_eq!(groups_of(&net), GROUPS, "the humanoid has every group");
     for g in GROUPS {
-        assert_eq!(Group::parse(g.name()), Some(g));
-        assert!(g.controllers().iter().all(|c| HUMANOID_CONTROLLERS.contains(c)), "{g}");
+        assert_eq!(parse_target(g.name(), TargetKind::Group, &net), Ok(Target::Group(g)));
+        assert_eq!(parse_target(g.name(), TargetKind::Any, &net), Ok(Target::Group(g)));
+        assert!(names_of(g).iter().all(|c| HUMANOID_CONTROLLERS.contains(&c.as_str())), "{g}");
     }
-    assert_eq!(Group::Hips.controllers(), ["hip_l", "hip_r"]);
-    assert_eq!(Group::Knees.controllers(), ["knee_l", "knee_r"]);
-    assert_eq!(Group::Arms.controllers(), ["shoulder_l", "shoulder_r"]);
-    assert_eq!(Group::Pelvis.controllers(), ["pelvis"]);
-    assert_eq!(Group::All.controllers(), HUMANOID_CONTROLLERS);
-    assert_eq!(Group::parse("Hips"), None);
-    assert_eq!(Group::parse("hip"), None);
+    assert_eq!(names_of(Group::Hips), ["hip_l", "hip_r"]);
+    assert_eq!(names_of(Group::Knees), ["knee_l", "knee_r"]);
+    assert_eq!(names_of(Group::Arms), ["shoulder_l", "shoulder_r"]);
+    assert_eq!(names_of(Group::Pelvis), ["pelvis"]);
+    assert_eq!(names_of(Group::All), HUMANOID_CONTROLLERS);
+    assert_eq!(Group::Hips.members(), Some(&["hip_l", "hip_r"][..]));
+    assert_eq!(Group::All.members(), None);
+    for name in ["Hips", "hip"] {
+        let err = parse_target(name, TargetKind::Group, &net).unwrap_err().to_string();
+        assert_eq!(err, format!("unknown group `{name}` (groups: hips, knees, arms, pelvis, all)"));
+    }
 
-    assert_eq!(Target::controller("knee_l").unwrap().controllers(), ["knee_l"]);
-    assert!(matches!(Target::controller("knee"), Err(Error::Invalid(m)) if m.contains("unknown controller `knee`")));
-    assert_eq!(Target::Group(Group::Arms).controllers(), ["shoulder_l", "shoulder_r"]);
-    assert!(Target::Controller("nose".into()).controllers().is_empty());
+    let knee = parse_target("knee_l", TargetKind::Controller, &net).unwrap();
+    assert_eq!(knee, Target::Controller("knee_l".into()));
+    assert_eq!(knee.controllers(&net), Ok(vec![2]));
+    assert_eq!(parse_target("knee_l", TargetKind::Any, &net), Ok(knee));
+    // A group's name is not a controller's.
+    assert!(parse_target("hips", TargetKind::Controller, &net).is_err());
+    let err = parse_target("knee", TargetKind::Controller, &net).unwrap_err().to_string();
+    assert_eq!(
+        err,
+        "unknown controller `knee` (controllers: hip_l, hip_r, knee_l, knee_r, pelvis, shoulder_l, shoulder_r)"
+    );
+    let err = parse_target("elbow\n", TargetKind::Any, &net).unwrap_err().to_string();
+    assert!(err.starts_with("unknown controller or group `elbow\\n` (controllers: hip_l, "), "{err}");
+    assert!(err.ends_with("groups: hips, knees, arms, pelvis, all)"), "{err}");
+    assert_eq!(names(&net, &Target::Group(Group::Arms).controllers(&net).unwrap()), ["shoulder_l", "shoulder_r"]);
+    // A controller built by hand that the network lacks is refused, not silently empty.
+    let err = Target::Controller("nose".into()).controllers(&net).unwrap_err().to_string();
+    assert!(err.starts_with("unknown controller `nose` (controllers: hip_l, "), "{err}");
+}
+
+/// A network of another graph than the humanoid's: both hips and a tail, uncoupled.
+fn hips_and_tail() -> NetworkParams {
+    let controllers = ["hip_l", "hip_r", "tail"].map(|name| Controller::with_defaults(name, DEFAULT_STIFFNESS));
+    let net = NetworkParams { controllers: controllers.to_vec(), couplings: vec![], dt: DEFAULT_DT };
+    net.validate().unwrap();
+    net
+}
+
+#[test]
+fn names_are_those_of_the_models_own_network() {
+    let net = hips_and_tail();
+    assert_eq!(groups_of(&net), [Group::Hips, Group::All]);
+    // A controller the network lacks is refused on its line, naming the network's own.
+    let text = "[[event]]\ntime = 1\npush = { controller = \"shoulder_l\", theta = 0.5 }\n";
+    assert!(Script::parse(text, &humanoid()).is_ok());
+    let refused = "unknown controller `shoulder_l` (controllers: hip_l, hip_r, tail)";
+    assert_eq!(Script::parse(text, &net), Err(Error::Parse { line: 3, message: refused.into() }));
+    // Its own names are taken, though the humanoid has none of them.
+    let text = "[[event]]\ntime = 1\npush = { controller = \"tail\", theta = 0.5 }\n";
+    assert_eq!(action_for(text, &net), Action::Push { controller: "tail".into(), theta: 0.5, dtheta: 0.0 });
+    let (line, message) = match Script::parse(text, &humanoid()) {
+        Err(Error::Parse { line, message }) => (line, message),
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(line, 3);
+    assert!(message.starts_with("unknown controller `tail` (controllers: hip_l, hip_r, knee_l"), "{message}");
+    // A group of none of its controllers is refused, listing what it has.
+    let text = "[[event]]\ntime = 1\ntonic = { group = \"arms\", c1 = 1, c2 = 1 }\n";
+    let refused = "group `arms` (shoulder_l, shoulder_r) has none of this model's controllers \
+                   (groups: hips, all; controllers: hip_l, hip_r, tail)";
+    assert_eq!(Script::parse(text, &net), Err(Error::Parse { line: 3, message: refused.into() }));
+    // A missing target lists what the network has.
+    let text = "[[event]]\ntime = 1\ntonic = { c1 = 1, c2 = 1 }\n";
+    let needs = "`tonic` needs a `group` (hips, all) or a `controller` (hip_l, hip_r, tail)";
+    assert_eq!(Script::parse(text, &net), Err(Error::Parse { line: 3, message: needs.into() }));
+    // The groups it has work, `all` being its own controllers.
+    for (group, expected) in [("hips", vec![0, 1]), ("all", vec![0, 1, 2])] {
+        let text = format!("[[event]]\ntime = 1\ntonic = {{ group = \"{group}\", c1 = 1.2, c2 = 0.8 }}\n");
+        match action_for(&text, &net) {
+            Action::Tonic { target, .. } => assert_eq!(target.controllers(&net), Ok(expected), "{group}"),
+            other => panic!("{other:?}"),
+        }
+    }
+    // The programmatic rules check the same names.
+    assert_eq!(check_controller("tail", &net), Ok(2));
+    assert!(check_controller("knee_l", &net).unwrap_err().to_string().ends_with("(controllers: hip_l, hip_r, tail)"));
+    let tonic = Action::Tonic { target: Target::Group(Group::Arms), c1: 1.0, c2: 1.0, ramp: 0.0 };
+    assert_eq!(tonic.check(&humanoid()), Ok(()));
+    assert!(matches!(tonic.check(&net), Err(Error::Invalid(m)) if m.starts_with("group `arms`")));
+    let err = parse_target("tails", TargetKind::Any, &net).unwrap_err().to_string();
+    assert_eq!(err, "unknown controller or group `tails` (controllers: hip_l, hip_r, tail; groups: hips, all)");
 }
 
 /// The parameter name of an `InvalidParameter` error.
@@ -525,17 +620,20 @@ fn programmatic_controls_use_the_same_rules() {
     assert_eq!(check_noise(Noise::Scale(0.0)), Ok(()));
     assert_eq!(check_noise(Noise::Scale(1.0)), Ok(()));
     assert_eq!(invalid_name(check_noise(Noise::Scale(1.01))), "noise");
-    assert_eq!(check_controller("shoulder_r"), Ok(()));
-    assert!(matches!(check_controller("elbow_l"), Err(Error::Invalid(m)) if m.contains("controllers: hip_l, hip_r")));
+    let net = humanoid();
+    assert_eq!(check_controller("shoulder_r", &net), Ok(6));
+    assert!(
+        matches!(check_controller("elbow_l", &net), Err(Error::Invalid(m)) if m.contains("controllers: hip_l, hip_r"))
+    );
 
     // Action::check applies every rule of the action, the controller name included.
-    assert_eq!(Action::Speed { factor: 1.5, ramp: 1.0 }.check(), Ok(()));
-    assert_eq!(invalid_name(Action::Speed { factor: 1.5, ramp: -1.0 }.check()), "ramp");
+    assert_eq!(Action::Speed { factor: 1.5, ramp: 1.0 }.check(&net), Ok(()));
+    assert_eq!(invalid_name(Action::Speed { factor: 1.5, ramp: -1.0 }.check(&net)), "ramp");
     let tonic = Action::Tonic { target: Target::Controller("hip".into()), c1: 1.0, c2: 1.0, ramp: 0.0 };
-    assert!(matches!(tonic.check(), Err(Error::Invalid(_))));
+    assert!(matches!(tonic.check(&net), Err(Error::Invalid(_))));
     let push = Action::Push { controller: "hip_l".into(), theta: 0.0, dtheta: 0.0 };
-    assert_eq!(invalid_name(push.check()), "push");
-    assert_eq!(Action::Blend { weight: 1.0, time_constant: 0.5 }.check(), Ok(()));
-    assert_eq!(invalid_name(Action::Noise(Noise::Scale(-1.0)).check()), "noise");
+    assert_eq!(invalid_name(push.check(&net)), "push");
+    assert_eq!(Action::Blend { weight: 1.0, time_constant: 0.5 }.check(&net), Ok(()));
+    assert_eq!(invalid_name(Action::Noise(Noise::Scale(-1.0)).check(&net)), "noise");
     assert_eq!(Action::Noise(Noise::Calibrated).name(), "noise");
 }

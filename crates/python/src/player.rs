@@ -7,7 +7,8 @@ use crate::mocap::{file_err, Motion};
 use crate::{invalid, py_err};
 use cpgmotion_core::front::controls;
 use cpgmotion_core::mocap::bvh;
-use cpgmotion_core::player::script::{Action, Noise, Script, Target};
+use cpgmotion_core::player::controls::{Action, Noise, Target, TargetKind};
+use cpgmotion_core::player::script::Script;
 use cpgmotion_core::player::{self, take};
 use cpgmotion_core::Error;
 use numpy::ndarray::{Array2, Array3};
@@ -173,7 +174,8 @@ impl Player {
         c2: f64,
         ramp: f64,
     ) -> PyResult<()> {
-        let target = controls::parse_target(target).map_err(py_err)?;
+        let target =
+            player::controls::parse_target(target, TargetKind::Any, &self.inner.model().network).map_err(py_err)?;
         self.apply(py, character, Action::Tonic { target, c1, c2, ramp })
     }
 
@@ -188,7 +190,7 @@ impl Player {
         theta: f64,
         dtheta: f64,
     ) -> PyResult<()> {
-        cpgmotion_core::player::script::check_controller(controller).map_err(py_err)?;
+        player::controls::check_controller(controller, &self.inner.model().network).map_err(py_err)?;
         self.apply(py, character, Action::Push { controller: controller.to_string(), theta, dtheta })
     }
 
@@ -260,7 +262,7 @@ fn synth_take(
     speed: Option<f64>,
 ) -> PyResult<Motion> {
     let seed = seed_value(seed)?;
-    let script = take_script(py, script, script_path)?;
+    let script = take_script(py, script, script_path, &model.inner)?;
     let other = blend_with.as_ref().map(|m| &m.inner);
     let inner = py
         .detach(|| {
@@ -272,11 +274,16 @@ fn synth_take(
     Ok(Motion::new(inner))
 }
 
-/// A take's control script: `script` parsed (errors name `script_path` and the line),
-/// or none.
-fn take_script(py: Python<'_>, script: Option<&str>, script_path: &str) -> PyResult<Script> {
+/// A take's control script: `script` parsed for `model` (errors name `script_path` and
+/// the line), or none.
+fn take_script(
+    py: Python<'_>,
+    script: Option<&str>,
+    script_path: &str,
+    model: &cpgmotion_core::model::Model,
+) -> PyResult<Script> {
     match script {
-        Some(text) => py.detach(|| Script::parse(text)).map_err(|e| file_err(script_path, e)),
+        Some(text) => py.detach(|| Script::parse(text, &model.network)).map_err(|e| file_err(script_path, e)),
         None => Ok(Script::default()),
     }
 }
@@ -329,7 +336,7 @@ fn write_take(
     speed: Option<f64>,
 ) -> PyResult<(usize, usize)> {
     let seed = seed_value(seed)?;
-    let script = take_script(py, script, script_path)?;
+    let script = take_script(py, script, script_path, &model.inner)?;
     let other = blend_with.as_ref().map(|m| &m.inner);
     let skeleton = &model.inner.skeleton;
     let writer = bvh::Writer::new(skeleton);
@@ -362,12 +369,13 @@ fn write_take(
     Ok((recorder.frames(), skeleton.joints.len()))
 }
 
-/// The events of a control script (TOML text, named `path` in errors): (time s, action
-/// name, description, line) each, in time order.
+/// The events of a control script (TOML text, named `path` in errors) for `model`, whose
+/// network's controllers and groups its names must be: (time s, action name,
+/// description, line) each, in time order.
 #[pyfunction]
-#[pyo3(signature = (text, path = "script.toml"))]
-fn parse_script(text: &str, path: &str) -> PyResult<Vec<(f64, &'static str, String, usize)>> {
-    let script = Script::parse(text).map_err(|e| file_err(path, e))?;
+#[pyo3(signature = (text, model, path = "script.toml"))]
+fn parse_script(text: &str, model: &Model, path: &str) -> PyResult<Vec<(f64, &'static str, String, usize)>> {
+    let script = Script::parse(text, &model.inner.network).map_err(|e| file_err(path, e))?;
     Ok(script.events.iter().map(|e| (e.time, e.action.name(), describe(&e.action), e.line)).collect())
 }
 

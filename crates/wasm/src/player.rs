@@ -5,7 +5,7 @@ use crate::model::Model;
 use crate::{js, numbers, Fallible};
 use cpgmotion_core::front::{controls, pose};
 use cpgmotion_core::mocap::bvh;
-use cpgmotion_core::player::script::{self, Action, Noise};
+use cpgmotion_core::player::controls::{Action, Noise, TargetKind};
 use cpgmotion_core::player::take::TakeRecorder;
 use cpgmotion_core::player::{self, MAX_CHARACTERS};
 use wasm_bindgen::convert::TryFromJsValue;
@@ -54,14 +54,16 @@ impl Player {
         self.inner.apply(ch, action).map_err(|e| e.to_string())
     }
 
-    /// The tonic action for `target` (a group or controller name).
-    pub fn tonic(target: &str, c1: f64, c2: f64, ramp: f64) -> Fallible<Action> {
-        Ok(Action::Tonic { target: controls::parse_target(target).map_err(|e| e.to_string())?, c1, c2, ramp })
+    /// The tonic action for `target` (a group or controller name of the model's network).
+    pub fn tonic(&self, target: &str, c1: f64, c2: f64, ramp: f64) -> Fallible<Action> {
+        let network = &self.inner.model().network;
+        let target = player::controls::parse_target(target, TargetKind::Any, network).map_err(|e| e.to_string())?;
+        Ok(Action::Tonic { target, c1, c2, ramp })
     }
 
-    /// The push action on `controller`.
-    pub fn push_action(controller: &str, theta: f64, dtheta: f64) -> Fallible<Action> {
-        script::check_controller(controller).map_err(|e| e.to_string())?;
+    /// The push action on `controller` (of the model's network).
+    pub fn push_action(&self, controller: &str, theta: f64, dtheta: f64) -> Fallible<Action> {
+        player::controls::check_controller(controller, &self.inner.model().network).map_err(|e| e.to_string())?;
         Ok(Action::Push { controller: controller.to_string(), theta, dtheta })
     }
 
@@ -188,13 +190,13 @@ impl Player {
     /// Tonic inputs (c1, c2) of a group (hips, knees, arms, pelvis, all) or controller.
     #[wasm_bindgen(js_name = setTonic)]
     pub fn set_tonic(&mut self, ch: f64, target: &str, c1: f64, c2: f64, ramp: f64) -> Result<(), JsError> {
-        done(Player::tonic(target, c1, c2, ramp).and_then(|a| self.apply_to(ch, &a)))
+        done(self.tonic(target, c1, c2, ramp).and_then(|a| self.apply_to(ch, &a)))
     }
 
     /// An impulse on `controller`: theta in units of its amplitude, dtheta in units of
     /// amplitude x angular frequency.
     pub fn push(&mut self, ch: f64, controller: &str, theta: f64, dtheta: f64) -> Result<(), JsError> {
-        done(Player::push_action(controller, theta, dtheta).and_then(|a| self.apply_to(ch, &a)))
+        done(self.push_action(controller, theta, dtheta).and_then(|a| self.apply_to(ch, &a)))
     }
 
     /// Moves toward the blend `weight` (0: the model, 1: blendWith), first order with
@@ -328,8 +330,8 @@ mod tests {
         assert_eq!(err, "character 2 out of range (the player has 2)");
         let err = p.apply_to(0.0, &Action::Speed { factor: 9.0, ramp: 0.0 }).unwrap_err();
         assert!(err.starts_with("invalid speed: 9 (must be a factor from 0.5 to 2"), "{err}");
-        assert!(Player::tonic("toes", 1.0, 1.0, 0.0).unwrap_err().starts_with("unknown controller or group `toes`"));
-        assert!(Player::push_action("elbow", 0.5, 0.0).unwrap_err().starts_with("unknown controller `elbow`"));
+        assert!(p.tonic("toes", 1.0, 1.0, 0.0).unwrap_err().starts_with("unknown controller or group `toes`"));
+        assert!(p.push_action("elbow", 0.5, 0.0).unwrap_err().starts_with("unknown controller `elbow`"));
         assert!(p
             .apply_to(0.0, &Action::Blend { weight: 1.0, time_constant: 1.0 })
             .unwrap_err()

@@ -1,29 +1,11 @@
-//! Controls a front receives as text: the target of a tonic change (a group or a
-//! controller) and the noise setting (`off`, `calibrated`, or a relative size).
-//! The ranges themselves are checked by the player ([`crate::player::script`]'s rules).
+//! The noise setting as a front receives it (`off`, `calibrated`, or a relative size).
+//! Tonic targets given as text are parsed by [`crate::player::controls::parse_target`]
+//! against the model's network; the ranges are checked by the player's rules
+//! ([`crate::player::controls`]).
 
 use super::shown;
-use crate::cpg::HUMANOID_CONTROLLERS;
 use crate::error::{Error, Result};
-use crate::player::script::{Group, Noise, Target, GROUPS, MAX_NOISE};
-
-/// A tonic target named by a front: a group (`hips`, `knees`, `arms`, `pelvis`, `all`)
-/// or a controller of [`HUMANOID_CONTROLLERS`] (exact names).
-pub fn parse_target(name: &str) -> Result<Target> {
-    if let Some(g) = Group::parse(name) {
-        return Ok(Target::Group(g));
-    }
-    if HUMANOID_CONTROLLERS.contains(&name) {
-        return Target::controller(name);
-    }
-    let groups: Vec<&str> = GROUPS.iter().map(|g| g.name()).collect();
-    Err(Error::Invalid(format!(
-        "unknown controller or group `{}` (controllers: {}; groups: {})",
-        shown(name),
-        HUMANOID_CONTROLLERS.join(", "),
-        groups.join(", ")
-    )))
-}
+use crate::player::controls::{Noise, MAX_NOISE};
 
 /// What a noise setting may be, for messages.
 pub fn noise_expected() -> String {
@@ -61,15 +43,6 @@ pub fn noise_type_error(kind: Option<&str>) -> Error {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn targets_are_groups_or_controllers() {
-        assert_eq!(parse_target("knees").unwrap(), Target::Group(Group::Knees));
-        assert_eq!(parse_target("hip_l").unwrap(), Target::Controller("hip_l".into()));
-        let err = parse_target("elbow\n").unwrap_err().to_string();
-        assert!(err.starts_with("unknown controller or group `elbow\\n` (controllers: hip_l, "), "{err}");
-        assert!(err.ends_with("groups: hips, knees, arms, pelvis, all)"), "{err}");
-    }
 
     #[test]
     fn noise_is_off_calibrated_or_a_size() {

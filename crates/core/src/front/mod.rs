@@ -1,7 +1,6 @@
 //! What every front (the Python bindings, the browser's wasm core) does the same way with
 //! its user's input, written once so their checks and messages cannot drift apart:
-//! errors about a named file, tonic targets and noise settings given as text
-//! ([`controls`]), the clip summary behind `cpgmotion inspect` ([`summary`]), and the
+//! errors about a named file, noise settings given as text ([`controls`]), the clip summary behind `cpgmotion inspect` ([`summary`]), and the
 //! world positions of a played pose ([`pose`]).
 
 pub mod controls;

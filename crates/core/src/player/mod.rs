@@ -19,18 +19,24 @@
 //! - natural variation: stiffness and tonic fluctuate (Ornstein-Uhlenbeck, seeded);
 //! - a push: an impulse on a controller's angle and velocity.
 //!
-//! Root motion: forward progress is the forward-speed channel times s (so the stride
-//! length stays the captured one), the heading the integral of the heading-rate channel
-//! times s; height and sway come from their channels. They move the model's travel joint
-//! (the clip's root, or the joint below a static root that carried the capture's
-//! translation), in the world, then in its parent's frame.
+//! Root motion ([`root_motion`]): forward progress is the forward-speed channel times s
+//! (so the stride length stays the captured one), the heading the integral of the
+//! heading-rate channel times s; height and sway come from their channels. They move the
+//! model's travel joint (the clip's root, or the joint below a static root that carried
+//! the capture's translation), in the world, then in its parent's frame.
+//!
+//! The controls, their limits and rules are [`controls`]; the control script's file
+//! format [`script`]; the calibration of natural variation [`noise`].
 
 pub mod character;
 pub mod compensation;
+pub mod controls;
 pub mod conversions;
 pub mod euler;
 pub mod joint_lanes;
+pub mod noise;
 pub mod rig;
+pub mod root_motion;
 pub mod script;
 pub mod take;
 
@@ -40,16 +46,14 @@ use crate::math;
 use crate::model::Model;
 use crate::signals::rotations;
 use character::{Character, CONTROL_TIME_CONSTANT};
+use controls::{Action, Noise};
 use glam::{DQuat, DVec3};
 use joint_lanes::BlendLanes;
 use rig::{root_channels, Rig, MAX_CONTROLLERS};
-use script::{Action, Noise, Target};
+use root_motion::{in_parent_frame, integrate_root, root_pose};
 
 /// Interval between control ticks, s (a whole number of steps of the default dt).
 pub const CONTROL_TICK: f64 = 1.0 / 60.0;
-
-/// Largest noise scale the calibration may choose.
-pub const MAX_CALIBRATED_NOISE: f64 = 10.0;
 
 /// Fraction of a slow-down's change of time scale taken out of the PD velocities as it
 /// happens: all of it leaves the amplitude short once the speed has settled (the slower
@@ -228,15 +232,6 @@ impl Player {
         }
     }
 
-    /// Controllers named by `target`.
-    fn controllers(&self, target: &Target) -> Result<Vec<usize>> {
-        let net = &self.model().network;
-        match target {
-            Target::Controller(name) => Ok(vec![net.index_of(name)?]),
-            Target::Group(g) => g.controllers().iter().map(|name| net.index_of(name)).collect(),
-        }
-    }
-
     /// The speed factors every model of the player can play (0.5 to 2, narrower where a
     /// fast clip's network stops oscillating first).
     pub fn speed_range(&self) -> (f64, f64) {
@@ -268,23 +263,23 @@ impl Player {
         }
         match action {
             Action::Speed { factor, ramp } => {
-                script::check_speed(*factor)?;
-                script::check_ramp(*ramp)?;
+                controls::check_speed(*factor)?;
+                controls::check_ramp(*ramp)?;
                 self.check_speed_range(*factor)?;
                 self.characters[ch].speed.retarget(now, *factor, *ramp);
             }
             Action::Tonic { target, c1, c2, ramp } => {
-                script::check_tonic(*c1, *c2)?;
-                script::check_ramp(*ramp)?;
-                for i in self.controllers(target)? {
+                controls::check_tonic(*c1, *c2)?;
+                controls::check_ramp(*ramp)?;
+                for i in target.controllers(&self.model().network)? {
                     let t = &mut self.characters[ch].tonic[i];
                     t[0].retarget(now, *c1, *ramp);
                     t[1].retarget(now, *c2, *ramp);
                 }
             }
             Action::Push { controller, theta, dtheta } => {
-                script::check_push(*theta, *dtheta)?;
-                let i = self.model().network.index_of(controller)?;
+                controls::check_push(*theta, *dtheta)?;
+                let i = controls::check_controller(controller, &self.model().network)?;
                 let amplitude = self.rigs[0].amplitude[i];
                 let omega = self.omega(ch);
                 let mut s: ControllerState = self.network.state(ch, i)?;
@@ -293,14 +288,14 @@ impl Player {
                 self.network.set_state(ch, i, s)?;
             }
             Action::Blend { weight, time_constant } => {
-                script::check_blend(*weight, *time_constant)?;
+                controls::check_blend(*weight, *time_constant)?;
                 if self.rigs.len() < 2 {
                     return Err(Error::Invalid("a blend needs a second model (--blend-with)".into()));
                 }
                 self.characters[ch].blend = (*weight, *time_constant);
             }
             Action::Noise(noise) => {
-                script::check_noise(*noise)?;
+                controls::check_noise(*noise)?;
                 let scale = match noise {
                     Noise::Off => 0.0,
                     Noise::Scale(s) => *s,
@@ -316,12 +311,12 @@ impl Player {
     }
 
     /// The noise scale whose generated cycle-to-cycle variability matches the clip's
-    /// (see [`calibrate_noise`]), computed once.
+    /// (see [`noise::calibrate_noise`]), computed once.
     fn calibrated_noise(&mut self) -> Result<f64> {
         if let Some(s) = self.calibrated_noise {
             return Ok(s);
         }
-        let s = calibrate_noise(&self.rigs[0], self.seed)?;
+        let s = noise::calibrate_noise(&self.rigs[0], self.seed)?;
         self.calibrated_noise = Some(s);
         Ok(s)
     }
@@ -542,21 +537,13 @@ impl Player {
                 }
             }
         }
-        // The root: its path integrated to the last tick, the part of a tick since, sway
-        // across and height up; its rotation turned by the heading.
         let first = root_channels(n_joints);
-        let (height, sway) = (outputs[first], outputs[first + 1]);
-        let velocity = (s * outputs[first + 2], s * outputs[first + 3]);
-        let c = &self.characters[ch];
-        let (mut yaw, mut path) = (c.yaw, c.path);
         let partial = self.since_tick as f64 * a.model.network.dt;
         let travel_yaw = a.model.root_frame.travel_yaw;
-        advance_root(&mut yaw, &mut path, c.velocity, velocity, partial, travel_yaw);
-        let travel = yaw + travel_yaw;
-        let (sin, cos) = (math::sin(travel), math::cos(travel));
-        let position = DVec3::new(path[0] + sway * cos, height, path[1] - sway * sin);
+        let root = [outputs[first], outputs[first + 1], outputs[first + 2], outputs[first + 3]];
+        let (position, heading) = root_pose(&self.characters[ch], root, s, partial, travel_yaw);
         let travel = a.model.travel_joint;
-        rotations[travel] = yaw_rotation(yaw) * rotations[travel];
+        rotations[travel] = heading * rotations[travel];
         self.root_positions[ch] = match a.travel_parent {
             None => position,
             Some(parent) => in_parent_frame(parent, position, &mut rotations[travel]),
@@ -614,79 +601,4 @@ impl Player {
 /// The rotation joint `j` of `rig` oscillates about: its mean, or its fixed rotation.
 fn mean_rotation(rig: &Rig, j: usize) -> DQuat {
     rig.constant_rotations[j].unwrap_or(rig.mean_rotations[j])
-}
-
-/// `position` and `rotation` (of the travel joint, in the world) in the frame of its
-/// parent, whose world transform is `parent`: returns the position, turns the rotation.
-fn in_parent_frame(parent: (DVec3, DQuat), position: DVec3, rotation: &mut DQuat) -> DVec3 {
-    let inverse = parent.1.inverse();
-    *rotation = inverse * *rotation;
-    inverse * (position - parent.0)
-}
-
-/// Rotation by `yaw` rad about the up axis (Y).
-fn yaw_rotation(yaw: f64) -> DQuat {
-    let (s, c) = (math::sin(0.5 * yaw), math::cos(0.5 * yaw));
-    DQuat::from_xyzw(0.0, s, 0.0, c)
-}
-
-/// Moves a heading `yaw` and a ground `path` (x, z) on by `duration` s, trapezoidally
-/// between the velocities (forward speed, heading rate) `from` and `to`.
-fn advance_root(yaw: &mut f64, path: &mut [f64; 2], from: (f64, f64), to: (f64, f64), duration: f64, travel_yaw: f64) {
-    let start = *yaw;
-    *yaw += 0.5 * (from.1 + to.1) * duration;
-    let travel = 0.5 * (start + *yaw) + travel_yaw;
-    let distance = 0.5 * (from.0 + to.0) * duration;
-    path[0] += distance * math::sin(travel);
-    path[1] += distance * math::cos(travel);
-}
-
-/// Integrates character `c`'s root over a tick of `duration` s ending at `velocity`.
-fn integrate_root(c: &mut Character, velocity: (f64, f64), duration: f64, travel_yaw: f64) {
-    advance_root(&mut c.yaw, &mut c.path, c.velocity, velocity, duration, travel_yaw);
-}
-
-/// The noise scale at which a played take's cycle-to-cycle variability of the hip and
-/// knee flexion channels matches the clip's (summed), from seeded trial takes of 24
-/// cycles: bisection on log scale (the variability grows with the noise, not linearly:
-/// once the period jitters, whole cycles misalign).
-pub fn calibrate_noise(rig: &Rig, seed: u64) -> Result<f64> {
-    use crate::mocap::roles::Role;
-    let model = &rig.model;
-    let channels: Vec<usize> =
-        [Role::HipL, Role::HipR, Role::KneeL, Role::KneeR].iter().filter_map(|&r| model.role_channel(r)).collect();
-    if channels.is_empty() {
-        return Ok(1.0);
-    }
-    let captured: f64 = channels.iter().map(|&c| model.channels[c].variability).sum::<f64>();
-    let (mut lo, mut hi) = (math::ln(1e-3), math::ln(MAX_CALIBRATED_NOISE));
-    for _ in 0..8 {
-        let mid = 0.5 * (lo + hi);
-        let generated = played_variability(rig, &channels, math::exp(mid), seed)?;
-        if generated > captured {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    Ok(math::exp(0.5 * (lo + hi)))
-}
-
-/// Summed cycle-to-cycle variability of `channels` in a take of `rig` at noise `scale`
-/// (the rig compiled once: its speed compensation costs 16 calibrations).
-fn played_variability(rig: &Rig, channels: &[usize], scale: f64, seed: u64) -> Result<f64> {
-    use crate::signals::cycles::{analyse, CycleOptions};
-    let model = &rig.model;
-    let mut player = Player::with_rigs(vec![rig.clone()], 1, seed)?;
-    player.characters[0].variation.scale = scale;
-    let frame = 1.0 / 120.0;
-    let frames = (24.0 * model.period / frame) as usize;
-    let mut values = Vec::with_capacity(frames * channels.len());
-    for _ in 0..frames {
-        player.advance(frame)?;
-        values.extend(channels.iter().map(|&c| player.outputs(0)[c]));
-    }
-    let all: Vec<usize> = (0..channels.len()).collect();
-    let cycles = analyse(&values, channels.len(), &all, frame, &CycleOptions::default());
-    Ok(cycles.variability.iter().sum())
 }

@@ -1,5 +1,6 @@
-//! The control script of the player: a TOML timeline of events that steer a playing
-//! model (docs/control-script.md): speed, tonic, a push, a style blend, natural variation.
+//! The control script's file format (docs/control-script.md): a TOML timeline of events
+//! that steer a playing model. The controls themselves, their limits and rules are
+//! [`super::controls`]; this module only reads them from a file.
 //!
 //! ```toml
 //! version = 1                      # optional; any other version is refused
@@ -14,20 +15,19 @@
 //! tonic = { group = "hips", c1 = 1.2, c2 = 0.8 }
 //! ```
 //!
-//! [`Script::parse`] reads and validates a whole script; every error is an
-//! [`Error::Parse`] with the 1-based line of the offending key (or of the event's
-//! `[[event]]` header when something is missing), and a one-line message. The front
-//! that knows the file name prints `FILE:LINE: message`. The format is documented in
-//! `docs/control-script.md`.
-//!
-//! Controls given programmatically (the CLI's `--speed`, the Python API) go through the
-//! same rules: [`check_speed`], [`check_tonic`], [`check_push`], [`check_blend`],
-//! [`check_noise`], [`check_ramp`], [`check_time`], [`check_controller`] and
-//! [`Action::check`]. Each rule is written once, below, and the parser calls it.
+//! [`Script::parse`] reads and validates a whole script for a model's network (its
+//! controller and group names); every error is an [`Error::Parse`] with the 1-based line
+//! of the offending key (or of the event's `[[event]]` header when something is
+//! missing), and a one-line message. The front that knows the file name prints
+//! `FILE:LINE: message`.
 
-use crate::cpg::HUMANOID_CONTROLLERS;
+use super::controls::{
+    check_blend_time_constant, check_blend_weight, check_controller, check_noise, check_push_component,
+    check_push_nonzero, check_ramp, check_speed, check_time, check_tonic_input, group_list, parse_target, quoted,
+    Action, Event, Noise, Target, TargetKind, MAX_BLEND_TIME_CONSTANT, MAX_NOISE, MAX_TONIC,
+};
+use crate::cpg::NetworkParams;
 use crate::error::{Error, Result};
-use std::fmt;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
@@ -42,217 +42,8 @@ pub const MAX_EVENTS: usize = 100_000;
 /// The one version of the format this core reads (`version = 1`, optional).
 pub const SCRIPT_VERSION: i64 = 1;
 
-/// Slowest speed factor: the player measures its stiffness and tonic compensation from
-/// half to twice the fitted speed (the range the network keeps a clean limit cycle over).
-pub const MIN_SPEED: f64 = 0.5;
-/// Fastest speed factor (stiffness about x4).
-pub const MAX_SPEED: f64 = 2.0;
-/// Largest tonic input c1 or c2 (the humanoid default is 1).
-pub const MAX_TONIC: f64 = 10.0;
-/// Largest push component, in units of the controller's amplitude (theta) or of
-/// amplitude x angular frequency (dtheta): five amplitudes is already a fall.
-pub const MAX_PUSH: f64 = 5.0;
-/// Longest blend time constant, s.
-pub const MAX_BLEND_TIME_CONSTANT: f64 = 60.0;
-/// Largest relative noise scale.
-pub const MAX_NOISE: f64 = 1.0;
-
 // ---------------------------------------------------------------------------------------
-// Groups and targets
-
-/// A named group of the humanoid network's controllers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Group {
-    /// `hips`: hip_l, hip_r.
-    Hips,
-    /// `knees`: knee_l, knee_r.
-    Knees,
-    /// `arms`: shoulder_l, shoulder_r.
-    Arms,
-    /// `pelvis`: pelvis.
-    Pelvis,
-    /// `all`: every controller.
-    All,
-}
-
-/// Every group, in the order they are listed in messages and documentation.
-pub const GROUPS: [Group; 5] = [Group::Hips, Group::Knees, Group::Arms, Group::Pelvis, Group::All];
-
-impl Group {
-    /// The group called `name` (`hips`, `knees`, `arms`, `pelvis`, `all`; exact).
-    pub fn parse(name: &str) -> Option<Group> {
-        GROUPS.into_iter().find(|g| g.name() == name)
-    }
-
-    /// The controllers of the group, names of [`HUMANOID_CONTROLLERS`], in state order.
-    pub fn controllers(self) -> &'static [&'static str] {
-        match self {
-            Group::Hips => &["hip_l", "hip_r"],
-            Group::Knees => &["knee_l", "knee_r"],
-            Group::Arms => &["shoulder_l", "shoulder_r"],
-            Group::Pelvis => &["pelvis"],
-            Group::All => &HUMANOID_CONTROLLERS,
-        }
-    }
-
-    /// The group's name in scripts.
-    pub fn name(self) -> &'static str {
-        match self {
-            Group::Hips => "hips",
-            Group::Knees => "knees",
-            Group::Arms => "arms",
-            Group::Pelvis => "pelvis",
-            Group::All => "all",
-        }
-    }
-}
-
-impl fmt::Display for Group {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// What a tonic change applies to.
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub enum Target {
-    /// One controller, a name of [`HUMANOID_CONTROLLERS`] (validated by the parser and
-    /// by [`Target::controller`]).
-    Controller(String),
-    /// A group of controllers.
-    Group(Group),
-}
-
-impl Target {
-    /// One controller, validated by [`check_controller`].
-    pub fn controller(name: &str) -> Result<Target> {
-        check_controller(name)?;
-        Ok(Target::Controller(name.to_string()))
-    }
-
-    /// The controllers targeted, names of [`HUMANOID_CONTROLLERS`]; empty for a
-    /// controller name that is not one of them (only possible if built by hand).
-    pub fn controllers(&self) -> &'static [&'static str] {
-        match self {
-            Target::Controller(name) => match HUMANOID_CONTROLLERS.iter().position(|c| c == name) {
-                Some(i) => std::slice::from_ref(&HUMANOID_CONTROLLERS[i]),
-                None => &[],
-            },
-            Target::Group(group) => group.controllers(),
-        }
-    }
-}
-
-// ---------------------------------------------------------------------------------------
-// Actions and events
-
-/// Natural variation: stochastic fluctuation of stiffness and tonic.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Noise {
-    /// No fluctuation (`noise = 0`).
-    Off,
-    /// Relative size of the fluctuation, in (0, 1] (the parser turns 0 into [`Noise::Off`];
-    /// `Scale(0.0)` built by hand is valid and means the same).
-    Scale(f64),
-    /// Sizes calibrated to the captured clip's cycle-to-cycle variability
-    /// (`noise = "calibrated"`).
-    Calibrated,
-}
-
-/// One change of the controls.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Action {
-    /// Play at `factor` times the captured speed ([`MIN_SPEED`] to [`MAX_SPEED`]),
-    /// reached linearly over `ramp` s (0: a step).
-    Speed {
-        /// Speed factor, 1 plays as captured.
-        factor: f64,
-        /// Duration of the linear ramp, s (>= 0).
-        ramp: f64,
-    },
-    /// Set the tonic inputs (c1, c2) of the two neurons of the targeted controllers
-    /// (amplitude and style; paper figures 2b and 5), reached linearly over `ramp` s.
-    Tonic {
-        /// The controllers changed.
-        target: Target,
-        /// Tonic input of the first neuron, in (0, [`MAX_TONIC`]].
-        c1: f64,
-        /// Tonic input of the second neuron, in (0, [`MAX_TONIC`]].
-        c2: f64,
-        /// Duration of the linear ramp, s (>= 0).
-        ramp: f64,
-    },
-    /// An impulse on one controller's state, added at once; the limit cycle recovers by
-    /// itself.
-    Push {
-        /// The controller pushed, a name of [`HUMANOID_CONTROLLERS`].
-        controller: String,
-        /// Change of the angle, in units of the controller's amplitude (|.| <= [`MAX_PUSH`]).
-        theta: f64,
-        /// Change of the angular velocity, in units of amplitude x angular frequency
-        /// (|.| <= [`MAX_PUSH`]).
-        dtheta: f64,
-    },
-    /// Move every controller variable toward the blend `weight` of the two models
-    /// (0: the first, 1: the second), first order with `time_constant` s.
-    Blend {
-        /// Target weight of the second model, in [0, 1].
-        weight: f64,
-        /// Time constant of the approach, s, in (0, [`MAX_BLEND_TIME_CONSTANT`]].
-        time_constant: f64,
-    },
-    /// Set the natural variation.
-    Noise(Noise),
-}
-
-impl Action {
-    /// The action's keyword in scripts (`speed`, `tonic`, `push`, `blend`, `noise`).
-    pub fn name(&self) -> &'static str {
-        match self {
-            Action::Speed { .. } => "speed",
-            Action::Tonic { .. } => "tonic",
-            Action::Push { .. } => "push",
-            Action::Blend { .. } => "blend",
-            Action::Noise(_) => "noise",
-        }
-    }
-
-    /// Checks every parameter with the same rules as the parser (for actions built by
-    /// hand, e.g. from the Python API).
-    pub fn check(&self) -> Result<()> {
-        match self {
-            Action::Speed { factor, ramp } => {
-                check_speed(*factor)?;
-                check_ramp(*ramp)
-            }
-            Action::Tonic { target, c1, c2, ramp } => {
-                if let Target::Controller(name) = target {
-                    check_controller(name)?;
-                }
-                check_tonic(*c1, *c2)?;
-                check_ramp(*ramp)
-            }
-            Action::Push { controller, theta, dtheta } => {
-                check_controller(controller)?;
-                check_push(*theta, *dtheta)
-            }
-            Action::Blend { weight, time_constant } => check_blend(*weight, *time_constant),
-            Action::Noise(noise) => check_noise(*noise),
-        }
-    }
-}
-
-/// One event of a script.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Event {
-    /// When the action starts, s from the start of the take (>= 0).
-    pub time: f64,
-    /// What changes.
-    pub action: Action,
-    /// 1-based line of the event's `[[event]]` header (or inline table), for errors
-    /// found later (e.g. by the player).
-    pub line: usize,
-}
+// The script
 
 /// A parsed and validated control script: events in time order (equal times keep the
 /// file's order).
@@ -263,10 +54,11 @@ pub struct Script {
 }
 
 impl Script {
-    /// Parses and validates a control script (format in `docs/control-script.md`). An
+    /// Parses and validates a control script (format in `docs/control-script.md`) for a
+    /// model whose network is `network` (controller and group names are its own). An
     /// empty script (or one of comments only) is valid and has no events. Every error is
     /// an [`Error::Parse`] with the 1-based line of the offending key or event.
-    pub fn parse(text: &str) -> Result<Script> {
+    pub fn parse(text: &str, network: &NetworkParams) -> Result<Script> {
         if text.len() > MAX_SCRIPT_BYTES {
             let message =
                 format!("control script is {} bytes, more than the limit of {MAX_SCRIPT_BYTES} (1 MiB)", text.len());
@@ -274,7 +66,7 @@ impl Script {
         }
         let lines = Lines::new(text);
         let root = DeTable::parse(text).map_err(|e| syntax_error(&lines, &e))?.into_inner();
-        Parser { lines: &lines }.script(&root)
+        Parser { lines: &lines, network }.script(&root)
     }
 
     /// Fails with an [`Error::Parse`] naming the line of the first event after the end of
@@ -295,133 +87,6 @@ impl Script {
             None => Ok(()),
         }
     }
-}
-
-// ---------------------------------------------------------------------------------------
-// The rules, once each (public for controls given programmatically)
-
-fn invalid(name: &str, value: f64, expected: impl Into<String>) -> Error {
-    Error::InvalidParameter { name: name.into(), value, expected: expected.into() }
-}
-
-/// A speed factor: finite, from [`MIN_SPEED`] to [`MAX_SPEED`] (1 plays as captured).
-pub fn check_speed(factor: f64) -> Result<()> {
-    // The comparisons are false for NaN, so NaN fails here too.
-    if (MIN_SPEED..=MAX_SPEED).contains(&factor) {
-        Ok(())
-    } else {
-        Err(invalid("speed", factor, format!("must be a factor from {MIN_SPEED} to {MAX_SPEED}; 1 plays as captured")))
-    }
-}
-
-/// A ramp duration, s: finite and >= 0 (0 is a step).
-pub fn check_ramp(ramp: f64) -> Result<()> {
-    if ramp.is_finite() && ramp >= 0.0 {
-        Ok(())
-    } else {
-        Err(invalid("ramp", ramp, "must be a finite duration >= 0 s; 0 is a step"))
-    }
-}
-
-/// An event time, s from the start of the take: finite and >= 0.
-pub fn check_time(time: f64) -> Result<()> {
-    if time.is_finite() && time >= 0.0 {
-        Ok(())
-    } else {
-        Err(invalid("time", time, "must be finite and >= 0 s from the start of the take"))
-    }
-}
-
-/// Tonic inputs c1 and c2: each > 0 and <= [`MAX_TONIC`].
-pub fn check_tonic(c1: f64, c2: f64) -> Result<()> {
-    check_tonic_input("tonic c1", c1)?;
-    check_tonic_input("tonic c2", c2)
-}
-
-fn check_tonic_input(name: &str, value: f64) -> Result<()> {
-    if value > 0.0 && value <= MAX_TONIC {
-        Ok(())
-    } else {
-        Err(invalid(name, value, format!("must be > 0 and <= {MAX_TONIC}")))
-    }
-}
-
-/// A push: `theta` (units of the controller's amplitude) and `dtheta` (units of
-/// amplitude x angular frequency), each with magnitude <= [`MAX_PUSH`], not both zero.
-pub fn check_push(theta: f64, dtheta: f64) -> Result<()> {
-    check_push_component("push theta", theta)?;
-    check_push_component("push dtheta", dtheta)?;
-    check_push_nonzero(theta, dtheta)
-}
-
-fn check_push_component(name: &str, value: f64) -> Result<()> {
-    if value.abs() <= MAX_PUSH {
-        Ok(())
-    } else {
-        Err(invalid(name, value, format!("must be finite, from -{MAX_PUSH} to {MAX_PUSH}")))
-    }
-}
-
-fn check_push_nonzero(theta: f64, dtheta: f64) -> Result<()> {
-    if theta != 0.0 || dtheta != 0.0 {
-        Ok(())
-    } else {
-        // A push of nothing is almost certainly a mistake in the script.
-        Err(invalid("push", 0.0, "theta and dtheta are both 0; at least one must be non-zero"))
-    }
-}
-
-/// A blend: `weight` of the second model in [0, 1], `time_constant` in
-/// (0, [`MAX_BLEND_TIME_CONSTANT`]] s.
-pub fn check_blend(weight: f64, time_constant: f64) -> Result<()> {
-    check_blend_weight(weight)?;
-    check_blend_time_constant(time_constant)
-}
-
-fn check_blend_weight(weight: f64) -> Result<()> {
-    if (0.0..=1.0).contains(&weight) {
-        Ok(())
-    } else {
-        Err(invalid("blend weight", weight, "must be from 0 (the first model) to 1 (the second)"))
-    }
-}
-
-fn check_blend_time_constant(time_constant: f64) -> Result<()> {
-    if time_constant > 0.0 && time_constant <= MAX_BLEND_TIME_CONSTANT {
-        Ok(())
-    } else {
-        Err(invalid("blend time_constant", time_constant, format!("must be > 0 and <= {MAX_BLEND_TIME_CONSTANT} s")))
-    }
-}
-
-/// Natural variation: a [`Noise::Scale`] must be finite, from 0 (off) to [`MAX_NOISE`].
-pub fn check_noise(noise: Noise) -> Result<()> {
-    match noise {
-        Noise::Scale(scale) if !(0.0..=MAX_NOISE).contains(&scale) => {
-            Err(invalid("noise", scale, format!("must be \"calibrated\" or a number from 0 (off) to {MAX_NOISE}")))
-        }
-        _ => Ok(()),
-    }
-}
-
-/// A controller name: one of [`HUMANOID_CONTROLLERS`] (exact).
-pub fn check_controller(name: &str) -> Result<()> {
-    if HUMANOID_CONTROLLERS.contains(&name) {
-        Ok(())
-    } else {
-        Err(Error::Invalid(format!(
-            "unknown controller {} (controllers: {})",
-            quoted(name),
-            HUMANOID_CONTROLLERS.join(", ")
-        )))
-    }
-}
-
-fn group_by_name(name: &str) -> Result<Group> {
-    Group::parse(name).ok_or_else(|| {
-        let names: Vec<_> = GROUPS.iter().map(|g| g.name()).collect();
-        Error::Invalid(format!("unknown group {} (groups: {})", quoted(name), names.join(", ")))
-    })
 }
 
 // ---------------------------------------------------------------------------------------
@@ -461,16 +126,6 @@ fn syntax_error(lines: &Lines, e: &toml::de::Error) -> Error {
     Error::Parse { line, message: format!("invalid TOML: {message}") }
 }
 
-/// `name` in backquotes, escaped and cut short, for messages about text from the file.
-fn quoted(name: &str) -> String {
-    const MAX_CHARS: usize = 40;
-    let mut shown: String = name.chars().take(MAX_CHARS).collect::<String>().escape_debug().to_string();
-    if name.chars().nth(MAX_CHARS).is_some() {
-        shown.push_str("...");
-    }
-    format!("`{shown}`")
-}
-
 /// `names` as "`a`, `b`, `c`".
 fn listed(names: &[&str]) -> String {
     names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
@@ -485,6 +140,8 @@ fn in_file_order<'t, 'i>(table: &'t DeTable<'i>) -> Vec<(&'t Key<'i>, &'t Value<
 
 struct Parser<'a> {
     lines: &'a Lines,
+    /// The model's network, whose controllers and groups the names must be.
+    network: &'a NetworkParams,
 }
 
 impl Parser<'_> {
@@ -671,11 +328,8 @@ impl Parser<'_> {
                         return Err(self.error(k.span().start, message));
                     }
                     let name = self.string(&format!("tonic.{field}"), v)?;
-                    let parsed = if field == "group" {
-                        group_by_name(name).map(Target::Group)
-                    } else {
-                        Target::controller(name)
-                    };
+                    let kind = if field == "group" { TargetKind::Group } else { TargetKind::Controller };
+                    let parsed = parse_target(name, kind, self.network);
                     target = Some(parsed.map_err(|e| self.error(v.span().start, e.to_string()))?);
                 }
                 _ => {
@@ -693,8 +347,8 @@ impl Parser<'_> {
         let Some(target) = target else {
             let message = format!(
                 "`tonic` needs a `group` ({}) or a `controller` ({})",
-                GROUPS.map(Group::name).join(", "),
-                HUMANOID_CONTROLLERS.join(", ")
+                group_list(self.network),
+                self.network.names().join(", ")
             );
             return Err(self.error(offset, message));
         };
@@ -719,7 +373,7 @@ impl Parser<'_> {
             match field {
                 "controller" => {
                     let name = self.string("push.controller", v)?;
-                    self.at(v.span().start, check_controller(name))?;
+                    self.at(v.span().start, check_controller(name, self.network).map(drop))?;
                     controller = Some(name.to_string());
                 }
                 _ => {
@@ -735,7 +389,7 @@ impl Parser<'_> {
         }
         let offset = key.span().start;
         let Some(controller) = controller else {
-            let message = format!("`push` needs a `controller` ({})", HUMANOID_CONTROLLERS.join(", "));
+            let message = format!("`push` needs a `controller` ({})", self.network.names().join(", "));
             return Err(self.error(offset, message));
         };
         self.at(offset, check_push_nonzero(theta, dtheta))?;

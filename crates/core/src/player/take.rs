@@ -255,7 +255,7 @@ mod tests {
     use crate::mocap::roles::assign_roles;
     use crate::mocap::synthetic_walk::{synthetic_walk, WalkOptions};
     use crate::model::Model;
-    use crate::player::script::Action;
+    use crate::player::controls::Action;
 
     fn model() -> Model {
         let walk = synthetic_walk(&WalkOptions::default()).unwrap();
@@ -266,7 +266,7 @@ mod tests {
     fn a_recorder_driven_frame_by_frame_gives_the_scripted_take() {
         // The viewer's path (controls set, then one frame per advance) against the CLI's.
         let model = model();
-        let script = Script::parse("[[event]]\ntime = 0\nspeed = 1.4\nramp = 0.5\n").unwrap();
+        let script = Script::parse("[[event]]\ntime = 0\nspeed = 1.4\nramp = 0.5\n", &model.network).unwrap();
         let fps = 30.0;
         let scripted = record_take(&mut Player::new(&model, None, 2, 5).unwrap(), &script, 2.0, fps).unwrap();
         let mut player = Player::new(&model, None, 2, 5).unwrap();
