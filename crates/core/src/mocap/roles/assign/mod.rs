@@ -1,9 +1,20 @@
-//! Assigning roles from the skeleton's topology and geometry, with names as hints.
+//! Assigning roles from the skeleton's topology and geometry, with names as hints, in
+//! the steps of the [roles module's documentation](super): the trunk ([`trunk`]: the
+//! leg and arm hubs, the spine and the head chain), the limb chains ([`limbs`]: the
+//! joints of each leg and arm), left and right ([`sides`]) and the axis ([`axis`]:
+//! pelvis, spine, chest, neck, head). This module holds the entry points, the skeleton
+//! as the steps see it ([`Body`]) and [`Body::assign`], which chains them.
 
-use super::names::*;
-use super::{Role, RoleMap, Side};
+mod axis;
+mod limbs;
+mod sides;
+mod trunk;
+
+use super::names::{name_hint, Kind, NameHint};
+use super::{Role, RoleMap};
 use crate::mocap::motion::{Channel, Motion, Skeleton};
 use glam::DVec3;
+use limbs::Limb;
 
 // ---------------------------------------------------------------------------------------
 // Assignment
@@ -77,22 +88,8 @@ fn carries_data(motion: &Motion) -> Vec<bool> {
         .collect()
 }
 
-/// Minimum number of joints below a joint (itself included) for it to start a limb, the
-/// spine or the head chain.
-const MAJOR_DEPTH: usize = 3;
-
 /// Joints closer than this fraction of the skeleton's size are at the same place.
 const SAME_PLACE: f64 = 1e-4;
-
-/// Two chains whose lengths are within this ratio are a left/right pair.
-const MATCHED_PAIR: f64 = 0.75;
-
-/// Weight of the knees' bend against the feet's direction when finding forward.
-const KNEE_WEIGHT: f64 = 2.0;
-
-/// A segment at least this fraction of a limb's longest is a long bone (thigh, shin,
-/// upper arm, forearm), shorter ones are hand, foot, fingers, toes.
-const LONG_BONE: f64 = 0.5;
 
 /// The skeleton with what assignment needs: positions, name hints, tree measures.
 struct Body<'a> {
@@ -109,64 +106,6 @@ struct Body<'a> {
     /// Distance below which two joints are at the same place.
     eps: f64,
 }
-
-/// The trunk: where the legs and the spine part, and where the arms and head part.
-struct Trunk {
-    pelvis: Option<usize>,
-    legs: Option<(usize, [usize; 2])>,
-    arms: Option<ArmHub>,
-}
-
-/// The chest, the first joints of the two arms and of the head chain.
-struct ArmHub {
-    hub: usize,
-    arms: [usize; 2],
-    head: Option<usize>,
-}
-
-/// One place along a limb: the joints there, in chain order.
-struct Point {
-    members: Vec<usize>,
-    pos: DVec3,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Limb {
-    Leg,
-    Arm,
-}
-
-impl Limb {
-    /// Roles from the body outwards, left then right. The leg's anchor (ankle) is the
-    /// third, the arm's (wrist) the fourth.
-    fn roles(self, side: Side) -> [Role; 4] {
-        match (self, side) {
-            (Limb::Leg, Side::Left) => [Role::HipL, Role::KneeL, Role::AnkleL, Role::ToeL],
-            (Limb::Leg, Side::Right) => [Role::HipR, Role::KneeR, Role::AnkleR, Role::ToeR],
-            (Limb::Arm, Side::Left) => [Role::ClavicleL, Role::ShoulderL, Role::ElbowL, Role::WristL],
-            (Limb::Arm, Side::Right) => [Role::ClavicleR, Role::ShoulderR, Role::ElbowR, Role::WristR],
-        }
-    }
-
-    fn anchor_kind(self) -> Kind {
-        match self {
-            Limb::Leg => Kind::Foot,
-            Limb::Arm => Kind::Hand,
-        }
-    }
-
-    /// Order in which the limb's joints are compared to tell left from right: the hip,
-    /// or the shoulder, first (they stay on their side in any pose).
-    fn side_order(self) -> [usize; 4] {
-        match self {
-            Limb::Leg => [0, 1, 2, 3],
-            Limb::Arm => [1, 2, 0, 3],
-        }
-    }
-}
-
-/// The joints of one limb, in the order of [`Limb::roles`].
-type LimbJoints = [Option<usize>; 4];
 
 impl<'a> Body<'a> {
     fn new(skeleton: &'a Skeleton, pos: Vec<DVec3>, ends: Ends, carries_data: Vec<bool>) -> Option<Body<'a>> {
@@ -195,6 +134,7 @@ impl<'a> Body<'a> {
         Some(Body { skeleton, pos, ends, hints, carries_data, children, depth, size, eps: SAME_PLACE * extent })
     }
 
+    /// The roles, step by step: trunk, limbs, sides, axis.
     fn assign(&self) -> RoleMap {
         let trunk = self.trunk();
         let mut map = RoleMap::new();
@@ -219,130 +159,10 @@ impl<'a> Body<'a> {
         map
     }
 
-    // --- trunk -----------------------------------------------------------------------
+    // --- the tree, as every step walks it --------------------------------------------
 
     fn is_helper(&self, j: usize) -> bool {
         self.hints[j].kind == Kind::Helper
-    }
-
-    /// Children that can start a limb, the spine or the head chain.
-    fn majors(&self, j: usize) -> Vec<usize> {
-        self.children[j].iter().copied().filter(|&c| self.depth[c] >= MAJOR_DEPTH && !self.is_helper(c)).collect()
-    }
-
-    /// Follows single major children from `start` to the first joint with two or more.
-    fn first_branching(&self, start: usize) -> Option<(usize, Vec<usize>)> {
-        let mut j = start;
-        loop {
-            let majors = self.majors(j);
-            match majors.len() {
-                0 => return None,
-                1 => j = majors[0],
-                _ => return Some((j, majors)),
-            }
-        }
-    }
-
-    fn trunk(&self) -> Trunk {
-        let Some((j, majors)) = self.first_branching(0) else {
-            return Trunk { pelvis: self.named_pelvis(0), legs: None, arms: None };
-        };
-        match self.legs_at(j, &majors) {
-            Some((spine, legs)) => {
-                let arms = self.first_branching(spine).and_then(|(hub, m)| self.arms_at(hub, &m, Some(j)));
-                let pelvis = self.named_pelvis(j).or(Some(j));
-                Trunk { pelvis, legs: Some((j, legs)), arms }
-            }
-            // No legs below: an upper-body skeleton whose first branching is the chest.
-            None => {
-                Trunk { pelvis: self.named_pelvis(j).or(Some(0)), legs: None, arms: self.arms_at(j, &majors, None) }
-            }
-        }
-    }
-
-    /// At a leg hub: the spine (largest subtree) and the two legs (of the other majors,
-    /// the two that reach lowest). `None` unless the two legs are a matched pair (chains
-    /// of about the same length), which tells a leg hub from the chest of an upper-body
-    /// skeleton (arm, arm, head); lengths, unlike directions, hold in every pose.
-    fn legs_at(&self, hub: usize, majors: &[usize]) -> Option<(usize, [usize; 2])> {
-        if majors.len() < 3 {
-            return None;
-        }
-        let spine = *majors.iter().max_by_key(|&&c| (self.size[c], std::cmp::Reverse(c)))?;
-        let up = (self.centroid(spine) - self.pos[hub]).normalize_or_zero();
-        let lowest = |c: usize| {
-            self.subtree(c).into_iter().map(|j| (self.pos[j] - self.pos[hub]).dot(up)).fold(f64::INFINITY, f64::min)
-        };
-        let mut others: Vec<(f64, usize)> = majors.iter().filter(|&&c| c != spine).map(|&c| (lowest(c), c)).collect();
-        others.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let (a, b) = (others[0].1, others[1].1);
-        self.matched_pair(hub, a, b).then_some((spine, [a.min(b), a.max(b)]))
-    }
-
-    /// Whether the chains from `hub` through `a` and `b` have about the same length, as
-    /// left and right limbs do.
-    fn matched_pair(&self, hub: usize, a: usize, b: usize) -> bool {
-        let (la, lb) = (self.chain_length(hub, a), self.chain_length(hub, b));
-        la.min(lb) >= MATCHED_PAIR * la.max(lb) && la > self.eps
-    }
-
-    /// Length of the path from `hub` along the chain that starts at `start`.
-    fn chain_length(&self, hub: usize, start: usize) -> f64 {
-        let chain = self.chain(start);
-        std::iter::once(hub)
-            .chain(chain.iter().copied())
-            .zip(chain.iter().copied())
-            .map(|(a, b)| self.pos[a].distance(self.pos[b]))
-            .sum()
-    }
-
-    /// At an arm hub: the two arms and the head chain. With three or more majors the head
-    /// chain is the one pointing most upwards (from `leg_hub`, else +Y); with two, both are
-    /// arms and the head is the deepest other child.
-    fn arms_at(&self, hub: usize, majors: &[usize], leg_hub: Option<usize>) -> Option<ArmHub> {
-        let up = leg_hub
-            .map(|l| (self.pos[hub] - self.pos[l]).normalize_or_zero())
-            .filter(|u| *u != DVec3::ZERO)
-            .unwrap_or(DVec3::Y);
-        let upness = |c: usize| (self.centroid(c) - self.pos[hub]).normalize_or_zero().dot(up);
-        let head = match majors.len() {
-            0 | 1 => return None,
-            2 => self.children[hub]
-                .iter()
-                .copied()
-                .filter(|c| !majors.contains(c) && !self.is_helper(*c))
-                .max_by_key(|&c| (self.depth[c], std::cmp::Reverse(c))),
-            _ => majors.iter().copied().max_by(|&a, &b| upness(a).total_cmp(&upness(b)).then(b.cmp(&a))),
-        };
-        let rest: Vec<usize> = majors.iter().copied().filter(|&c| Some(c) != head).collect();
-        let arms = self.farthest_pair(&rest)?;
-        Some(ArmHub { hub, arms, head })
-    }
-
-    /// The two of `candidates` whose subtrees lie farthest apart.
-    fn farthest_pair(&self, candidates: &[usize]) -> Option<[usize; 2]> {
-        let mut best: Option<(f64, [usize; 2])> = None;
-        for (i, &a) in candidates.iter().enumerate() {
-            for &b in &candidates[i + 1..] {
-                let d = self.centroid(a).distance(self.centroid(b));
-                if best.is_none_or(|(bd, _)| d > bd) {
-                    best = Some((d, [a, b]));
-                }
-            }
-        }
-        best.map(|(_, pair)| pair)
-    }
-
-    /// The joint from the root down to `hub` (inclusive) best named as the pelvis:
-    /// `pelvis` before `hips`/`hip`.
-    fn named_pelvis(&self, hub: usize) -> Option<usize> {
-        let path = self.path_from_root(hub);
-        let rank = |j: usize| match self.hints[j].kind {
-            Kind::Pelvis if self.skeleton.joints[j].name.to_ascii_lowercase().contains("pelvis") => 2,
-            Kind::Pelvis => 1,
-            _ => 0,
-        };
-        path.into_iter().filter(|&j| rank(j) > 0).max_by_key(|&j| (rank(j), j))
     }
 
     /// The joints from the root down to `j`, both included.
@@ -372,29 +192,6 @@ impl<'a> Body<'a> {
         joints.iter().map(|&k| self.pos[k]).sum::<DVec3>() / joints.len() as f64
     }
 
-    // --- limbs -----------------------------------------------------------------------
-
-    /// The limb starting at `start` below `hub`: its joints in the order of
-    /// [`Limb::roles`].
-    fn limb(&self, hub: usize, start: usize, limb: Limb) -> LimbJoints {
-        let points = self.points(hub, &self.chain(start));
-        // Indices of the points that hold joints (the first may hold only the hub).
-        let filled: Vec<usize> = (0..points.len()).filter(|&i| !points[i].members.is_empty()).collect();
-        let branched = || (limb == Limb::Arm).then(|| self.branch_anchor(&points, &filled)).flatten();
-        let Some(a) =
-            self.name_anchor(&points, &filled, limb).or_else(branched).or_else(|| length_anchor(&points, &filled))
-        else {
-            return [None; 4];
-        };
-        let at = |k: Option<usize>| k.and_then(|k| filled.get(k)).map(|&i| &points[i]);
-        let slots = match limb {
-            Limb::Leg => [Some(a - 2), Some(a - 1), Some(a), Some(a + 1)],
-            Limb::Arm => [a.checked_sub(3), Some(a - 2), Some(a - 1), Some(a)],
-        };
-        let roles = limb.roles(Side::Left);
-        std::array::from_fn(|k| at(slots[k]).map(|p| self.pick(p, roles[k])))
-    }
-
     /// The path from `start` down the deepest children to a leaf, helpers left out.
     fn chain(&self, start: usize) -> Vec<usize> {
         let mut chain = vec![start];
@@ -408,200 +205,4 @@ impl<'a> Body<'a> {
         chain.retain(|&j| !self.is_helper(j));
         chain
     }
-
-    /// The places along `chain`, starting with the hub's (which holds chain joints only if
-    /// they sit at the hub).
-    fn points(&self, hub: usize, chain: &[usize]) -> Vec<Point> {
-        let mut points = vec![Point { members: Vec::new(), pos: self.pos[hub] }];
-        for &j in chain {
-            match points.last_mut() {
-                Some(last) if last.pos.distance(self.pos[j]) <= self.eps => last.members.push(j),
-                _ => points.push(Point { members: vec![j], pos: self.pos[j] }),
-            }
-        }
-        points
-    }
-
-    /// Index in `filled` of the first point named as the limb's anchor (foot, hand) with
-    /// room for the two roles above it.
-    fn name_anchor(&self, points: &[Point], filled: &[usize], limb: Limb) -> Option<usize> {
-        (2..filled.len()).find(|&k| points[filled[k]].members.iter().any(|&j| self.hints[j].kind == limb.anchor_kind()))
-    }
-
-    /// Index in `filled` of the first point where the chain branches (the fingers spread
-    /// from the hand), with room for the two roles above it.
-    fn branch_anchor(&self, points: &[Point], filled: &[usize]) -> Option<usize> {
-        let branches = |j: usize| self.children[j].iter().filter(|&&c| !self.is_helper(c)).count() >= 2;
-        (2..filled.len()).find(|&k| points[filled[k]].members.iter().any(|&j| branches(j)))
-    }
-
-    /// The joint of `point` for `role`: the one named for it, else the first carrying
-    /// data, else the first.
-    fn pick(&self, point: &Point, role: Role) -> usize {
-        let m = &point.members;
-        let named = m.iter().copied().find(|&j| fits(role, self.hints[j].kind));
-        named.or_else(|| m.iter().copied().find(|&j| self.carries_data[j])).unwrap_or(m[0])
-    }
-
-    // --- sides -----------------------------------------------------------------------
-
-    /// The character's left: `up x forward`, with up from the feet to the pelvis plus from
-    /// the pelvis to the chest (either alone fails when bending over or lying), and
-    /// forward from the feet (ankle to toe) and the knees (a bent knee juts forward of the
-    /// line from hip to ankle; a raised foot may point anywhere). `None` when these do not
-    /// tell.
-    fn left_direction(&self, trunk: &Trunk, legs: Option<&[LimbJoints; 2]>) -> Option<DVec3> {
-        let legs = legs?;
-        let pelvis = self.pos[trunk.pelvis?];
-        let ankles: Vec<DVec3> = legs.iter().filter_map(|l| l[2]).map(|j| self.pos[j]).collect();
-        let mut up = DVec3::ZERO;
-        if !ankles.is_empty() {
-            up += (pelvis - ankles.iter().sum::<DVec3>() / ankles.len() as f64).normalize_or_zero();
-        }
-        if let Some(a) = &trunk.arms {
-            up += (self.pos[a.hub] - pelvis).normalize_or_zero();
-        }
-        let up = up.normalize_or_zero();
-        let feet: DVec3 = legs.iter().filter_map(|l| self.foot_direction(l)).sum();
-        let knees: DVec3 = legs.iter().filter_map(|l| self.knee_bend(l)).sum();
-        let forward = feet + KNEE_WEIGHT * knees;
-        let forward = forward - up * forward.dot(up);
-        let left = up.cross(forward).normalize_or_zero();
-        (left != DVec3::ZERO && forward.length() > SAME_PLACE).then_some(left)
-    }
-
-    /// Unit vector from ankle to toe, or to the ankle's End Site.
-    fn foot_direction(&self, leg: &LimbJoints) -> Option<DVec3> {
-        let ankle = leg[2]?;
-        let tip = leg[3].map(|t| self.pos[t]).or(self.ends[ankle])?;
-        Some((tip - self.pos[ankle]).normalize_or_zero())
-    }
-
-    /// How far, and which way, the knee lies off the line from hip to ankle, per unit of
-    /// thigh length: zero for a straight leg, towards the front for a bent one.
-    fn knee_bend(&self, leg: &LimbJoints) -> Option<DVec3> {
-        let (hip, knee, ankle) = (self.pos[leg[0]?], self.pos[leg[1]?], self.pos[leg[2]?]);
-        let line = ankle - hip;
-        let t = if line.length_squared() > 0.0 {
-            ((knee - hip).dot(line) / line.length_squared()).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let thigh = knee.distance(hip);
-        (thigh > self.eps).then(|| (knee - (hip + t * line)) / thigh)
-    }
-
-    /// Puts a pair of limbs into `map`, each on its side.
-    fn put_pair(&self, map: &mut RoleMap, limb: Limb, pair: [LimbJoints; 2], left: Option<DVec3>) {
-        let first_is_left = self.first_is_left(limb, &pair, left);
-        for (k, joints) in pair.iter().enumerate() {
-            let side = if (k == 0) == first_is_left { Side::Left } else { Side::Right };
-            for (role, joint) in limb.roles(side).into_iter().zip(joints) {
-                if let Some(j) = *joint {
-                    map.set(role, Some(j));
-                }
-            }
-        }
-    }
-
-    /// Geometry first (which limb lies further along `left`), then the names, then x.
-    fn first_is_left(&self, limb: Limb, pair: &[LimbJoints; 2], left: Option<DVec3>) -> bool {
-        let offsets =
-            || limb.side_order().into_iter().filter_map(|k| Some(self.pos[pair[0][k]?] - self.pos[pair[1][k]?]));
-        if let Some(left) = left {
-            if let Some(d) = offsets().map(|d| d.dot(left)).find(|d| d.abs() > self.eps) {
-                return d > 0.0;
-            }
-        }
-        let (a, b) = (self.named_side(&pair[0]), self.named_side(&pair[1]));
-        if a != b {
-            return a == Some(Side::Left) || b == Some(Side::Right);
-        }
-        offsets().map(|d| d.x).find(|x| x.abs() > self.eps).is_none_or(|x| x > 0.0)
-    }
-
-    /// The side most of a limb's joint names give.
-    fn named_side(&self, joints: &LimbJoints) -> Option<Side> {
-        let sides = joints.iter().flatten().filter_map(|&j| self.hints[j].side);
-        let (l, r) = sides.fold((0, 0), |(l, r), s| if s == Side::Left { (l + 1, r) } else { (l, r + 1) });
-        match l.cmp(&r) {
-            std::cmp::Ordering::Greater => Some(Side::Left),
-            std::cmp::Ordering::Less => Some(Side::Right),
-            std::cmp::Ordering::Equal => None,
-        }
-    }
-
-    // --- axis ------------------------------------------------------------------------
-
-    fn put_axis(&self, map: &mut RoleMap, trunk: &Trunk) {
-        let set = |map: &mut RoleMap, role: Role, joint: Option<usize>| {
-            if let Some(j) = joint.filter(|&j| map.role_of(j).is_none()) {
-                map.set(role, Some(j));
-            }
-        };
-        set(map, Role::Pelvis, trunk.pelvis);
-        let Some(arms) = &trunk.arms else { return };
-        let spine = self.spine_path(arms.hub, trunk.pelvis);
-        let head_chain = arms.head.map(|h| self.head_chain(h)).unwrap_or_default();
-        let head = head_chain.last().copied();
-        let mut neck = head_chain.first().copied().filter(|&n| Some(n) != head);
-        let mut chest = Some(arms.hub);
-        // 3ds Max Biped: the arms hang from the joint named neck, right below the head.
-        if neck.is_none() && self.hints[arms.hub].kind == Kind::Neck && spine.len() >= 2 {
-            neck = Some(arms.hub);
-            chest = spine.last().copied();
-        }
-        set(map, Role::Spine, spine.first().copied().filter(|&s| Some(s) != chest));
-        set(map, Role::Chest, chest);
-        set(map, Role::Neck, neck);
-        set(map, Role::Head, head);
-    }
-
-    /// Joints strictly between the pelvis (or, if the pelvis is not below it, the root)
-    /// and the chest, from the bottom, helpers left out.
-    fn spine_path(&self, chest: usize, pelvis: Option<usize>) -> Vec<usize> {
-        let mut path = self.path_from_root(chest);
-        path.pop();
-        if let Some(i) = pelvis.and_then(|p| path.iter().position(|&j| j == p)) {
-            path.drain(..=i);
-        }
-        path.retain(|&j| !self.is_helper(j));
-        path
-    }
-
-    /// From the neck up to the head: to the joint named head, else to where the chain
-    /// ends or branches (eyes, jaw).
-    fn head_chain(&self, start: usize) -> Vec<usize> {
-        let mut chain = vec![start];
-        let mut j = start;
-        loop {
-            if self.hints[j].kind == Kind::Head {
-                return chain;
-            }
-            let next: Vec<usize> = self.children[j].iter().copied().filter(|&c| !self.is_helper(c)).collect();
-            if next.len() != 1 {
-                break;
-            }
-            j = next[0];
-            chain.push(j);
-        }
-        // No joint named head on the single path: look deeper for one before giving up.
-        match self.subtree(start).into_iter().filter(|&k| self.hints[k].kind == Kind::Head).min() {
-            Some(h) => self.path_from_root(h).into_iter().skip_while(|&k| k != start).collect(),
-            None => chain,
-        }
-    }
-}
-
-/// Index in `filled` of the point at the distal end of the last long segment (the ankle
-/// after the shin, the wrist after the forearm), with room for the two roles above it.
-fn length_anchor(points: &[Point], filled: &[usize]) -> Option<usize> {
-    let segments: Vec<f64> = points.windows(2).map(|w| w[0].pos.distance(w[1].pos)).collect();
-    let longest = segments.iter().copied().fold(0.0, f64::max);
-    if filled.len() < 3 || longest <= 0.0 {
-        return None;
-    }
-    let last_long = segments.iter().rposition(|&s| s >= LONG_BONE * longest)?;
-    let anchor = filled.iter().position(|&i| i == last_long + 1)?;
-    Some(anchor.max(2))
 }
