@@ -73,12 +73,14 @@ pub use fit::projection::{ChannelFit, Projection};
 pub use fit::{fit, FitOptions, Harmonics, Observer, Problem, Silent};
 
 // Playing, its controls and takes.
-pub use player::script::{check_controller, Action, Noise, Script, Target};
+pub use player::controls::{check_controller, parse_target, Action, Event, Group, Noise, Target, TargetKind};
+pub use player::noise::calibrate_noise;
+pub use player::script::Script;
 pub use player::take::{check_work, play_frames, play_take, record_take, TakeRecorder};
 pub use player::{Player, MAX_CHARACTERS};
 
 // What both bindings parse and show alike.
-pub use front::controls::{noise_scale, noise_type_error, parse_noise, parse_target};
+pub use front::controls::{noise_scale, noise_type_error, parse_noise};
 pub use front::file_error;
 pub use front::pose::world_positions as pose_world_positions;
 pub use front::summary::Summary;

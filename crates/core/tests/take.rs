@@ -5,7 +5,8 @@ use cpgmotion_core::fit::{fit, FitOptions, Silent};
 use cpgmotion_core::mocap::roles::assign_roles;
 use cpgmotion_core::mocap::synthetic_walk::{synthetic_walk, WalkOptions};
 use cpgmotion_core::model::Model;
-use cpgmotion_core::player::script::{Action, Script};
+use cpgmotion_core::player::controls::Action;
+use cpgmotion_core::player::script::Script;
 use cpgmotion_core::player::take::{record_take, TakeRecorder};
 use cpgmotion_core::player::Player;
 
@@ -18,7 +19,7 @@ fn model() -> Model {
 fn a_recorder_driven_frame_by_frame_gives_the_scripted_take() {
     // The viewer's path (controls set, then one frame per advance) against the CLI's.
     let model = model();
-    let script = Script::parse("[[event]]\ntime = 0\nspeed = 1.4\nramp = 0.5\n").unwrap();
+    let script = Script::parse("[[event]]\ntime = 0\nspeed = 1.4\nramp = 0.5\n", &model.network).unwrap();
     let fps = 30.0;
     let scripted = record_take(&mut Player::new(&model, None, 2, 5).unwrap(), &script, 2.0, fps).unwrap();
     let mut player = Player::new(&model, None, 2, 5).unwrap();
