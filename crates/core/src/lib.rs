@@ -20,4 +20,4 @@ pub mod player;
 pub mod random;
 pub mod signals;
 
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, Result};

@@ -175,7 +175,7 @@ impl Problem {
         let analysis = analyse_motion(motion)?;
         let cycles = &analysis.cycles;
         if !cycles.cyclic {
-            return Err(Error::Invalid(format!("the clip is not cyclic: {}", cycles.reason)));
+            return Err(Error::NotCyclic(format!("the clip is not cyclic: {}", cycles.reason)));
         }
         let width = analysis.channel_names.len();
         let samples = cycles.mean_cycle.len() / width;
@@ -337,17 +337,21 @@ impl Problem {
         }
     }
 
+    /// Channel `c`'s target; an error naming the number of channels if there is none.
+    pub fn target(&self, c: usize) -> Result<&Target> {
+        self.targets
+            .get(c)
+            .ok_or_else(|| Error::Invalid(format!("no channel {c}: the clip has {}", self.targets.len())))
+    }
+
     /// A fit of channel `c` with the given conversion (from another optimiser), its error
     /// computed here. Fails on wrong lengths or non-finite values.
     pub fn channel_fit(&self, c: usize, phases: &[f64], coefficients: &[f64]) -> Result<ChannelFit> {
-        let name = || self.targets.get(c).map_or_else(|| format!("channel {c}"), |t| t.name.clone());
-        if c >= self.targets.len() {
-            return Err(Error::Invalid(format!("no channel {c}: the clip has {}", self.targets.len())));
-        }
+        let name = &self.target(c)?.name;
         if phases.len() > MAX_HARMONICS || coefficients.len() != phases.len() + 1 {
             return Err(Error::Invalid(format!(
                 "{}: {} phases and {} coefficients (expected at most {MAX_HARMONICS} phases and one coefficient more)",
-                name(),
+                name,
                 phases.len(),
                 coefficients.len()
             )));
@@ -355,7 +359,7 @@ impl Problem {
         if let Some(v) =
             phases.iter().chain(coefficients).find(|v| !v.is_finite() || v.abs() > crate::error::MAX_MAGNITUDE)
         {
-            return Err(Error::Invalid(format!("{}: conversion value {v} is not finite within +/-1e6", name())));
+            return Err(Error::Invalid(format!("{}: conversion value {v} is not finite within +/-1e6", name)));
         }
         let rms_error = self.objective(c, phases, coefficients).sqrt();
         Ok(ChannelFit { phases: phases.to_vec(), coefficients: coefficients.to_vec(), rms_error })

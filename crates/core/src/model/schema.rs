@@ -367,8 +367,14 @@ fn parse_error(e: serde_json::Error) -> Error {
     Error::Parse { line: e.line().max(1), message: format!("{message} (column {})", e.column()) }
 }
 
-/// Parses and validates a model file's text.
+/// Parses and validates a model file's text. Every refusal is of kind
+/// [`ErrorKind::File`](crate::error::ErrorKind::File): [`Error::Parse`] with the line
+/// of a JSON error, [`Error::Format`] naming the field of an invalid value.
 pub fn from_json(text: &str) -> Result<Model> {
+    parse_and_validate(text).map_err(Error::in_file)
+}
+
+fn parse_and_validate(text: &str) -> Result<Model> {
     let start = text.trim_start_matches(|c: char| c.is_whitespace() || c == '\u{feff}');
     if !start.is_empty() && !start.starts_with('{') {
         let line = 1 + text[..text.len() - start.len()].matches('\n').count();

@@ -60,9 +60,9 @@ pub struct Analysis {
 /// than [`MIN_FRAMES`] frames (a file may hold none: a reader accepts `Frames: 0`).
 pub fn analyse_motion(motion: &Motion) -> Result<Analysis> {
     match motion.frames() {
-        0 => return Err(Error::Invalid("the clip has no frames".into())),
+        0 => return Err(Error::NotCyclic("the clip has no frames".into())),
         n if n < MIN_FRAMES => {
-            return Err(Error::Invalid(format!("clip too short: {n} frame (the analysis needs {MIN_FRAMES})")))
+            return Err(Error::NotCyclic(format!("clip too short: {n} frame (the analysis needs {MIN_FRAMES})")))
         }
         _ => {}
     }
