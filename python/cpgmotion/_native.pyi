@@ -28,7 +28,24 @@ CONTROLS: tuple[str, ...]
 """Runtime controls: stiffness, damping, tonic1, tonic2."""
 
 class CpgmotionError(ValueError):
-    """Every error of the core: a one-line message naming the parameter or input."""
+    """Every error of cpgmotion: a one-line message naming the parameter, or the file (and
+    line). What kind of error it is is its subclass."""
+
+class FileFormatError(CpgmotionError):
+    """A file's content is malformed or invalid: ``FILE:LINE: problem``, or
+    ``FILE: problem`` where no line applies (a model file's field)."""
+
+class InvalidInputError(CpgmotionError):
+    """An invalid parameter, control or argument: the message names it and what was
+    expected."""
+
+class NotCyclicError(CpgmotionError):
+    """The clip has no usable cycle (too short, or not periodic): the message gives the
+    reason."""
+
+class CpgmotionIOError(CpgmotionError, OSError):
+    """A file could not be read or written: ``FILE: reason`` (``errno`` and ``filename``
+    are not set)."""
 
 class NetworkSpec:
     """Parameters of a network: controllers, coupling graph and fixed step.
@@ -183,11 +200,13 @@ class Motion:
         """BVH text that reads back to the same values."""
 
 def read_bvh(path: str) -> Motion:
-    """Reads a BVH file; a malformed file raises CpgmotionError 'PATH:LINE: problem'."""
+    """Reads a BVH file; a malformed file raises FileFormatError 'PATH:LINE: problem', one
+    that cannot be read CpgmotionIOError 'PATH: reason'."""
 
 def read_asf_amc(asf_path: str, amc_path: str) -> Motion:
     """Reads a CMU ASF skeleton and AMC motion (120 fps) into a Motion with BVH
-    conventions; a malformed file raises CpgmotionError 'PATH:LINE: problem'."""
+    conventions; a malformed file raises FileFormatError 'PATH:LINE: problem', one that
+    cannot be read CpgmotionIOError 'PATH: reason'."""
 
 def synthetic_walk(
     seed: int = 1, cycles: int = 6, period: float = 1.1, fps: float = 120.0, variation: float = 0.04
@@ -264,7 +283,7 @@ def fit_motion(
     roles_path: str = "roles.toml",
     progress: Callable[[int, int], object] | None = None,
 ) -> Model:
-    """Fits by variable projection; a clip that is not cyclic raises CpgmotionError with the reason."""
+    """Fits by variable projection; a clip that is not cyclic raises NotCyclicError with the reason."""
 
 class FitProblem:
     """The per-channel objectives of a clip, for other optimisers."""
@@ -300,7 +319,7 @@ class Player:
     ``seed`` seeds the natural variation (each character its own sequence). Controls
     take effect from the current time and are smoothed by the player. Bad values
     (NaN, out of range, an unknown controller or group, a character index out of range)
-    raise CpgmotionError with a one-line message."""
+    raise InvalidInputError with a one-line message."""
 
     def __init__(self, model: Model, blend_with: Model | None = None, n_characters: int = 1, seed: int = 0) -> None: ...
     @property
@@ -358,7 +377,7 @@ def synth_take(
     script ``script`` (TOML text, docs/control-script.md; each event applied at the first
     frame at or after its time), ``speed`` applied at t = 0 before the script. A Motion
     on the model's skeleton with round(duration * fps) frames. Script errors raise
-    CpgmotionError 'SCRIPT_PATH:LINE: problem'."""
+    FileFormatError 'SCRIPT_PATH:LINE: problem'."""
 
 def write_take(
     out: IO[str],
@@ -379,4 +398,4 @@ def write_take(
 
 def parse_script(text: str, path: str = "script.toml") -> list[tuple[float, str, str, int]]:
     """The events of a control script: (time s, action name, description, line) each, in
-    time order; errors raise CpgmotionError 'PATH:LINE: problem'."""
+    time order; errors raise FileFormatError 'PATH:LINE: problem'."""

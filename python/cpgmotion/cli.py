@@ -1,8 +1,8 @@
 """The ``cpgmotion`` command line.
 
-Every error of the core (``CpgmotionError``), bad option value and file error prints one
-line ``error: <message>`` to stderr and exits with code 2; typer's own usage errors keep
-their message and also exit with 2. Every output of a command is checked before the work
+Every error of the core (``CpgmotionError``, whatever its kind), bad option value and file
+error (``OSError``) prints one line ``error: <message>`` to stderr and exits with code 2;
+typer's own usage errors keep their message and also exit with 2. Every output of a command is checked before the work
 starts and written by the rules of :mod:`cpgmotion.files` (atomic, all or none). SIGTERM
 and SIGHUP stop a command as Ctrl-C does: temporary files are removed, one line is
 printed and the exit code is 128 + the signal's number.
@@ -271,7 +271,7 @@ def fit_command(
                 seed,
             )
         except CpgmotionError as exc:
-            raise CpgmotionError(f"{clip}: {exc}") from None
+            raise type(exc)(f"{clip}: {exc}") from None  # the same class: the kind stays
     model = model.with_source_file(clip.name)
     save_model(model, out, report)
     print(summarise_fit(model))

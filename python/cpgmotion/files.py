@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Callable, Iterator, Literal, Sequence
 
-from ._native import CpgmotionError
+from ._native import CpgmotionIOError, FileFormatError
 from .engine import Trace
 
 #: Largest text input read (a roles file, a control script, a model file), bytes (64 MiB).
@@ -37,7 +37,7 @@ _MIB = INPUT_SIZE_LIMIT // 2**20
 Mode = Literal["w", "wb"]
 
 
-class FileError(OSError):
+class FileError(CpgmotionIOError):
     """An output the package refuses or cannot write; ``str()`` is one line naming it."""
 
 
@@ -59,31 +59,34 @@ def read_text_input(path: Path, what: str) -> str:
 
     Only a regular file of at most :data:`INPUT_SIZE_LIMIT` bytes of UTF-8 is read; a
     FIFO or a device is refused before it is opened (so neither hangs nor grows without
-    bound). Every refusal raises CpgmotionError with one line naming the file.
+    bound). Every refusal is one line naming the file: CpgmotionIOError when the file
+    cannot be read (missing, not regular, too large), FileFormatError when it is not text.
     """
     path = Path(path)
     try:
         if not stat.S_ISREG(mode := os.stat(path).st_mode):
-            raise CpgmotionError(f"{path}: not a {what}: {_kind(mode)}, not a regular file")
+            raise CpgmotionIOError(f"{path}: not a {what}: {_kind(mode)}, not a regular file")
         # O_NONBLOCK: should the path have become a FIFO since, opening it does not wait.
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
         with os.fdopen(fd, "rb") as fh:
             opened = os.fstat(fd)
             if not stat.S_ISREG(opened.st_mode):
-                raise CpgmotionError(f"{path}: not a {what}: {_kind(opened.st_mode)}, not a regular file")
+                raise CpgmotionIOError(f"{path}: not a {what}: {_kind(opened.st_mode)}, not a regular file")
             if opened.st_size > INPUT_SIZE_LIMIT:
-                raise CpgmotionError(
+                raise CpgmotionIOError(
                     f"{path}: {opened.st_size} bytes, more than the limit of {INPUT_SIZE_LIMIT} ({_MIB} MiB)"
                 )
             data = fh.read(INPUT_SIZE_LIMIT + 1)
+    except CpgmotionIOError:
+        raise
     except OSError as exc:
-        raise CpgmotionError(f"{path}: {exc.strerror or exc}") from None
+        raise CpgmotionIOError(f"{path}: {exc.strerror or exc}") from None
     if len(data) > INPUT_SIZE_LIMIT:
-        raise CpgmotionError(f"{path}: more than the limit of {INPUT_SIZE_LIMIT} bytes ({_MIB} MiB)")
+        raise CpgmotionIOError(f"{path}: more than the limit of {INPUT_SIZE_LIMIT} bytes ({_MIB} MiB)")
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise CpgmotionError(f"{path}: not a {what}: not UTF-8 text (byte {exc.start}: {exc.reason})") from None
+        raise FileFormatError(f"{path}: not a {what}: not UTF-8 text (byte {exc.start}: {exc.reason})") from None
 
 
 @dataclass(frozen=True)

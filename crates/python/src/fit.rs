@@ -2,10 +2,11 @@
 //! objectives other optimisers minimise).
 
 use crate::mocap::{file_err, Motion};
-use crate::{invalid, py_err};
+use crate::{error, invalid, py_err};
 use cpgmotion_core::fit::{self, FitReport, Harmonics, Observer, Problem};
 use cpgmotion_core::mocap::roles::Role;
 use cpgmotion_core::model::{self, schema};
+use cpgmotion_core::ErrorKind;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -59,7 +60,10 @@ impl Model {
         let bytes = crate::mocap::read_file(path)?;
         let text = String::from_utf8(bytes).map_err(|e| {
             let at = e.utf8_error().valid_up_to();
-            invalid(format!("{path}: not a cpgmotion model: not UTF-8 text (invalid byte at offset {at})"))
+            error(
+                ErrorKind::File,
+                format!("{path}: not a cpgmotion model: not UTF-8 text (invalid byte at offset {at})"),
+            )
         })?;
         Model::from_json(py, &text, path)
     }
@@ -271,13 +275,12 @@ impl FitProblem {
 
     /// Mean cycle of channel `c`, shape (P,), model units.
     fn target<'py>(&self, py: Python<'py>, c: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let t = self.problem.targets.get(c).ok_or_else(|| invalid(format!("no channel {c}")))?;
-        Ok(PyArray1::from_vec(py, t.cycle.clone()))
+        Ok(PyArray1::from_vec(py, self.problem.target(c).map_err(py_err)?.cycle.clone()))
     }
 
     /// Factor from channel `c`'s units to report units (degrees for angles).
     fn unit_factor(&self, c: usize) -> PyResult<f64> {
-        Ok(self.problem.targets.get(c).ok_or_else(|| invalid(format!("no channel {c}")))?.unit.to_report())
+        Ok(self.problem.target(c).map_err(py_err)?.unit.to_report())
     }
 
     /// How `fit` would fit each channel: its number of modes (for `auto`, the number
@@ -312,9 +315,7 @@ impl FitProblem {
         c: usize,
         params: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        if c >= self.problem.targets.len() {
-            return Err(invalid(format!("no channel {c}: the clip has {}", self.problem.targets.len())));
-        }
+        self.problem.target(c).map_err(py_err)?;
         let a = params.as_array();
         let width = a.ncols();
         if width % 2 == 0 || width > 2 * fit::projection::MAX_HARMONICS + 1 {
@@ -339,18 +340,15 @@ impl FitProblem {
     /// Variable projection's fit of channel `c` with `harmonics` modes (`auto` or 1..8):
     /// (phases, coefficients, rms error in model units).
     fn fit_vp(&self, py: Python<'_>, c: usize, harmonics: &str) -> PyResult<(Vec<f64>, Vec<f64>, f64)> {
-        if c >= self.problem.targets.len() {
-            return Err(invalid(format!("no channel {c}: the clip has {}", self.problem.targets.len())));
-        }
+        let samples = self.problem.target(c).map_err(py_err)?.cycle.len();
         let h = Harmonics::parse(harmonics).map_err(py_err)?;
-        let samples = self.problem.targets[c].cycle.len();
         let f = py.detach(|| self.problem.fit_channel(c, h, &mut fit::projection::Projection::new(samples)));
         Ok((f.phases, f.coefficients, f.rms_error))
     }
 
     /// RMS error of the best Fourier series of `n` harmonics of channel `c`, model units.
     fn fourier_rms(&self, c: usize, n: usize) -> PyResult<f64> {
-        let t = self.problem.targets.get(c).ok_or_else(|| invalid(format!("no channel {c}")))?;
+        let t = self.problem.target(c).map_err(py_err)?;
         Ok(fit::fourier::rms_error(&t.cycle, n.min(t.cycle.len() / 2 - 1)))
     }
 

@@ -1,17 +1,19 @@
-//! PyO3 bindings of cpgmotion-core: thin wrappers, numpy in and out, one exception type.
-//! Every check lives in the core; this layer only converts.
+//! PyO3 bindings of cpgmotion-core: thin wrappers, numpy in and out, one exception
+//! hierarchy (`CpgmotionError` and a subclass per kind of error). Every check lives in
+//! the core; this layer only converts.
 
 use cpgmotion_core::cpg::{
     self, humanoid::DEFAULT_DAMPING_RATIO, Control, Controller, ControllerState, Coupling, NetworkParams,
     ParameterChange,
 };
-use cpgmotion_core::Error;
+use cpgmotion_core::{Error, ErrorKind};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple, PyType};
 
 mod fit;
 mod mocap;
@@ -21,15 +23,66 @@ create_exception!(
     _native,
     CpgmotionError,
     PyValueError,
-    "Every error of the core: one line naming the parameter or input."
+    "Every error of cpgmotion: one line naming the parameter, or the file (and line). A subclass says its kind."
+);
+create_exception!(
+    _native,
+    FileFormatError,
+    CpgmotionError,
+    "A file's content is malformed or invalid: 'FILE:LINE: problem', or 'FILE: problem' where no line applies."
+);
+create_exception!(
+    _native,
+    InvalidInputError,
+    CpgmotionError,
+    "An invalid parameter, control or argument: the message names it and what was expected."
+);
+create_exception!(
+    _native,
+    NotCyclicError,
+    CpgmotionError,
+    "The clip has no usable cycle (too short, or not periodic): the message gives the reason."
 );
 
-pub(crate) fn py_err(e: Error) -> PyErr {
-    CpgmotionError::new_err(e.to_string())
+/// `CpgmotionIOError`: a file could not be read (or written), 'FILE: reason'; both a
+/// `CpgmotionError` and an `OSError`, made by `type()` since `create_exception!` takes
+/// one base.
+fn io_error_type(py: Python<'_>) -> PyResult<Bound<'_, PyType>> {
+    static TYPE: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+    let ty = TYPE.get_or_try_init(py, || -> PyResult<Py<PyType>> {
+        let namespace = PyDict::new(py);
+        namespace.set_item("__module__", "_native")?;
+        namespace.set_item(
+            "__doc__",
+            "A file could not be read or written: 'FILE: reason'. Also an OSError (errno and filename unset).",
+        )?;
+        let bases = (py.get_type::<CpgmotionError>(), py.get_type::<PyOSError>());
+        Ok(py.get_type::<PyType>().call1(("CpgmotionIOError", bases, namespace))?.cast_into::<PyType>()?.unbind())
+    })?;
+    Ok(ty.bind(py).clone())
 }
 
+/// The one mapping from the core's kinds of error to the exception classes.
+pub(crate) fn error(kind: ErrorKind, message: String) -> PyErr {
+    match kind {
+        ErrorKind::File => FileFormatError::new_err(message),
+        ErrorKind::Invalid => InvalidInputError::new_err(message),
+        ErrorKind::NotCyclic => NotCyclicError::new_err(message),
+        ErrorKind::Io => Python::attach(|py| match io_error_type(py) {
+            Ok(ty) => PyErr::from_type(ty, message),
+            Err(e) => e,
+        }),
+    }
+}
+
+/// A core error as its exception, message unchanged.
+pub(crate) fn py_err(e: Error) -> PyErr {
+    error(e.kind(), e.to_string())
+}
+
+/// An invalid argument the binding itself refuses (a Python type, a buffer's shape).
 pub(crate) fn invalid(msg: String) -> PyErr {
-    CpgmotionError::new_err(msg)
+    error(ErrorKind::Invalid, msg)
 }
 
 /// Largest number of steps one call may take (keeps a call interruptible in practice).
@@ -453,6 +506,10 @@ impl NetworkBatch {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("CpgmotionError", py.get_type::<CpgmotionError>())?;
+    m.add("FileFormatError", py.get_type::<FileFormatError>())?;
+    m.add("InvalidInputError", py.get_type::<InvalidInputError>())?;
+    m.add("NotCyclicError", py.get_type::<NotCyclicError>())?;
+    m.add("CpgmotionIOError", io_error_type(py)?)?;
     m.add("DEFAULT_DT", cpg::DEFAULT_DT)?;
     m.add("DEFAULT_STIFFNESS", cpg::DEFAULT_STIFFNESS)?;
     m.add("DEFAULT_DAMPING_RATIO", DEFAULT_DAMPING_RATIO)?;

@@ -1,8 +1,8 @@
 //! Motion capture: the `Motion` class and the BVH and ASF/AMC readers.
 
-use crate::invalid;
+use crate::{error, invalid};
 use cpgmotion_core::mocap::limits::MAX_FILE_BYTES;
-use cpgmotion_core::{front, mocap, Error};
+use cpgmotion_core::{front, mocap, Error, ErrorKind};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
@@ -14,14 +14,17 @@ use std::io::Read;
 fn check_regular(path: &str, meta: &std::fs::Metadata) -> PyResult<()> {
     if !meta.is_file() {
         let kind = if meta.is_dir() { "is a directory" } else { "not a regular file (a device, FIFO or socket)" };
-        return Err(invalid(format!("{path}: {kind}: only regular files are read")));
+        return Err(error(ErrorKind::Io, format!("{path}: {kind}: only regular files are read")));
     }
     if meta.len() > MAX_FILE_BYTES {
-        return Err(invalid(format!(
-            "{path}: {} bytes is larger than the limit of {MAX_FILE_BYTES} bytes ({} MiB)",
-            meta.len(),
-            MAX_FILE_BYTES >> 20
-        )));
+        return Err(error(
+            ErrorKind::Io,
+            format!(
+                "{path}: {} bytes is larger than the limit of {MAX_FILE_BYTES} bytes ({} MiB)",
+                meta.len(),
+                MAX_FILE_BYTES >> 20
+            ),
+        ));
     }
     Ok(())
 }
@@ -30,7 +33,7 @@ fn check_regular(path: &str, meta: &std::fs::Metadata) -> PyResult<()> {
 /// [`MAX_FILE_BYTES`]; errors name the file. The path is examined before it is opened,
 /// so a FIFO or a device is refused without blocking or reading, and the open file again.
 pub fn open_file(path: &str) -> PyResult<File> {
-    let io = |e: std::io::Error| invalid(format!("{path}: {e}"));
+    let io = |e: std::io::Error| error(ErrorKind::Io, format!("{path}: {e}"));
     check_regular(path, &std::fs::metadata(path).map_err(io)?)?;
     let file = File::open(path).map_err(io)?;
     check_regular(path, &file.metadata().map_err(io)?)?;
@@ -40,19 +43,22 @@ pub fn open_file(path: &str) -> PyResult<File> {
 /// Reads a whole regular file of at most [`MAX_FILE_BYTES`] (also if it grows while it
 /// is read); errors name the file.
 pub fn read_file(path: &str) -> PyResult<Vec<u8>> {
-    let io = |e: std::io::Error| invalid(format!("{path}: {e}"));
+    let io = |e: std::io::Error| error(ErrorKind::Io, format!("{path}: {e}"));
     let file = open_file(path)?;
     let mut bytes = Vec::new();
     file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
     if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(invalid(format!("{path}: grew beyond the limit of {MAX_FILE_BYTES} bytes while read")));
+        return Err(error(
+            ErrorKind::Io,
+            format!("{path}: grew beyond the limit of {MAX_FILE_BYTES} bytes while read"),
+        ));
     }
     Ok(bytes)
 }
 
-/// A core error about a file's content, as `FILE:LINE: message`.
+/// A core error about a file's content, as `FILE:LINE: message` (its kind unchanged).
 pub fn file_err(path: &str, e: Error) -> PyErr {
-    invalid(front::file_error(path, &e))
+    error(e.kind(), front::file_error(path, &e))
 }
 
 /// A captured motion: skeleton and channel values (file units, degrees).
@@ -72,7 +78,7 @@ impl Motion {
     /// A core error about the motion, naming its file if it has one.
     fn err(&self, e: Error) -> PyErr {
         match &self.path {
-            Some(path) => invalid(format!("{path}: {e}")),
+            Some(path) => error(e.kind(), format!("{path}: {e}")),
             None => crate::py_err(e),
         }
     }
@@ -265,9 +271,9 @@ pub fn read_asf_amc(py: Python<'_>, asf_path: &str, amc_path: &str) -> PyResult<
                 Some(("amc", rest)) => (amc_path, rest.to_string()),
                 _ => (amc_path, message.clone()),
             };
-            invalid(format!("{path}:{line}: {rest}"))
+            error(ErrorKind::File, format!("{path}:{line}: {rest}"))
         }
-        other => invalid(format!("{amc_path}: {other}")),
+        other => file_err(amc_path, other),
     })?;
     Ok(Motion { inner, path: Some(amc_path.to_string()) })
 }

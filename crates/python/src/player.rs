@@ -85,14 +85,13 @@ pub struct Player {
 }
 
 impl Player {
-    /// Character index `character` checked against the player (negative included).
+    /// Character index `character` for the core, which checks its range; a whole number
+    /// no index can hold (negative, beyond 64 bits) is refused here in the same words.
     fn character(&self, character: &Bound<'_, PyAny>) -> PyResult<usize> {
-        let n = self.inner.n_characters();
         let (value, text) = whole(character, "character")?;
-        match value.and_then(|v| usize::try_from(v).ok()) {
-            Some(c) if c < n => Ok(c),
-            _ => Err(invalid(format!("character {text} out of range (the player has {n})"))),
-        }
+        value.and_then(|v| usize::try_from(v).ok()).ok_or_else(|| {
+            invalid(format!("character {text} out of range (the player has {})", self.inner.n_characters()))
+        })
     }
 
     /// Applies `action` to `character` now (GIL released: a first calibrated noise

@@ -142,7 +142,7 @@ def figure3(clips: Sequence[Path], out_dir: Path) -> Figure3:
         try:
             paper, auto = fit(motion, paper=True), fit(motion)
         except CpgmotionError as exc:
-            raise CpgmotionError(f"{clip}: {exc}") from None
+            raise type(exc)(f"{clip}: {exc}") from None  # the same class: the kind stays
         missing = [role for role in ROLES if auto.role_channel(role) is None]
         if missing:
             raise CpgmotionError(
