@@ -1,7 +1,7 @@
 //! `measurePeriod`: the core's cycle analysis of any sampled signal (e.g. a joint's
 //! generated angle, to read the played period off the page).
 
-use crate::{js, numbers, Fallible};
+use crate::{js, numbers, Failure, Fallible};
 use cpgmotion_core::signals::cycles::{analyse, CycleOptions};
 use wasm_bindgen::prelude::*;
 
@@ -11,16 +11,16 @@ use wasm_bindgen::prelude::*;
 pub fn period_of(values: &[f64], width: f64, frame_time: f64) -> Fallible<f64> {
     let width = match numbers::whole(width) {
         Some(w) if w >= 1 => w as usize,
-        _ => return Err(format!("invalid width: {width} (must be a whole number >= 1)")),
+        _ => return Err(Failure::invalid(format!("invalid width: {width} (must be a whole number >= 1)"))),
     };
     if values.len() % width != 0 {
-        return Err(format!("{} values do not fill frames of {width} columns", values.len()));
+        return Err(Failure::invalid(format!("{} values do not fill frames of {width} columns", values.len())));
     }
     if !(frame_time.is_finite() && frame_time > 0.0) {
-        return Err(format!("invalid frame time: {frame_time} (must be finite and > 0)"));
+        return Err(Failure::invalid(format!("invalid frame time: {frame_time} (must be finite and > 0)")));
     }
     if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-        return Err(format!("value {i} is not finite"));
+        return Err(Failure::invalid(format!("value {i} is not finite")));
     }
     let columns: Vec<usize> = (0..width).collect();
     let cycles = analyse(values, width, &columns, frame_time, &CycleOptions::default());
@@ -33,7 +33,7 @@ pub fn measure_period(
     values: &[f64],
     width: f64,
     #[wasm_bindgen(js_name = frameTime)] frame_time: f64,
-) -> Result<f64, JsError> {
+) -> Result<f64, JsValue> {
     js(period_of(values, width, frame_time))
 }
 
@@ -57,12 +57,15 @@ mod tests {
 
     #[test]
     fn bad_signals_are_refused_with_one_line() {
-        assert_eq!(period_of(&[0.0; 5], 2.0, 0.1).unwrap_err(), "5 values do not fill frames of 2 columns");
-        assert_eq!(period_of(&[0.0; 4], 0.0, 0.1).unwrap_err(), "invalid width: 0 (must be a whole number >= 1)");
+        assert_eq!(period_of(&[0.0; 5], 2.0, 0.1).unwrap_err().message, "5 values do not fill frames of 2 columns");
         assert_eq!(
-            period_of(&[0.0; 4], 1.0, f64::NAN).unwrap_err(),
+            period_of(&[0.0; 4], 0.0, 0.1).unwrap_err().message,
+            "invalid width: 0 (must be a whole number >= 1)"
+        );
+        assert_eq!(
+            period_of(&[0.0; 4], 1.0, f64::NAN).unwrap_err().message,
             "invalid frame time: NaN (must be finite and > 0)"
         );
-        assert_eq!(period_of(&[0.0, f64::NAN], 1.0, 0.1).unwrap_err(), "value 1 is not finite");
+        assert_eq!(period_of(&[0.0, f64::NAN], 1.0, 0.1).unwrap_err().message, "value 1 is not finite");
     }
 }

@@ -1,8 +1,8 @@
 //! `Clip`: a motion-capture clip (BVH) read from a string, its summary, skeleton and
 //! per-frame poses.
 
-use crate::{js, numbers, skeleton, Fallible};
-use cpgmotion_core::front::{file_error, summary::Summary};
+use crate::{js, numbers, skeleton, Failure, Fallible};
+use cpgmotion_core::front::summary::Summary;
 use cpgmotion_core::mocap::roles::assign_roles;
 use cpgmotion_core::mocap::synthetic_walk::{synthetic_walk, WalkOptions};
 use cpgmotion_core::mocap::{bvh, kinematics, Motion};
@@ -25,13 +25,13 @@ pub struct Clip {
 impl Clip {
     /// Reads BVH `text`; errors read `FILE_NAME:LINE: problem`.
     pub fn read_bvh(text: &str, file_name: &str) -> Fallible<Clip> {
-        let motion = bvh::read(text.as_bytes()).map_err(|e| file_error(file_name, &e))?;
+        let motion = bvh::read(text.as_bytes()).map_err(|e| Failure::in_file(file_name, &e))?;
         Ok(Clip { travel_joint: travel_joint(&motion), motion, file_name: file_name.to_string() })
     }
 
     /// The core's synthetic walk with its default options.
     pub fn synthetic() -> Fallible<Clip> {
-        let motion = synthetic_walk(&WalkOptions::default()).map_err(|e| e.to_string())?;
+        let motion = synthetic_walk(&WalkOptions::default())?;
         Ok(Clip { travel_joint: travel_joint(&motion), motion, file_name: SYNTHETIC_WALK_NAME.to_string() })
     }
 
@@ -39,7 +39,7 @@ impl Clip {
     /// fails on a clip too short to analyse (`FILE_NAME: problem`).
     pub fn summary_json(&self) -> Fallible<String> {
         let summary = Summary::of(&self.motion, &assign_roles(&self.motion));
-        Ok(summary.map_err(|e| format!("{}: {e}", self.file_name))?.to_json())
+        Ok(summary.map_err(|e| Failure::in_file(&self.file_name, &e))?.to_json())
     }
 
     fn frame_index(&self, frame: f64) -> Fallible<usize> {
@@ -81,19 +81,19 @@ impl Clip {
 impl Clip {
     /// Reads a BVH file's `text`; throws `fileName:LINE: problem`.
     #[wasm_bindgen(js_name = fromBvh)]
-    pub fn from_bvh(text: &str, #[wasm_bindgen(js_name = fileName)] file_name: &str) -> Result<Clip, JsError> {
+    pub fn from_bvh(text: &str, #[wasm_bindgen(js_name = fileName)] file_name: &str) -> Result<Clip, JsValue> {
         js(Clip::read_bvh(text, file_name))
     }
 
     /// The demo's embedded walk (the core's synthetic walk, default options).
     #[wasm_bindgen(js_name = syntheticWalk)]
-    pub fn synthetic_walk() -> Result<Clip, JsError> {
+    pub fn synthetic_walk() -> Result<Clip, JsValue> {
         js(Clip::synthetic())
     }
 
     /// JSON with the keys and values of `cpgmotion inspect --json`; throws on a clip
     /// too short to analyse.
-    pub fn inspect(&self) -> Result<String, JsError> {
+    pub fn inspect(&self) -> Result<String, JsValue> {
         js(self.summary_json())
     }
 
@@ -133,7 +133,7 @@ impl Clip {
 
     /// Each joint's local rotation in `frame`, (n_joints * 4) quaternions x y z w.
     #[wasm_bindgen(js_name = localRotations)]
-    pub fn local_rotations(&self, frame: f64) -> Result<Vec<f64>, JsError> {
+    pub fn local_rotations(&self, frame: f64) -> Result<Vec<f64>, JsValue> {
         js(self.local_rotations_at(frame))
     }
 
@@ -146,13 +146,13 @@ impl Clip {
 
     /// The travel joint's local translation in `frame`, (3), file units.
     #[wasm_bindgen(js_name = rootPosition)]
-    pub fn root_position(&self, frame: f64) -> Result<Vec<f64>, JsError> {
+    pub fn root_position(&self, frame: f64) -> Result<Vec<f64>, JsValue> {
         js(self.root_position_at(frame))
     }
 
     /// Forward kinematics of `frame`: (n_joints * 3) world positions, file units.
     #[wasm_bindgen(js_name = worldPositions)]
-    pub fn world_positions(&self, frame: f64) -> Result<Vec<f64>, JsError> {
+    pub fn world_positions(&self, frame: f64) -> Result<Vec<f64>, JsValue> {
         js(self.world_positions_at(frame))
     }
 
@@ -206,20 +206,28 @@ mod tests {
     #[test]
     fn malformed_and_truncated_bvh_name_the_file_and_line() {
         let bad = TINY.replace("1 2 4 0", "1 2 abc 0");
-        let err = Clip::read_bvh(&bad, "walk.bvh").err().unwrap();
+        let err = Clip::read_bvh(&bad, "walk.bvh").err().unwrap().message;
         assert!(err.starts_with("walk.bvh:20: "), "{err}");
         assert!(!err.contains('\n'));
         let cut = &TINY[..TINY.find("MOTION").unwrap() + 7];
-        let err = Clip::read_bvh(cut, "cut.bvh").err().unwrap();
+        let err = Clip::read_bvh(cut, "cut.bvh").err().unwrap().message;
         assert!(err.starts_with("cut.bvh:"), "{err}");
     }
 
     #[test]
     fn frames_out_of_range_are_refused() {
         let clip = Clip::read_bvh(TINY, "tiny.bvh").unwrap();
-        assert_eq!(clip.local_rotations_at(2.0).unwrap_err(), "frame 2 out of range (the clip has 2)");
-        assert_eq!(clip.world_positions_at(-1.0).unwrap_err(), "frame -1 out of range (the clip has 2)");
-        assert_eq!(clip.root_position_at(0.5).unwrap_err(), "invalid frame: 0.5 (must be a whole number)");
+        assert_eq!(clip.local_rotations_at(2.0).unwrap_err().message, "frame 2 out of range (the clip has 2)");
+        assert_eq!(clip.world_positions_at(-1.0).unwrap_err().message, "frame -1 out of range (the clip has 2)");
+        assert_eq!(clip.root_position_at(0.5).unwrap_err().message, "invalid frame: 0.5 (must be a whole number)");
+    }
+
+    #[test]
+    fn a_clip_too_short_to_analyse_is_not_cyclic_and_names_its_file() {
+        let one_frame = TINY.replace("Frames: 2", "Frames: 1").replace("1 2 4 0 0 0 0 0 0\n", "");
+        let err = Clip::read_bvh(&one_frame, "one.bvh").unwrap().summary_json().unwrap_err();
+        assert_eq!(err.kind, cpgmotion_core::ErrorKind::NotCyclic);
+        assert_eq!(err.message, "one.bvh: clip too short: 1 frame (the analysis needs 2)");
     }
 
     #[test]

@@ -1,9 +1,8 @@
 //! `Model`: a fitted model, fitted in the page or read from its JSON file.
 
 use crate::clip::Clip;
-use crate::{js, skeleton, Fallible};
+use crate::{js, skeleton, Failure, Fallible};
 use cpgmotion_core::fit::{self, FitOptions, Harmonics, Observer};
-use cpgmotion_core::front::file_error;
 use cpgmotion_core::mocap::roles::assign_roles;
 use cpgmotion_core::model::{self, schema};
 use std::rc::Rc;
@@ -21,17 +20,16 @@ impl Model {
     /// paper's seven hinge joints with two modes. The model names the clip's file (as
     /// `cpgmotion fit` does).
     pub fn fit_clip(clip: &Clip, harmonics: &str, paper: bool, observer: &mut dyn Observer) -> Fallible<Model> {
-        let harmonics = Harmonics::parse(harmonics).map_err(|e| e.to_string())?;
+        let harmonics = Harmonics::parse(harmonics)?;
         let options = FitOptions { harmonics, paper, ..Default::default() };
-        let mut inner =
-            fit::fit(&clip.motion, assign_roles(&clip.motion), &options, observer).map_err(|e| e.to_string())?;
+        let mut inner = fit::fit(&clip.motion, assign_roles(&clip.motion), &options, observer)?;
         inner.source.file = clip.file_name.clone();
         Ok(Model { inner: Rc::new(inner) })
     }
 
     /// Parses a model file's `text`; errors read `FILE_NAME:LINE: problem`.
     pub fn read_json(text: &str, file_name: &str) -> Fallible<Model> {
-        let inner = model::Model::from_json(text).map_err(|e| file_error(file_name, &e))?;
+        let inner = model::Model::from_json(text).map_err(|e| Failure::in_file(file_name, &e))?;
         Ok(Model { inner: Rc::new(inner) })
     }
 }
@@ -79,12 +77,12 @@ impl Model {
         if let Some(e) = observer.error {
             return Err(e);
         }
-        js(result).map_err(JsValue::from)
+        js(result)
     }
 
     /// Reads a model file's `text`; throws `fileName:LINE: problem`.
     #[wasm_bindgen(js_name = fromJson)]
-    pub fn from_json(text: &str, #[wasm_bindgen(js_name = fileName)] file_name: &str) -> Result<Model, JsError> {
+    pub fn from_json(text: &str, #[wasm_bindgen(js_name = fileName)] file_name: &str) -> Result<Model, JsValue> {
         js(Model::read_json(text, file_name))
     }
 
@@ -157,6 +155,7 @@ impl Model {
 mod tests {
     use super::*;
     use cpgmotion_core::fit::Silent;
+    use cpgmotion_core::ErrorKind;
 
     #[test]
     fn a_fitted_model_round_trips_through_its_json() {
@@ -176,9 +175,14 @@ mod tests {
     fn bad_harmonics_and_bad_model_files_are_one_line_errors() {
         let clip = Clip::synthetic().unwrap();
         let err = Model::fit_clip(&clip, "9", false, &mut Silent).err().unwrap();
-        assert!(err.contains("harmonics"), "{err}");
+        assert_eq!(err.kind, ErrorKind::Invalid);
+        assert!(err.message.contains("harmonics"), "{err:?}");
         let err = Model::read_json("{\n  \"version\": 1,\n  oops\n}", "bad.json").err().unwrap();
-        assert!(err.starts_with("bad.json:3: "), "{err}");
-        assert!(!err.contains('\n'));
+        assert_eq!(err.kind, ErrorKind::File);
+        assert!(err.message.starts_with("bad.json:3: "), "{err:?}");
+        assert!(!err.message.contains('\n'));
+        let err = Model::read_json("{}", "empty.json").err().unwrap();
+        assert_eq!(err.kind, ErrorKind::File);
+        assert!(err.message.starts_with("empty.json: invalid model: format: missing"), "{err:?}");
     }
 }

@@ -2,7 +2,7 @@
 //! its own controls, and the recording of character 0 as a BVH take.
 
 use crate::model::Model;
-use crate::{js, numbers, Fallible};
+use crate::{js, numbers, Failure, Fallible};
 use cpgmotion_core::front::{controls, pose};
 use cpgmotion_core::mocap::bvh;
 use cpgmotion_core::player::script::{self, Action, Noise};
@@ -38,9 +38,8 @@ impl Player {
         let seed = numbers::seed(seed)?;
         let n = numbers::whole(n_characters)
             .and_then(|n| usize::try_from(n).ok())
-            .ok_or_else(|| format!("{n_characters} characters (expected 1 to {MAX_CHARACTERS})"))?;
-        let inner =
-            player::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed).map_err(|e| e.to_string())?;
+            .ok_or_else(|| Failure::invalid(format!("{n_characters} characters (expected 1 to {MAX_CHARACTERS})")))?;
+        let inner = player::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed)?;
         Ok(Player { inner, recorder: None })
     }
 
@@ -51,17 +50,17 @@ impl Player {
     /// Carries out `action` for character `ch` from now (the core checks its values).
     pub fn apply_to(&mut self, ch: f64, action: &Action) -> Fallible<()> {
         let ch = self.character(ch)?;
-        self.inner.apply(ch, action).map_err(|e| e.to_string())
+        Ok(self.inner.apply(ch, action)?)
     }
 
     /// The tonic action for `target` (a group or controller name).
     pub fn tonic(target: &str, c1: f64, c2: f64, ramp: f64) -> Fallible<Action> {
-        Ok(Action::Tonic { target: controls::parse_target(target).map_err(|e| e.to_string())?, c1, c2, ramp })
+        Ok(Action::Tonic { target: controls::parse_target(target)?, c1, c2, ramp })
     }
 
     /// The push action on `controller`.
     pub fn push_action(controller: &str, theta: f64, dtheta: f64) -> Fallible<Action> {
-        script::check_controller(controller).map_err(|e| e.to_string())?;
+        script::check_controller(controller)?;
         Ok(Action::Push { controller: controller.to_string(), theta, dtheta })
     }
 
@@ -72,15 +71,15 @@ impl Player {
             NoiseInput::Number(scale) => Ok(controls::noise_scale(scale)),
             NoiseInput::Other(kind) => Err(controls::noise_type_error(kind)),
         }
-        .map_err(|e| e.to_string())
+        .map_err(Failure::from)
     }
 
     /// Advances every character by `frame_time` s, then records character 0's pose if
     /// recording (a full take of an hour stops growing).
     pub fn step(&mut self, frame_time: f64) -> Fallible<()> {
-        self.inner.advance(frame_time).map_err(|e| e.to_string())?;
+        self.inner.advance(frame_time)?;
         match &mut self.recorder {
-            Some(r) if !r.is_full() => r.record(&self.inner, 0).map_err(|e| e.to_string()),
+            Some(r) if !r.is_full() => Ok(r.record(&self.inner, 0)?),
             _ => Ok(()),
         }
     }
@@ -88,16 +87,17 @@ impl Player {
     /// Starts a new take of character 0 at `fps` frames per second, its first frame the
     /// pose now.
     pub fn begin_recording(&mut self, fps: f64) -> Fallible<()> {
-        let mut recorder = TakeRecorder::new(self.inner.model().skeleton.clone(), fps).map_err(|e| e.to_string())?;
-        recorder.record(&self.inner, 0).map_err(|e| e.to_string())?;
+        let mut recorder = TakeRecorder::new(self.inner.model().skeleton.clone(), fps)?;
+        recorder.record(&self.inner, 0)?;
         self.recorder = Some(recorder);
         Ok(())
     }
 
     /// The take recorded so far as BVH on the model's skeleton (recording goes on).
     pub fn take(&self) -> Fallible<String> {
-        let recorder = self.recorder.as_ref().ok_or("no take recorded (call startRecording first)")?;
-        Ok(bvh::write(&recorder.motion().map_err(|e| e.to_string())?))
+        let recorder =
+            self.recorder.as_ref().ok_or_else(|| Failure::invalid("no take recorded (call startRecording first)"))?;
+        Ok(bvh::write(&recorder.motion()?))
     }
 
     /// Local rotations of character `ch`, (n_joints * 4) quaternions x y z w.
@@ -134,7 +134,7 @@ fn second_model(value: JsValue) -> Fallible<Option<Model>> {
     if value.is_undefined() || value.is_null() {
         return Ok(None);
     }
-    let not_a_model = || "blendWith is not a Model (expected a Model, undefined or null)".to_string();
+    let not_a_model = || Failure::invalid("blendWith is not a Model (expected a Model, undefined or null)");
     let clone = js_sys::Reflect::get(&value, &JsValue::from_str("clone")).map_err(|_| not_a_model())?;
     let clone = clone.dyn_into::<js_sys::Function>().map_err(|_| not_a_model())?;
     let copy = clone.call0(&value).map_err(|_| not_a_model())?;
@@ -142,7 +142,7 @@ fn second_model(value: JsValue) -> Fallible<Option<Model>> {
 }
 
 /// Turns a binding result into the JS result of a control (`()` or a thrown Error).
-fn done(result: Fallible<()>) -> Result<(), JsError> {
+fn done(result: Fallible<()>) -> Result<(), JsValue> {
     js(result)
 }
 
@@ -156,14 +156,14 @@ impl Player {
         #[wasm_bindgen(js_name = blendWith, unchecked_param_type = "Model | undefined | null")] blend_with: JsValue,
         #[wasm_bindgen(js_name = nCharacters)] n_characters: f64,
         seed: f64,
-    ) -> Result<Player, JsError> {
+    ) -> Result<Player, JsValue> {
         let other = js(second_model(blend_with))?;
         js(Player::create(model, other.as_ref(), n_characters, seed))
     }
 
     /// Advances every character by `frameTime` s (fixed internal step; the rest carries
     /// over) and computes their poses.
-    pub fn advance(&mut self, #[wasm_bindgen(js_name = frameTime)] frame_time: f64) -> Result<(), JsError> {
+    pub fn advance(&mut self, #[wasm_bindgen(js_name = frameTime)] frame_time: f64) -> Result<(), JsValue> {
         done(self.step(frame_time))
     }
 
@@ -181,19 +181,19 @@ impl Player {
 
     /// Speed factor (0.5 to 2) of character `ch`, reached linearly over `ramp` s.
     #[wasm_bindgen(js_name = setSpeed)]
-    pub fn set_speed(&mut self, ch: f64, factor: f64, ramp: f64) -> Result<(), JsError> {
+    pub fn set_speed(&mut self, ch: f64, factor: f64, ramp: f64) -> Result<(), JsValue> {
         done(self.apply_to(ch, &Action::Speed { factor, ramp }))
     }
 
     /// Tonic inputs (c1, c2) of a group (hips, knees, arms, pelvis, all) or controller.
     #[wasm_bindgen(js_name = setTonic)]
-    pub fn set_tonic(&mut self, ch: f64, target: &str, c1: f64, c2: f64, ramp: f64) -> Result<(), JsError> {
+    pub fn set_tonic(&mut self, ch: f64, target: &str, c1: f64, c2: f64, ramp: f64) -> Result<(), JsValue> {
         done(Player::tonic(target, c1, c2, ramp).and_then(|a| self.apply_to(ch, &a)))
     }
 
     /// An impulse on `controller`: theta in units of its amplitude, dtheta in units of
     /// amplitude x angular frequency.
-    pub fn push(&mut self, ch: f64, controller: &str, theta: f64, dtheta: f64) -> Result<(), JsError> {
+    pub fn push(&mut self, ch: f64, controller: &str, theta: f64, dtheta: f64) -> Result<(), JsValue> {
         done(Player::push_action(controller, theta, dtheta).and_then(|a| self.apply_to(ch, &a)))
     }
 
@@ -205,7 +205,7 @@ impl Player {
         ch: f64,
         weight: f64,
         #[wasm_bindgen(js_name = timeConstant)] time_constant: f64,
-    ) -> Result<(), JsError> {
+    ) -> Result<(), JsValue> {
         done(self.apply_to(ch, &Action::Blend { weight, time_constant }))
     }
 
@@ -216,7 +216,7 @@ impl Player {
         &mut self,
         ch: f64,
         #[wasm_bindgen(unchecked_param_type = "string | number")] noise: JsValue,
-    ) -> Result<(), JsError> {
+    ) -> Result<(), JsValue> {
         let input = if let Some(text) = noise.as_string() {
             NoiseInput::Text(text)
         } else if let Some(scale) = noise.as_f64() {
@@ -230,7 +230,7 @@ impl Player {
     }
 
     /// Local rotations of character `ch`, (n_joints * 4) quaternions x y z w.
-    pub fn rotations(&self, ch: f64) -> Result<Vec<f64>, JsError> {
+    pub fn rotations(&self, ch: f64) -> Result<Vec<f64>, JsValue> {
         js(self.rotations_of(ch))
     }
 
@@ -244,7 +244,7 @@ impl Player {
 
     /// Root position of character `ch`, (3), file units.
     #[wasm_bindgen(js_name = rootPosition)]
-    pub fn root_position(&self, ch: f64) -> Result<Vec<f64>, JsError> {
+    pub fn root_position(&self, ch: f64) -> Result<Vec<f64>, JsValue> {
         js(self.root_position_of(ch))
     }
 
@@ -255,13 +255,13 @@ impl Player {
     }
 
     /// Every channel's output of character `ch`, (n_channels), model units.
-    pub fn outputs(&self, ch: f64) -> Result<Vec<f64>, JsError> {
+    pub fn outputs(&self, ch: f64) -> Result<Vec<f64>, JsValue> {
         js(self.outputs_of(ch))
     }
 
     /// World positions of character `ch`'s joints, (n_joints * 3), file units.
     #[wasm_bindgen(js_name = worldPositions)]
-    pub fn world_positions(&self, ch: f64) -> Result<Vec<f64>, JsError> {
+    pub fn world_positions(&self, ch: f64) -> Result<Vec<f64>, JsValue> {
         js(self.world_positions_of(ch))
     }
 
@@ -279,13 +279,13 @@ impl Player {
 
     /// Records character 0 from now on at `fps` frames per second, one frame per advance.
     #[wasm_bindgen(js_name = startRecording)]
-    pub fn start_recording(&mut self, fps: f64) -> Result<(), JsError> {
+    pub fn start_recording(&mut self, fps: f64) -> Result<(), JsValue> {
         done(self.begin_recording(fps))
     }
 
     /// The recorded take as BVH on the model's skeleton.
     #[wasm_bindgen(js_name = takeBvh)]
-    pub fn take_bvh(&self) -> Result<String, JsError> {
+    pub fn take_bvh(&self) -> Result<String, JsValue> {
         js(self.take())
     }
 }
@@ -314,33 +314,41 @@ mod tests {
     fn seeds_and_counts_are_checked() {
         let m = &model();
         assert_eq!(
-            Player::create(m, None, 1.0, -1.0).err().unwrap(),
+            Player::create(m, None, 1.0, -1.0).err().unwrap().message,
             "invalid seed: -1 (must be a whole number from 0 to 2^53)"
         );
-        assert_eq!(Player::create(m, None, 0.0, 0.0).err().unwrap(), "0 characters (expected 1 to 1000000)");
-        assert_eq!(Player::create(m, None, 2.5, 0.0).err().unwrap(), "2.5 characters (expected 1 to 1000000)");
+        assert_eq!(Player::create(m, None, 0.0, 0.0).err().unwrap().message, "0 characters (expected 1 to 1000000)");
+        assert_eq!(Player::create(m, None, 2.5, 0.0).err().unwrap().message, "2.5 characters (expected 1 to 1000000)");
     }
 
     #[test]
     fn controls_out_of_range_and_unknown_names_are_refused() {
         let mut p = player(2.0);
-        let err = p.apply_to(2.0, &Action::Speed { factor: 1.0, ramp: 0.0 }).unwrap_err();
+        let err = p.apply_to(2.0, &Action::Speed { factor: 1.0, ramp: 0.0 }).unwrap_err().message;
         assert_eq!(err, "character 2 out of range (the player has 2)");
         let err = p.apply_to(0.0, &Action::Speed { factor: 9.0, ramp: 0.0 }).unwrap_err();
-        assert!(err.starts_with("invalid speed: 9 (must be a factor from 0.5 to 2"), "{err}");
-        assert!(Player::tonic("toes", 1.0, 1.0, 0.0).unwrap_err().starts_with("unknown controller or group `toes`"));
-        assert!(Player::push_action("elbow", 0.5, 0.0).unwrap_err().starts_with("unknown controller `elbow`"));
+        assert_eq!(err.kind, cpgmotion_core::ErrorKind::Invalid);
+        assert!(err.message.starts_with("invalid speed: 9 (must be a factor from 0.5 to 2"), "{err:?}");
+        assert!(Player::tonic("toes", 1.0, 1.0, 0.0)
+            .unwrap_err()
+            .message
+            .starts_with("unknown controller or group `toes`"));
+        assert!(Player::push_action("elbow", 0.5, 0.0).unwrap_err().message.starts_with("unknown controller `elbow`"));
         assert!(p
             .apply_to(0.0, &Action::Blend { weight: 1.0, time_constant: 1.0 })
             .unwrap_err()
+            .message
             .contains("second model"));
         assert_eq!(Player::noise_setting(NoiseInput::Number(0.0)), Ok(Noise::Off));
-        let err = Player::noise_setting(NoiseInput::Text("loud".into())).unwrap_err();
+        let err = Player::noise_setting(NoiseInput::Text("loud".into())).unwrap_err().message;
         assert!(err.starts_with("invalid noise `loud`"), "{err}");
-        let err = p.apply_to(0.0, &Action::Noise(Player::noise_setting(NoiseInput::Number(3.0)).unwrap())).unwrap_err();
+        let err = p
+            .apply_to(0.0, &Action::Noise(Player::noise_setting(NoiseInput::Number(3.0)).unwrap()))
+            .unwrap_err()
+            .message;
         assert!(err.starts_with("invalid noise: 3"), "{err}");
-        assert!(p.step(f64::NAN).unwrap_err().starts_with("invalid frame time: NaN"));
-        assert_eq!(p.rotations_of(-1.0).unwrap_err(), "character -1 out of range (the player has 2)");
+        assert!(p.step(f64::NAN).unwrap_err().message.starts_with("invalid frame time: NaN"));
+        assert_eq!(p.rotations_of(-1.0).unwrap_err().message, "character -1 out of range (the player has 2)");
     }
 
     #[test]
@@ -363,8 +371,8 @@ mod tests {
     #[test]
     fn a_recorded_take_reads_back_with_its_frames() {
         let mut p = player(1.0);
-        assert!(p.take().unwrap_err().starts_with("no take recorded"));
-        assert!(p.begin_recording(0.0).unwrap_err().starts_with("invalid frames per second"));
+        assert!(p.take().unwrap_err().message.starts_with("no take recorded"));
+        assert!(p.begin_recording(0.0).unwrap_err().message.starts_with("invalid frames per second"));
         p.begin_recording(30.0).unwrap();
         for _ in 0..44 {
             p.step(1.0 / 30.0).unwrap();
