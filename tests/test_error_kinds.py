@@ -86,7 +86,9 @@ def test_bad_controls_and_parameters_are_invalid_input(model):
     message = raised(InvalidInputError, lambda: player.set_speed(0, 9.0))
     assert message.startswith("invalid speed: 9 (must be a factor from 0.5 to 2"), message
     assert raised(InvalidInputError, lambda: player.set_speed(3, 1.0)) == "character 3 out of range (the player has 1)"
-    assert raised(InvalidInputError, lambda: player.set_speed(-1, 1.0)) == "character -1 out of range (the player has 1)"
+    assert (
+        raised(InvalidInputError, lambda: player.set_speed(-1, 1.0)) == "character -1 out of range (the player has 1)"
+    )
     assert raised(InvalidInputError, lambda: player.set_tonic(0, "toes", 1.0, 1.0)).startswith("unknown controller")
     assert raised(InvalidInputError, lambda: _native.NetworkSpec.humanoid(stiffness=-1.0)).startswith("invalid ")
 
