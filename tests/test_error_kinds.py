@@ -93,6 +93,15 @@ def test_bad_controls_and_parameters_are_invalid_input(model):
     assert raised(InvalidInputError, lambda: _native.NetworkSpec.humanoid(stiffness=-1.0)).startswith("invalid ")
 
 
+def test_the_packages_own_argument_checks_are_invalid_input():
+    motion = _native.synthetic_walk()
+    assert raised(InvalidInputError, lambda: fit(motion, method="newton")).startswith("unknown method 'newton'")
+    assert raised(InvalidInputError, lambda: fit(motion, method="ga", seed=-1)).startswith("invalid seed -1")
+    trace = cpgmotion.simulate(_native.NetworkSpec.single(), 0.1)
+    assert raised(InvalidInputError, lambda: trace.column("knee")).startswith("unknown controller 'knee'")
+    assert raised(InvalidInputError, lambda: trace.column("joint", "speed")).startswith("unknown variable 'speed'")
+
+
 def test_the_binding_asks_the_core_whether_a_channel_exists():
     problem = _native.FitProblem(_native.synthetic_walk())
     n = len(problem.channel_names)

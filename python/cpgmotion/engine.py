@@ -12,7 +12,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _native
-from ._native import STATE_VARIABLES, CpgmotionError, NetworkSpec
+from ._native import STATE_VARIABLES, InvalidInputError, NetworkSpec
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -111,14 +111,14 @@ class Trace:
 
         Raises
         ------
-        CpgmotionError
+        InvalidInputError
             If the controller or variable is unknown.
         """
         if controller not in self.controller_names:
             known = ", ".join(self.controller_names)
-            raise CpgmotionError(f"unknown controller '{controller}' (known: {known})")
+            raise InvalidInputError(f"unknown controller '{controller}' (known: {known})")
         if variable not in TRACE_VARIABLES:
-            raise CpgmotionError(f"unknown variable '{variable}' (expected one of {', '.join(TRACE_VARIABLES)})")
+            raise InvalidInputError(f"unknown variable '{variable}' (expected one of {', '.join(TRACE_VARIABLES)})")
         values: FloatArray = getattr(self, variable)
         return np.ascontiguousarray(values[:, self.controller_names.index(controller)])
 
@@ -160,7 +160,7 @@ def simulate(
 
     Raises
     ------
-    CpgmotionError
+    InvalidInputError
         For any invalid parameter, schedule entry or initial state; the message names it.
     """
     state = None if initial is None else np.ascontiguousarray(initial, dtype=np.float64)

@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable, Optional
 
-from ._native import CpgmotionError, FitProblem, Model, Motion, fit_motion, read_asf_amc, read_bvh
+from ._native import FitProblem, InvalidInputError, Model, Motion, fit_motion, read_asf_amc, read_bvh
 from .files import atomic_write, atomic_writes, number_text, read_text_input
 
 #: Optimisers of ``fit``: the core's variable projection, and the paper's comparison.
@@ -52,9 +52,9 @@ def fit(
     seed : seed of the stochastic optimisers, 0 to :data:`MAX_SEED`.
     """
     if method not in METHODS:
-        raise CpgmotionError(f"unknown method '{method}' (expected one of: {', '.join(METHODS)})")
+        raise InvalidInputError(f"unknown method '{method}' (expected one of: {', '.join(METHODS)})")
     if not 0 <= seed <= MAX_SEED:
-        raise CpgmotionError(f"invalid seed {number_text(seed)} (expected a whole number from 0 to 2^32 - 1)")
+        raise InvalidInputError(f"invalid seed {number_text(seed)} (expected a whole number from 0 to 2^32 - 1)")
     roles_text = None if roles is None else read_text_input(Path(roles), "roles file")
     roles_path = str(roles) if roles is not None else "roles.toml"
     if method == "vp":
@@ -67,7 +67,7 @@ def fit(
 
 def load_model(path: Path) -> Model:
     """Reads a model file (a regular file within the size limit); errors name the file and
-    line (``CpgmotionError``)."""
+    line: ``FileFormatError`` for its content, ``CpgmotionIOError`` if it cannot be read."""
     return Model.load(str(path))
 
 
