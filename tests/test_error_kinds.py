@@ -2,6 +2,7 @@
 module and from the package's own file reading, with the core's one-line message; the
 CLI exits 2 with that line whatever the kind."""
 
+import pickle
 import subprocess
 import sys
 from pathlib import Path
@@ -60,6 +61,11 @@ def test_the_classes_are_one_hierarchy_exported_from_both_modules():
         assert cls.__name__ in cpgmotion.__all__
     assert issubclass(CpgmotionIOError, OSError) and not issubclass(FileFormatError, OSError)
     assert issubclass(FileError, CpgmotionIOError)
+    # Importable by their module's name, so a traceback names them and they pickle.
+    for cls in (CpgmotionError, *KINDS):
+        assert cls.__module__ == "cpgmotion._native"
+        again = pickle.loads(pickle.dumps(cls("walk.bvh: problem")))
+        assert type(again) is cls and str(again) == "walk.bvh: problem"
 
 
 def test_a_malformed_bvh_is_a_file_format_error_naming_file_and_line(tmp_path):

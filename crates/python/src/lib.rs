@@ -20,25 +20,25 @@ mod mocap;
 mod player;
 
 create_exception!(
-    _native,
+    cpgmotion._native,
     CpgmotionError,
     PyValueError,
     "Every error of cpgmotion: one line naming the parameter, or the file (and line). A subclass says its kind."
 );
 create_exception!(
-    _native,
+    cpgmotion._native,
     FileFormatError,
     CpgmotionError,
     "A file's content is malformed or invalid: 'FILE:LINE: problem', or 'FILE: problem' where no line applies."
 );
 create_exception!(
-    _native,
+    cpgmotion._native,
     InvalidInputError,
     CpgmotionError,
     "An invalid parameter, control or argument: the message names it and what was expected."
 );
 create_exception!(
-    _native,
+    cpgmotion._native,
     NotCyclicError,
     CpgmotionError,
     "The clip has no usable cycle (too short, or not periodic): the message gives the reason."
@@ -51,7 +51,7 @@ fn io_error_type(py: Python<'_>) -> PyResult<Bound<'_, PyType>> {
     static TYPE: PyOnceLock<Py<PyType>> = PyOnceLock::new();
     let ty = TYPE.get_or_try_init(py, || -> PyResult<Py<PyType>> {
         let namespace = PyDict::new(py);
-        namespace.set_item("__module__", "_native")?;
+        namespace.set_item("__module__", "cpgmotion._native")?;
         namespace.set_item(
             "__doc__",
             "A file could not be read or written: 'FILE: reason'. Also an OSError (errno and filename unset).",
