@@ -30,7 +30,24 @@ CONTROLS: tuple[str, ...]
 """Runtime controls: stiffness, damping, tonic1, tonic2."""
 
 class CpgmotionError(ValueError):
-    """Every error of the core: a one-line message naming the parameter or input."""
+    """Every error of cpgmotion: a one-line message naming the parameter, or the file (and
+    line). What kind of error it is is its subclass."""
+
+class FileFormatError(CpgmotionError):
+    """A file's content is malformed or invalid: ``FILE:LINE: problem``, or
+    ``FILE: problem`` where no line applies (a model file's field)."""
+
+class InvalidInputError(CpgmotionError):
+    """An invalid parameter, control or argument: the message names it and what was
+    expected."""
+
+class NotCyclicError(CpgmotionError):
+    """The clip has no usable cycle (too short, or not periodic): the message gives the
+    reason."""
+
+class CpgmotionIOError(CpgmotionError, OSError):
+    """A file could not be read or written: ``FILE: reason`` (``errno`` and ``filename``
+    are not set)."""
 
 @final
 class NetworkSpec:
@@ -189,11 +206,13 @@ class Motion:
         """BVH text that reads back to the same values."""
 
 def read_bvh(path: str) -> Motion:
-    """Reads a BVH file; a malformed file raises CpgmotionError 'PATH:LINE: problem'."""
+    """Reads a BVH file; a malformed file raises FileFormatError 'PATH:LINE: problem', one
+    that cannot be read CpgmotionIOError 'PATH: reason'."""
 
 def read_asf_amc(asf_path: str, amc_path: str) -> Motion:
     """Reads a CMU ASF skeleton and AMC motion (120 fps) into a Motion with BVH
-    conventions; a malformed file raises CpgmotionError 'PATH:LINE: problem'."""
+    conventions; a malformed file raises FileFormatError 'PATH:LINE: problem', one that
+    cannot be read CpgmotionIOError 'PATH: reason'."""
 
 def synthetic_walk(
     seed: int = 1, cycles: int = 6, period: float = 1.1, fps: float = 120.0, variation: float = 0.04
@@ -278,7 +297,7 @@ def fit_motion(
     roles_path: str = "roles.toml",
     progress: Callable[[int, int], object] | None = None,
 ) -> Model:
-    """Fits by variable projection; a clip that is not cyclic raises CpgmotionError with the reason."""
+    """Fits by variable projection; a clip that is not cyclic raises NotCyclicError with the reason."""
 
 @final
 class FitProblem:
@@ -316,7 +335,7 @@ class Player:
     ``seed`` seeds the natural variation (each character its own sequence). Controls
     take effect from the current time and are smoothed by the player. Bad values
     (NaN, out of range, an unknown controller or group, a character index out of range)
-    raise CpgmotionError with a one-line message."""
+    raise InvalidInputError with a one-line message."""
 
     def __new__(cls, model: Model, blend_with: Model | None = None, n_characters: int = 1, seed: int = 0) -> Self: ...
     @property
@@ -374,7 +393,7 @@ def synth_take(
     script ``script`` (TOML text, docs/control-script.md; each event applied at the first
     frame at or after its time), ``speed`` applied at t = 0 before the script. A Motion
     on the model's skeleton with round(duration * fps) frames. Script errors raise
-    CpgmotionError 'SCRIPT_PATH:LINE: problem'."""
+    FileFormatError 'SCRIPT_PATH:LINE: problem'."""
 
 def take_outputs(
     model: Model,
@@ -410,4 +429,4 @@ def write_take(
 def parse_script(text: str, model: Model, path: str = "script.toml") -> list[tuple[float, str, str, int]]:
     """The events of a control script for ``model`` (its names are the model's controllers
     and groups): (time s, action name, description, line) each, in time order; errors
-    raise CpgmotionError 'PATH:LINE: problem'."""
+    raise FileFormatError 'PATH:LINE: problem'."""

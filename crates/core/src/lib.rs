@@ -37,7 +37,7 @@ pub mod player;
 pub mod random;
 pub mod signals;
 
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, Result};
 
 // Clips: the motion type, its readers and writer, the skeleton's roles.
 pub use mocap::asf_amc::read as read_asf_amc;
