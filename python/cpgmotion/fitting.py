@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable, Optional
 
-from ._native import CpgmotionError, FitProblem, InvalidInputError, Model, Motion, fit_motion, read_asf_amc, read_bvh
+from ._native import FitProblem, InvalidInputError, Model, Motion, fit_motion, read_asf_amc, read_bvh
 from .files import Mode, atomic_write, atomic_writes, number_text, read_text_input
 
 #: Optimisers of ``fit``: the core's variable projection, and the paper's comparison.
