@@ -20,8 +20,7 @@ pub use clip::Clip;
 pub use model::Model;
 pub use player::Player;
 
-use cpgmotion_core::front::file_error;
-use cpgmotion_core::{Error, ErrorKind};
+use cpgmotion_core::{file_error, Error, ErrorKind};
 use wasm_bindgen::prelude::*;
 
 /// Why a binding operation failed: the kind of error and its one-line message.
