@@ -188,7 +188,8 @@ class Motion:
         """Summary: fps, frames, duration (s), joints, roles {role: joint}, t_pose
         (dropped first frame), segment (start, end) s, period s, cycles, periodicity,
         cyclic, reason, travel_joint (the joint that carries the travel), in_place (no
-        travel: a take plays in place)."""
+        travel: a take plays in place), length_unit (guessed from the legs: {name, metres
+        per file unit, leg: thigh and shin in file units}, or None)."""
     def analyse(self) -> dict[str, Any]:
         """Signals and cycles. Keys: channel_names (list, three per joint ``J.rx ry rz``
         rotation vector in rad relative to the joint's mean rotation, then ``root.height``,
@@ -213,6 +214,10 @@ def read_asf_amc(asf_path: str, amc_path: str) -> Motion:
     """Reads a CMU ASF skeleton and AMC motion (120 fps) into a Motion with BVH
     conventions; a malformed file raises FileFormatError 'PATH:LINE: problem', one that
     cannot be read CpgmotionIOError 'PATH: reason'."""
+
+def parse_length_unit(text: str) -> float:
+    """Metres per file unit: a unit's name (m, ft, cmu, in, cm, mm) or a number of metres
+    (> 0); anything else raises InvalidInputError."""
 
 def synthetic_walk(
     seed: int = 1, cycles: int = 6, period: float = 1.1, fps: float = 120.0, variation: float = 0.04

@@ -199,12 +199,21 @@ def inspect_command(
         Optional[Path], typer.Option(help='TOML file overriding roles ([roles] knee_l = "LeftLeg").')
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+    units: Annotated[
+        Optional[str],
+        typer.Option(help="The file's length unit (m, ft, cmu, in, cm, mm, or metres per unit) instead of the guess."),
+    ] = None,
 ) -> None:
-    """Joints, fps, frames, the steady segment, period, cycles and the cyclic verdict."""
-    from ._native import read_asf_amc, read_bvh
+    """Joints, fps, frames, the steady segment, period, cycles, the cyclic verdict and the
+    length unit (guessed from the legs)."""
+    from ._native import parse_length_unit, read_asf_amc, read_bvh
 
+    metres = None if units is None else parse_length_unit(units)
     motion = read_bvh(str(clip)) if asf is None else read_asf_amc(str(asf), str(clip))
     report = motion.inspect(None if roles is None else read_text_input(roles, "roles file"), str(roles))
+    if units is not None:
+        guessed = report["length_unit"]
+        report["length_unit"] = {"name": units.strip(), "metres": metres, "leg": guessed and guessed["leg"]}
     if as_json:
         print(json.dumps(report, indent=2))
         return
@@ -220,6 +229,16 @@ def inspect_command(
     )
     print(f"{'cyclic' if report['cyclic'] else 'not cyclic'}: {report['reason']}")
     print(f"travel carried by {report['travel_joint']}")
+    unit = report["length_unit"]
+    if unit is None:
+        print("length unit: unknown (no known unit makes the legs an adult's): give it with --units")
+    elif units is not None:
+        print(f"length unit: {unit['name']} ({unit['metres']:g} m per unit), as given")
+    else:
+        print(
+            f"length unit: {unit['name']} ({unit['metres']:g} m per unit), guessed from legs of "
+            f"{unit['leg']:.4g} units ({unit['leg'] * unit['metres']:.2f} m)"
+        )
     if report["in_place"]:
         print("warning: the clip has no travel (an in-place or treadmill capture): a take of it plays in place")
 

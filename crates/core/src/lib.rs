@@ -46,6 +46,7 @@ pub use mocap::kinematics::{all_world_positions, local_transform, world_position
 pub use mocap::limits::MAX_FILE_BYTES;
 pub use mocap::roles::{assign_roles, Role, RoleMap};
 pub use mocap::synthetic_walk::{synthetic_walk, WalkOptions};
+pub use mocap::units::{guess_length_unit, parse_length_unit, LengthUnit, KNOWN_UNITS};
 pub use mocap::{Limits, Motion, Skeleton};
 
 // A clip's signals and cycles.

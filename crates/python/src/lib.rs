@@ -528,6 +528,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(mocap::read_bvh, m)?)?;
     m.add_function(wrap_pyfunction!(mocap::read_asf_amc, m)?)?;
     m.add_function(wrap_pyfunction!(mocap::synthetic_walk, m)?)?;
+    m.add_function(wrap_pyfunction!(mocap::parse_length_unit, m)?)?;
     fit::register(m)?;
     player::register(m)?;
     Ok(())

@@ -152,7 +152,8 @@ impl Motion {
     }
 
     /// The clip's summary: size, roles, T-pose, steady segment, period, cycles, verdict,
-    /// the joint that carries the travel and whether the clip travels at all.
+    /// the joint that carries the travel, whether the clip travels at all, and the length
+    /// unit guessed from the legs (``{name, metres, leg}``, leg in file units, or None).
     #[pyo3(signature = (overrides = None, overrides_path = "roles.toml"))]
     fn inspect<'py>(
         &self,
@@ -182,6 +183,17 @@ impl Motion {
         d.set_item("reason", i.reason)?;
         d.set_item("travel_joint", i.travel_joint)?;
         d.set_item("in_place", i.in_place)?;
+        let unit = match summary.length_unit {
+            Some(u) => {
+                let unit = PyDict::new(py);
+                unit.set_item("name", u.name)?;
+                unit.set_item("metres", u.metres)?;
+                unit.set_item("leg", u.leg)?;
+                Some(unit)
+            }
+            None => None,
+        };
+        d.set_item("length_unit", unit)?;
         Ok(d)
     }
 
@@ -294,4 +306,11 @@ pub fn synthetic_walk(
     let options = cpgmotion_core::WalkOptions { seed, cycles, period, fps, variation };
     let inner = py.detach(|| cpgmotion_core::synthetic_walk(&options)).map_err(crate::py_err)?;
     Ok(Motion::new(inner))
+}
+
+/// Metres per file unit from `text`: a unit's name (m, ft, cmu, in, cm, mm) or a number
+/// of metres (> 0).
+#[pyfunction]
+pub fn parse_length_unit(text: &str) -> PyResult<f64> {
+    cpgmotion_core::parse_length_unit(text).map_err(crate::py_err)
 }

@@ -190,13 +190,15 @@ def foot_speeds(motion: Motion, model: Model) -> dict[str, float]:
     return out
 
 
-#: Metres per length unit of the shared clips (every one is CMU's).
-CMU_UNIT = 0.056444
-
-
-def foot_figures(motion: Motion, model: Model, unit: float = CMU_UNIT) -> dict[str, FootMetrics]:
+def foot_figures(motion: Motion, model: Model, unit: float | None = None) -> dict[str, FootMetrics]:
     """The published foot metrics (docs/foot-metrics.md) of the capture and of 12 s
-    cpgmotion takes at speed 1 and 1.5, lengths ``unit`` m per file unit."""
+    cpgmotion takes at speed 1 and 1.5, lengths ``unit`` m per file unit (None: the
+    unit guessed from the capture's legs)."""
+    if unit is None:
+        guessed = motion.inspect()["length_unit"]
+        if guessed is None:
+            raise CpgmotionError("no length unit makes the capture's legs an adult's")
+        unit = float(guessed["metres"])
     out = {"capture": motion_foot_metrics(motion, unit)}
     for label, speed in (("cpgmotion", 1.0), ("cpgmotion 1.5x", SPEED_UP)):
         out[label] = motion_foot_metrics(synth_take(model, duration=12.0, fps=FPS, speed=speed), unit)

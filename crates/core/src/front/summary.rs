@@ -2,6 +2,7 @@
 //! names and the roles found, and its JSON (the keys and order `--json` prints).
 
 use crate::mocap::roles::RoleMap;
+use crate::mocap::units::{guess_length_unit, LengthUnit};
 use crate::mocap::Motion;
 use crate::signals::inspect::{inspect, Inspection};
 use serde::ser::{SerializeMap, Serializer};
@@ -16,6 +17,8 @@ pub struct Summary {
     pub roles: Vec<(String, String)>,
     /// Size, steady segment, period, cycles and verdict.
     pub inspection: Inspection,
+    /// The file's length unit guessed from the legs, if one makes them an adult's.
+    pub length_unit: Option<LengthUnit>,
 }
 
 impl Summary {
@@ -30,12 +33,14 @@ impl Summary {
                 .map(|(r, j)| (r.name().to_string(), j.to_string()))
                 .collect(),
             inspection: inspect(motion)?,
+            length_unit: guess_length_unit(&motion.skeleton, roles),
         })
     }
 
     /// One JSON object: fps, frames, duration, joints, roles (role -> joint), t_pose,
     /// segment [start, end] s, period s, cycles, periodicity, cyclic, reason,
-    /// travel_joint (name), in_place.
+    /// travel_joint (name), in_place, length_unit ({name, metres per unit, leg: thigh and
+    /// shin in file units} or null).
     pub fn to_json(&self) -> String {
         let i = &self.inspection;
         let view = View {
@@ -53,6 +58,7 @@ impl Summary {
             reason: &i.reason,
             travel_joint: &i.travel_joint,
             in_place: i.in_place,
+            length_unit: self.length_unit.as_ref().map(|u| Unit { name: u.name, metres: u.metres, leg: u.leg }),
         };
         serde_json::to_string(&view).expect("a summary always serialises")
     }
@@ -75,6 +81,14 @@ struct View<'a> {
     reason: &'a str,
     travel_joint: &'a str,
     in_place: bool,
+    length_unit: Option<Unit>,
+}
+
+#[derive(Serialize)]
+struct Unit {
+    name: &'static str,
+    metres: f64,
+    leg: f64,
 }
 
 /// Roles as a JSON object keeping role order.
@@ -118,6 +132,7 @@ mod tests {
             "reason",
             "travel_joint",
             "in_place",
+            "length_unit",
         ];
         let at: Vec<usize> = keys.iter().map(|k| json.find(&format!("\"{k}\":")).unwrap()).collect();
         assert!(at.windows(2).all(|w| w[0] < w[1]), "{json}");
@@ -125,5 +140,8 @@ mod tests {
         assert_eq!(value["period"].as_f64().unwrap(), s.inspection.period);
         assert_eq!(value["roles"]["knee_l"].as_str().unwrap(), s.roles.iter().find(|r| r.0 == "knee_l").unwrap().1);
         assert_eq!(value["segment"][1].as_f64().unwrap(), s.inspection.segment.1);
+        let unit = s.length_unit.as_ref().unwrap();
+        assert_eq!(value["length_unit"]["metres"].as_f64().unwrap(), unit.metres);
+        assert_eq!(value["length_unit"]["name"].as_str().unwrap(), unit.name);
     }
 }

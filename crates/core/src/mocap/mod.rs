@@ -8,6 +8,7 @@ pub mod limits;
 pub mod motion;
 pub mod roles;
 pub mod synthetic_walk;
+pub mod units;
 
 pub use kinematics::{all_world_positions, world_positions};
 pub use limits::Limits;
