@@ -9,6 +9,7 @@
 use super::roles::{Role, RoleMap};
 use super::Skeleton;
 use crate::error::{Error, Result};
+use crate::math;
 
 /// The usual length of an adult's thigh and shin together, m: the unit whose legs come
 /// closest to it wins where (unlike in the range above) several could.
@@ -56,7 +57,7 @@ pub fn leg_length(skeleton: &Skeleton, roles: &RoleMap) -> Option<f64> {
 /// no known unit makes an adult's: a child, a creature, an unusual unit).
 pub fn guess_length_unit(skeleton: &Skeleton, roles: &RoleMap) -> Option<LengthUnit> {
     let leg = leg_length(skeleton, roles)?;
-    let off = |metres: f64| (leg * metres / TYPICAL_LEG).ln().abs();
+    let off = |metres: f64| math::ln(leg * metres / TYPICAL_LEG).abs();
     KNOWN_UNITS
         .iter()
         .filter(|&&(_, metres)| (LEG_RANGE.0..=LEG_RANGE.1).contains(&(leg * metres)))
