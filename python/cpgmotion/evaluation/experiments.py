@@ -28,8 +28,8 @@ FloatArray = npt.NDArray[np.float64]
 CHANGE, DURATION, FPS = 8.0, 20.0, 60.0
 #: The sudden changes compared.
 SPEED_UP, AMPLITUDE_UP = 1.5, 1.2
-#: The push: half the amplitude on the left hip.
-PUSH_SIZE, PUSH_ROLE = 0.5, "hip_l"
+#: The push: half the amplitude on the first flexion role's channel (the left hip).
+PUSH_SIZE = 0.5
 #: Share of a take's frames in which a foot counts as planted: its lowest.
 CONTACT_SHARE = 0.3
 
