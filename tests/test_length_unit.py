@@ -30,6 +30,7 @@ def test_inspect_reports_the_guessed_unit_in_text_and_json():
     report = json.loads(cli("inspect", str(WALK), "--json").stdout)
     assert report["length_unit"]["name"] == "cmu" and report["length_unit"]["metres"] == 0.056444
     assert report["length_unit"]["leg"] * 0.056444 == pytest.approx(0.84, abs=0.01)
+    assert read_bvh(str(WALK)).length_unit() == report["length_unit"]
 
 
 @needs_mocap

@@ -184,6 +184,9 @@ class Motion:
         """(role, joint name) for every role found (pelvis, hip_l, knee_l, ...), decided by
         topology and geometry with names as hints; ``overrides`` is a TOML text with a
         ``[roles]`` table (``knee_l = "LeftLeg"``, ``"" `` clears)."""
+    def length_unit(self) -> dict[str, Any] | None:
+        """The length unit guessed from the legs: {name, metres per file unit, leg: thigh
+        and shin in file units}, or None; without the cycle analysis of ``inspect``."""
     def inspect(self, overrides: str | None = None, overrides_path: str = "roles.toml") -> dict[str, Any]:
         """Summary: fps, frames, duration (s), joints, roles {role: joint}, t_pose
         (dropped first frame), segment (start, end) s, period s, cycles, periodicity,

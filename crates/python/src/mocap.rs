@@ -151,6 +151,13 @@ impl Motion {
         Ok(map.named(&self.inner.skeleton).into_iter().map(|(r, j)| (r.name().to_string(), j.to_string())).collect())
     }
 
+    /// The length unit guessed from the legs (``{name, metres, leg}``, leg in file units),
+    /// or None; without the cycle analysis ``inspect`` runs.
+    fn length_unit<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let roles = cpgmotion_core::assign_roles(&self.inner);
+        cpgmotion_core::guess_length_unit(&self.inner.skeleton, &roles).map(|u| unit_dict(py, &u)).transpose()
+    }
+
     /// The clip's summary: size, roles, T-pose, steady segment, period, cycles, verdict,
     /// the joint that carries the travel, whether the clip travels at all, and the length
     /// unit guessed from the legs (``{name, metres, leg}``, leg in file units, or None).
@@ -183,17 +190,7 @@ impl Motion {
         d.set_item("reason", i.reason)?;
         d.set_item("travel_joint", i.travel_joint)?;
         d.set_item("in_place", i.in_place)?;
-        let unit = match summary.length_unit {
-            Some(u) => {
-                let unit = PyDict::new(py);
-                unit.set_item("name", u.name)?;
-                unit.set_item("metres", u.metres)?;
-                unit.set_item("leg", u.leg)?;
-                Some(unit)
-            }
-            None => None,
-        };
-        d.set_item("length_unit", unit)?;
+        d.set_item("length_unit", summary.length_unit.map(|u| unit_dict(py, &u)).transpose()?)?;
         Ok(d)
     }
 
@@ -313,4 +310,13 @@ pub fn synthetic_walk(
 #[pyfunction]
 pub fn parse_length_unit(text: &str) -> PyResult<f64> {
     cpgmotion_core::parse_length_unit(text).map_err(crate::py_err)
+}
+
+/// A length unit as Python sees it: `{name, metres, leg}`.
+fn unit_dict<'py>(py: Python<'py>, unit: &cpgmotion_core::LengthUnit) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("name", unit.name)?;
+    d.set_item("metres", unit.metres)?;
+    d.set_item("leg", unit.leg)?;
+    Ok(d)
 }

@@ -18,7 +18,7 @@ import numpy.typing as npt
 from .._native import CpgmotionError, Model, Motion, Player, measure_oscillation, synth_take
 from ..baselines import NaivePlayback, Push, Timeline
 from ..metrics import SuddenChange, angular_jerk, foot_skate, recovery, rms_error, sudden_change
-from ..metrics.feet import FootMetrics, motion_foot_metrics
+from ..metrics.feet import FootMetrics, guessed_unit, motion_foot_metrics
 from ..metrics.timing import median_seconds, time_per_character_frame
 from .methods import CpgPlayed, Fitted
 
@@ -194,11 +194,7 @@ def foot_figures(motion: Motion, model: Model, unit: float | None = None) -> dic
     """The published foot metrics (docs/foot-metrics.md) of the capture and of 12 s
     cpgmotion takes at speed 1 and 1.5, lengths ``unit`` m per file unit (None: the
     unit guessed from the capture's legs)."""
-    if unit is None:
-        guessed = motion.inspect()["length_unit"]
-        if guessed is None:
-            raise CpgmotionError("no length unit makes the capture's legs an adult's")
-        unit = float(guessed["metres"])
+    unit = guessed_unit(motion, "capture") if unit is None else unit
     out = {"capture": motion_foot_metrics(motion, unit)}
     for label, speed in (("cpgmotion", 1.0), ("cpgmotion 1.5x", SPEED_UP)):
         out[label] = motion_foot_metrics(synth_take(model, duration=12.0, fps=FPS, speed=speed), unit)

@@ -47,7 +47,6 @@ largest value of 0 (a root that never accelerates) gives a score of 0 here, not 
 from __future__ import annotations
 
 import math
-from typing import Any
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -216,19 +215,22 @@ def foot_metrics(feet: npt.ArrayLike, root: npt.ArrayLike, fps: float, up: int =
     )
 
 
+def guessed_unit(motion: Motion, name: str = "motion") -> float:
+    """Metres per file unit of ``motion``, as the core guesses it from the legs; a
+    skeleton no known unit makes an adult's raises one line prefixed with ``name``."""
+    unit = motion.length_unit()
+    if unit is None:
+        raise CpgmotionError(f"{name}: no length unit makes its legs an adult's: give the metres per file unit")
+    return float(unit["metres"])
+
+
 def motion_foot_metrics(motion: Motion, unit: float | None = None, name: str = "motion") -> FootMetrics:
     """The four metrics of a BVH motion (a capture or a take) whose lengths are ``unit``
     m per file unit (CMU: 0.056444; None: the unit the core guesses from the legs): its
     ankles, toes and pelvis found by the core's roles, posed by the core's forward
     kinematics, Y up, without a T-pose first frame. ``name`` (the file) prefixes an
     error."""
-    summary: dict[str, Any] = motion.inspect() if motion.frames >= 2 else {"t_pose": False, "length_unit": None}
-    if unit is None:
-        guessed = summary["length_unit"]
-        if guessed is None:
-            raise CpgmotionError(f"{name}: no length unit makes its legs an adult's: give the metres per file unit")
-        unit = float(guessed["metres"])
-    scale = positive_number(unit, "length unit", " m per file unit")
+    scale = positive_number(guessed_unit(motion, name) if unit is None else unit, "length unit", " m per file unit")
     roles = dict(motion.roles())
     missing = [r for r in (*FOOT_ROLES, ROOT_ROLE) if r not in roles]
     if missing:
@@ -237,7 +239,7 @@ def motion_foot_metrics(motion: Motion, unit: float | None = None, name: str = "
         )
     names = motion.joint_names
     columns = [names.index(roles[r]) for r in (*FOOT_ROLES, ROOT_ROLE)]
-    first = 1 if summary["t_pose"] else 0
+    first = 1 if motion.frames >= 2 and motion.inspect()["t_pose"] else 0
     positions = np.asarray(motion.world_positions())[first:, columns] * scale
     try:
         return foot_metrics(positions[:, :4], positions[:, 4], motion.fps)
