@@ -74,6 +74,11 @@ fn describe(action: &Action) -> String {
         Action::Noise(Noise::Off) => "noise off".into(),
         Action::Noise(Noise::Scale(s)) => format!("noise {s}"),
         Action::Noise(Noise::Calibrated) => "noise calibrated".into(),
+        Action::Heading { degrees } => format!("heading {degrees} deg"),
+        Action::TurnRate { degrees_per_second } => format!("turn rate {degrees_per_second} deg/s"),
+        Action::Path { points, looped } => {
+            format!("{} path of {} points", if *looped { "looped" } else { "open" }, points.len())
+        }
     }
 }
 

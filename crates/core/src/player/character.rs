@@ -6,6 +6,7 @@
 //! in one frame never makes the stiffness or the tonic jump (which would make the
 //! motion's jerk spike), and the motion does not depend on the caller's frame rate.
 
+use super::steering::Steering;
 use crate::math;
 use crate::random::SplitMix64;
 
@@ -166,6 +167,8 @@ pub struct Character {
     pub path: [f64; 2],
     /// (forward speed, heading rate) at the last tick.
     pub velocity: (f64, f64),
+    /// Heading, turn rate or path, and the course they steer.
+    pub steering: Steering,
     /// The conversions' angular frequency when the controls were last written, rad/s.
     pub written_omega: f64,
     /// Tonic compensation factor when the controls were last written.
@@ -194,6 +197,7 @@ impl Character {
             yaw,
             path: start,
             velocity: (0.0, 0.0),
+            steering: Steering::default(),
             written_omega: omega,
             written_compensation: 1.0,
             dirty: false,
@@ -213,7 +217,7 @@ impl Character {
     /// One tick of every control's filter; whether any moved. Marks the character
     /// settled when none did and no ramp is running.
     fn follow_controls(&mut self, t: f64, alpha: f64, tick: f64) -> bool {
-        let mut changed = self.speed_now.follow(self.speed.at(t), alpha);
+        let mut changed = self.speed_now.follow(self.steering.capped(self.speed.at(t)), alpha);
         for (now, asked) in self.tonic_now.iter_mut().zip(&self.tonic) {
             changed |= now[0].follow(asked[0].at(t), alpha);
             changed |= now[1].follow(asked[1].at(t), alpha);
@@ -224,7 +228,8 @@ impl Character {
             let tc = tc.max(MIN_BLEND_TIME_CONSTANT);
             changed |= self.blend_now.follow(weight, 1.0 - math::exp(-3.0 * tick / tc));
         }
-        let ramping = !(self.speed.done(t) && self.tonic.iter().all(|[c1, c2]| c1.done(t) && c2.done(t)));
+        let ramping = !(self.speed.done(t) && self.tonic.iter().all(|[c1, c2]| c1.done(t) && c2.done(t)))
+            || self.steering.limits_speed();
         self.settled = !changed && !ramping;
         changed
     }

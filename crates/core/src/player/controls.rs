@@ -1,9 +1,11 @@
 //! The player's controls (docs/control-script.md): what can change while a model plays
-//! (speed, tonic, a push, a style blend, natural variation), their limits, and the rules
-//! that check them, each written once. The control script ([`super::script`]) and every
-//! front (the CLI's `--speed`, the Python API, the browser) go through these rules:
-//! [`check_speed`], [`check_tonic`], [`check_push`], [`check_blend`], [`check_noise`],
-//! [`check_ramp`], [`check_time`], [`check_controller`] and [`Action::check`].
+//! (speed, tonic, a push, a style blend, natural variation, the direction: heading, turn
+//! rate, path), their limits, and the rules that check them, each written once. The
+//! control script ([`super::script`]) and every front (the CLI's `--speed`, the Python
+//! API, the browser) go through these rules: [`check_speed`], [`check_tonic`],
+//! [`check_push`], [`check_blend`], [`check_noise`], [`check_heading`],
+//! [`check_turn_rate`], [`check_path`], [`check_ramp`], [`check_time`],
+//! [`check_controller`] and [`Action::check`].
 //!
 //! Names are checked against the model's own network, since any graph is allowed: a
 //! controller is one of its controllers, a [`Group`] the controllers of the network it
@@ -31,6 +33,17 @@ pub const MAX_PUSH: f64 = 5.0;
 pub const MAX_BLEND_TIME_CONSTANT: f64 = 60.0;
 /// Largest relative noise scale.
 pub const MAX_NOISE: f64 = 1.0;
+/// Fastest turn, deg/s: the largest commanded turn rate, and the rate a heading or a path
+/// turns at most (a walker turns about 90 degrees a second at a brisk pace).
+pub const MAX_TURN_RATE: f64 = 120.0;
+/// Largest magnitude of a heading, deg (any heading is one within a turn of 0).
+pub const MAX_HEADING: f64 = 360.0;
+/// Most points of a path (after consecutive duplicates are dropped).
+pub const MAX_PATH_POINTS: usize = 100_000;
+/// Largest magnitude of a path coordinate, file units (a kilometre-scale path in
+/// millimetres still fits; beyond it a coordinate is a mistake, and arc lengths would lose
+/// the precision the follower needs).
+pub const MAX_PATH_COORDINATE: f64 = 1e9;
 
 // ---------------------------------------------------------------------------------------
 // Groups and targets
@@ -274,10 +287,34 @@ pub enum Action {
     },
     /// Set the natural variation.
     Noise(Noise),
+    /// Turn toward a world heading (the direction of travel in the ground plane, from +Z
+    /// toward +X: x += d sin(heading), z += d cos(heading)), at most [`MAX_TURN_RATE`].
+    /// Replaces the current heading, turn rate or path.
+    Heading {
+        /// Target heading, deg, within [`MAX_HEADING`] of 0.
+        degrees: f64,
+    },
+    /// Turn at a yaw rate (positive: the heading grows, from +Z toward +X). Replaces the
+    /// current heading, turn rate or path.
+    TurnRate {
+        /// Yaw rate, deg/s, within [`MAX_TURN_RATE`] of 0.
+        degrees_per_second: f64,
+    },
+    /// Follow a polyline of ground points at the current speed, slowing where it bends
+    /// tighter than the character can turn. Replaces the current heading, turn rate or path.
+    Path {
+        /// Ground points (x, z), file units: at least 2 distinct, at most
+        /// [`MAX_PATH_POINTS`]; consecutive duplicates are dropped ([`path_points`]).
+        points: Vec<[f64; 2]>,
+        /// Whether the last point joins the first (a loop); an open path ends on a
+        /// straight line along its last segment.
+        looped: bool,
+    },
 }
 
 impl Action {
-    /// The action's keyword in scripts (`speed`, `tonic`, `push`, `blend`, `noise`).
+    /// The action's keyword in scripts (`speed`, `tonic`, `push`, `blend`, `noise`,
+    /// `heading`, `turn_rate`, `path`).
     pub fn name(&self) -> &'static str {
         match self {
             Action::Speed { .. } => "speed",
@@ -285,6 +322,9 @@ impl Action {
             Action::Push { .. } => "push",
             Action::Blend { .. } => "blend",
             Action::Noise(_) => "noise",
+            Action::Heading { .. } => "heading",
+            Action::TurnRate { .. } => "turn_rate",
+            Action::Path { .. } => "path",
         }
     }
 
@@ -307,6 +347,9 @@ impl Action {
             }
             Action::Blend { weight, time_constant } => check_blend(*weight, *time_constant),
             Action::Noise(noise) => check_noise(*noise),
+            Action::Heading { degrees } => check_heading(*degrees),
+            Action::TurnRate { degrees_per_second } => check_turn_rate(*degrees_per_second),
+            Action::Path { points, .. } => check_path(points),
         }
     }
 }
@@ -433,4 +476,60 @@ pub fn check_noise(noise: Noise) -> Result<()> {
         }
         _ => Ok(()),
     }
+}
+
+/// A heading, deg: finite, within [`MAX_HEADING`] of 0.
+pub fn check_heading(degrees: f64) -> Result<()> {
+    if degrees.abs() <= MAX_HEADING {
+        Ok(())
+    } else {
+        Err(invalid("heading", degrees, format!("must be finite, from -{MAX_HEADING} to {MAX_HEADING} degrees")))
+    }
+}
+
+/// A turn rate, deg/s: finite, within [`MAX_TURN_RATE`] of 0.
+pub fn check_turn_rate(degrees_per_second: f64) -> Result<()> {
+    if degrees_per_second.abs() <= MAX_TURN_RATE {
+        Ok(())
+    } else {
+        Err(invalid(
+            "turn_rate",
+            degrees_per_second,
+            format!("must be finite, from -{MAX_TURN_RATE} to {MAX_TURN_RATE} degrees per second"),
+        ))
+    }
+}
+
+/// A path's points: every coordinate finite and within [`MAX_PATH_COORDINATE`], at most
+/// [`MAX_PATH_POINTS`] and at least 2 distinct once consecutive duplicates are dropped.
+pub fn check_path(points: &[[f64; 2]]) -> Result<()> {
+    path_points(points).map(drop)
+}
+
+/// The points of a path as followed: checked ([`check_path`]), consecutive duplicates
+/// dropped (exports often repeat a point; a segment of length 0 has no direction).
+pub fn path_points(points: &[[f64; 2]]) -> Result<Vec<[f64; 2]>> {
+    if points.len() > MAX_PATH_POINTS {
+        return Err(Error::Invalid(format!("a path of {} points (at most {MAX_PATH_POINTS})", points.len())));
+    }
+    let mut kept: Vec<[f64; 2]> = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
+        if let Some(&c) = p.iter().find(|c| !(c.abs() <= MAX_PATH_COORDINATE)) {
+            return Err(Error::Invalid(format!(
+                "path point {} has coordinate {c} (each must be finite, from -{MAX_PATH_COORDINATE:e} to \
+                 {MAX_PATH_COORDINATE:e} file units)",
+                i + 1
+            )));
+        }
+        if kept.last() != Some(p) {
+            kept.push(*p);
+        }
+    }
+    if kept.len() < 2 {
+        return Err(Error::Invalid(format!(
+            "a path needs at least 2 distinct points (x, z), got {}",
+            if points.is_empty() { "none".to_string() } else { format!("{} distinct", kept.len()) }
+        )));
+    }
+    Ok(kept)
 }

@@ -38,6 +38,7 @@ pub mod noise;
 pub mod rig;
 pub mod root_motion;
 pub mod script;
+pub mod steering;
 pub mod take;
 
 use crate::cpg::{ControllerState, NetworkBatch};
@@ -51,6 +52,7 @@ use glam::{DQuat, DVec3};
 use joint_lanes::BlendLanes;
 use rig::{root_channels, Rig, MAX_CONTROLLERS};
 use root_motion::{in_parent_frame, integrate_root, root_pose};
+use steering::{PathFollower, SteeringRig, TickInput};
 
 /// Interval between control ticks, s (a whole number of steps of the default dt).
 pub const CONTROL_TICK: f64 = 1.0 / 60.0;
@@ -109,6 +111,8 @@ pub struct Player {
     /// Noise scale that reproduces the captured variability (computed when first asked).
     calibrated_noise: Option<f64>,
     seed: u64,
+    /// What steering needs of the models.
+    steering: SteeringRig,
 }
 
 /// Checks that two models can blend: the same skeleton and the same controllers.
@@ -195,6 +199,7 @@ impl Player {
             root_positions: vec![DVec3::ZERO; n_characters],
             calibrated_noise: None,
             seed,
+            steering: SteeringRig::new(&rigs),
             rigs: Vec::new(),
         };
         player.rigs = rigs;
@@ -256,7 +261,7 @@ impl Player {
     pub fn apply(&mut self, ch: usize, action: &Action) -> Result<()> {
         self.check_character(ch)?;
         let now = self.time();
-        if matches!(action, Action::Speed { .. } | Action::Tonic { .. } | Action::Blend { .. }) {
+        if !matches!(action, Action::Push { .. } | Action::Noise(_)) {
             // Checked below; a refused control leaves the filters as they were, so
             // waking them costs one idle tick at most.
             self.characters[ch].settled = false;
@@ -306,8 +311,64 @@ impl Player {
                 c.dirty = c.variation.scale != 0.0 && scale == 0.0;
                 c.variation.scale = scale;
             }
+            Action::Heading { degrees } => {
+                controls::check_heading(*degrees)?;
+                self.start_steering(ch)?;
+                self.characters[ch].steering.set_heading(*degrees);
+            }
+            Action::TurnRate { degrees_per_second } => {
+                controls::check_turn_rate(*degrees_per_second)?;
+                self.start_steering(ch)?;
+                self.characters[ch].steering.set_turn_rate(*degrees_per_second);
+            }
+            Action::Path { points, looped } => {
+                let path = PathFollower::new(controls::path_points(points)?, *looped);
+                self.start_steering(ch)?;
+                let c = &mut self.characters[ch];
+                c.steering.set_path(path, c.path);
+            }
         }
         Ok(())
+    }
+
+    /// Hands character `ch`'s course to steering (once): from its root's yaw now, less
+    /// the yaw oscillation at its phase.
+    fn start_steering(&mut self, ch: usize) -> Result<()> {
+        let n = self.model().network.controllers.len();
+        let c = &self.characters[ch];
+        if c.steering.active() {
+            return Ok(());
+        }
+        let (s, w) = (c.speed_now.0, c.blend_now.0);
+        let mut states = [[(0.0, 0.0); MAX_CONTROLLERS]; 2];
+        self.normalised_states(ch, self.omega_at(s, w), w, &self.gains[ch * n..(ch + 1) * n], &mut states)?;
+        let travel_yaw = self.model().root_frame.travel_yaw;
+        let c = &mut self.characters[ch];
+        c.steering.start(&self.steering, c.yaw, travel_yaw, &states[0][..n], s, w);
+        Ok(())
+    }
+
+    /// Character `ch`'s heading: the world direction of its travel in the ground plane,
+    /// deg in (-180, 180], from +Z toward +X. Steered, the course (the mean direction);
+    /// otherwise the clip's own, at the last control tick.
+    ///
+    /// # Panics
+    /// If `ch` is not below [`n_characters`](Self::n_characters).
+    pub fn heading(&self, ch: usize) -> f64 {
+        let c = &self.characters[ch];
+        let course = if c.steering.active() { c.steering.course() } else { c.yaw + self.model().root_frame.travel_yaw };
+        steering::wrap(course).to_degrees()
+    }
+
+    /// Character `ch`'s yaw rate, deg/s: steered, the course's; otherwise the root's, at
+    /// the last control tick.
+    ///
+    /// # Panics
+    /// If `ch` is not below [`n_characters`](Self::n_characters).
+    pub fn yaw_rate(&self, ch: usize) -> f64 {
+        let c = &self.characters[ch];
+        let rate = if c.steering.active() { c.steering.rate_at(0.0) } else { c.velocity.1 };
+        rate.to_degrees()
     }
 
     /// The noise scale whose generated cycle-to-cycle variability matches the clip's
@@ -362,12 +423,21 @@ impl Player {
         let (t, tick, alpha) = (self.time(), self.tick_length(), self.alpha);
         let tau = self.model().network_period;
         let travel_yaw = self.rigs[0].model.root_frame.travel_yaw;
+        let min_speed = self.speed_range().0;
         self.gains_before.copy_from_slice(&self.gains);
         for ch in 0..self.characters.len() {
-            let velocity = self.root_velocity(ch)?;
+            let mut velocity = self.root_velocity(ch)?;
             let c = &mut self.characters[ch];
+            if c.steering.active() {
+                let (s, w) = (c.speed_now.0, c.blend_now.0);
+                velocity.1 = c.steering.yaw_velocity(&self.steering, velocity.1, s, w, c.steering.rate());
+            }
             integrate_root(c, velocity, tick, travel_yaw);
             c.velocity = velocity;
+            if c.steering.active() {
+                let input = TickInput { position: c.path, speed: c.speed_now.0, min_speed, tick };
+                c.steering.tick(&self.steering, &input);
+            }
             let changed = c.follow(t, alpha, tick);
             c.variation.step(tick, tau);
             if changed {
@@ -541,7 +611,9 @@ impl Player {
         let partial = self.since_tick as f64 * a.model.network.dt;
         let travel_yaw = a.model.root_frame.travel_yaw;
         let root = [outputs[first], outputs[first + 1], outputs[first + 2], outputs[first + 3]];
-        let (position, heading) = root_pose(&self.characters[ch], root, s, partial, travel_yaw);
+        let c = &self.characters[ch];
+        let steering = c.steering.active().then_some((&self.steering, w, f));
+        let (position, heading) = root_pose(c, root, s, partial, travel_yaw, steering);
         let travel = a.model.travel_joint;
         rotations[travel] = heading * rotations[travel];
         self.root_positions[ch] = match a.travel_parent {

@@ -5,6 +5,7 @@
 //! channels. The result moves the travel joint in the world, then in its parent's frame.
 
 use super::character::Character;
+use super::steering::{Steering, SteeringRig};
 use crate::math;
 use glam::{DQuat, DVec3};
 
@@ -18,16 +19,35 @@ pub(super) fn integrate_root(c: &mut Character, velocity: (f64, f64), duration: 
 /// The travel joint's world position (file units) and heading rotation of character
 /// `c`, `partial` s after its last tick, from the root channels' outputs `root` (height,
 /// sway, forward speed, heading rate) at speed factor `s`: the path integrated to the
-/// last tick and on over the part of a tick since, sway across it and height up.
-pub(super) fn root_pose(c: &Character, root: [f64; 4], s: f64, partial: f64, travel_yaw: f64) -> (DVec3, DQuat) {
+/// last tick and on over the part of a tick since, sway across it and height up. A
+/// steered character (`steering`: its rig, the blend weight and the fraction of a tick
+/// since the last) turns at its steered rate and leans into the turn.
+pub(super) fn root_pose(
+    c: &Character,
+    root: [f64; 4],
+    s: f64,
+    partial: f64,
+    travel_yaw: f64,
+    steering: Option<(&SteeringRig, f64, f64)>,
+) -> (DVec3, DQuat) {
     let [height, sway, forward, turn] = root;
-    let velocity = (s * forward, s * turn);
+    let mut velocity = (s * forward, s * turn);
+    let mut lean = None;
+    if let Some((rig, w, f)) = steering {
+        let rate = c.steering.rate_at(f);
+        velocity.1 = c.steering.yaw_velocity(rig, velocity.1, s, w, rate);
+        lean = Some(Steering::lean(rig, s, rate, travel_yaw));
+    }
     let (mut yaw, mut path) = (c.yaw, c.path);
     advance_root(&mut yaw, &mut path, c.velocity, velocity, partial, travel_yaw);
     let travel = yaw + travel_yaw;
     let (sin, cos) = (math::sin(travel), math::cos(travel));
     let position = DVec3::new(path[0] + sway * cos, height, path[1] - sway * sin);
-    (position, yaw_rotation(yaw))
+    let heading = yaw_rotation(yaw);
+    match lean {
+        None => (position, heading),
+        Some((roll, shift)) => (position + heading * shift, heading * roll),
+    }
 }
 
 /// `position` and `rotation` (of the travel joint, in the world) in the frame of its
