@@ -65,3 +65,30 @@ pub fn bvh_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     out.sort();
     out
 }
+
+/// Per frame of `rotations` (each frame every joint's rotation, frames `1 / fps` s
+/// apart), every joint's angular velocity between it and the next frame, rad/s (a
+/// rotation vector per joint, flattened): its second difference is the angular jerk.
+pub fn angular_velocities(rotations: &[Vec<glam::DQuat>], fps: f64) -> Vec<Vec<f64>> {
+    rotations
+        .windows(2)
+        .map(|w| {
+            w[0].iter()
+                .zip(&w[1])
+                .flat_map(|(a, b)| (cpgmotion_core::signals::rotations::log(a.inverse() * *b) * fps).to_array())
+                .collect()
+        })
+        .collect()
+}
+
+/// Largest |second difference| x fps^2 of any channel of `frames[a..b]` (of angular
+/// velocities at `fps`: the angular jerk, rad/s^3).
+pub fn peak_second_difference(frames: &[Vec<f64>], fps: f64, a: usize, b: usize) -> f64 {
+    (a.max(2)..b.min(frames.len()))
+        .flat_map(|f| {
+            frames[f].iter().zip(&frames[f - 1]).zip(&frames[f - 2]).map(|((x, y), z)| (x - 2.0 * y + z).abs())
+        })
+        .fold(0.0, f64::max)
+        * fps
+        * fps
+}

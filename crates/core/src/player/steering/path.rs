@@ -2,7 +2,7 @@
 //! the path's curvature fed forward and the lateral and heading errors fed back.
 //!
 //! With the path's heading theta(s) at arc length s, its curvature is taken over a window
-//! of +/- h (a quarter of the stride): kappa(s) = wrap(theta(s + h) - theta(s - h)) / 2h,
+//! of +/- h (0.15 of the stride): kappa(s) = wrap(theta(s + h) - theta(s - h)) / 2h,
 //! exact on an arc and a corner turned over 2h. The commanded curvature is
 //!
 //!     kappa_c = kappa(s + v T) - (2 / L) wrap(psi + atan(y / 2L))
@@ -139,7 +139,7 @@ impl PathFollower {
     /// `lag` (s): the curvature to steer (1/file unit) and the largest curvature within the
     /// next 1.5 s of travel (which sets the speed a bend allows).
     pub fn steer(&mut self, p: [f64; 2], course: f64, stride: f64, v: f64, lag: f64) -> (f64, f64) {
-        let (look, h) = (0.5 * stride, 0.25 * stride);
+        let (look, h) = (0.5 * stride, 0.15 * stride);
         self.track(p, stride.max(2.0 * v.abs() * lag));
         let theta = self.headings[self.segment];
         let (sin, cos) = (math::sin(theta), math::cos(theta));
