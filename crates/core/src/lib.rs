@@ -77,6 +77,7 @@ pub use fit::{fit, FitOptions, Harmonics, Observer, Problem, Silent};
 pub use player::controls::{check_controller, parse_target, Action, Event, Group, Noise, Target, TargetKind};
 pub use player::noise::calibrate_noise;
 pub use player::script::Script;
+pub use player::steering::{parse_path_csv, MAX_PATH_FILE_BYTES};
 pub use player::take::{check_work, play_frames, play_take, record_take, TakeRecorder};
 pub use player::{Player, MAX_CHARACTERS};
 

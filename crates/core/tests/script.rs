@@ -218,7 +218,7 @@ fn missing_time_and_missing_or_double_actions() {
         (
             "[[event]]\ntime = 1\nspeed = 1\n[[event]]\ntime = 2\n",
             4,
-            "event at 2 s has no action (one of `speed`, `tonic`, `push`, `blend`, `noise`)",
+            "event at 2 s has no action (one of `speed`, `tonic`, `push`, `blend`, `noise`, `heading`, `turn_rate`, `path`)",
         ),
         ("[[event]]\ntime = 2\nramp = 1\n", 1, "has no action"),
         ("[[event]]\ntime = 1\nspeed = 1\nnoise = 0.5\n", 4, "event has two actions, `speed` and `noise`"),

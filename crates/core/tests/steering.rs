@@ -1,16 +1,20 @@
 //! Steering (docs/player.md#steering) on a fitted walk: heading steps reached without
 //! overshoot and without a jerk, a circle at a turn rate, a path of straight stretches
 //! and arcs, slowing for a bend too tight, the lean into the turn, frame-rate
-//! independence and determinism; and the rules of the direction controls.
+//! independence and determinism; the rules of the direction controls, their script
+//! events and the path file.
 
 mod support;
 
+use cpgmotion_core::error::Error;
 use cpgmotion_core::fit::{fit, FitOptions, Silent};
 use cpgmotion_core::mocap::bvh;
 use cpgmotion_core::mocap::roles::{assign_roles, Role};
 use cpgmotion_core::model::Model;
 use cpgmotion_core::player::controls::{path_points, Action, Noise, MAX_PATH_POINTS};
+use cpgmotion_core::player::script::Script;
 use cpgmotion_core::player::Player;
+use cpgmotion_core::{parse_path_csv, MAX_PATH_FILE_BYTES};
 use glam::{DQuat, DVec3};
 use std::f64::consts::PI;
 use std::sync::OnceLock;
@@ -491,7 +495,7 @@ fn steering_is_frame_rate_independent_and_deterministic() {
 
 #[test]
 fn direction_controls_are_checked() {
-    let network = cpgmotion_core::cpg::NetworkParams::humanoid(cpgmotion_core::cpg::DEFAULT_STIFFNESS);
+    let network = humanoid();
     let check = |a: Action| a.check(&network).map_err(|e| e.to_string());
     assert!(check(Action::Heading { degrees: -270.0 }).is_ok());
     assert!(check(Action::TurnRate { degrees_per_second: 120.0 }).is_ok());
@@ -514,4 +518,97 @@ fn direction_controls_are_checked() {
     // Consecutive duplicates are dropped, a point met again later is kept.
     let kept = path_points(&[[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 0.0]]).unwrap();
     assert_eq!(kept, vec![[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]);
+}
+
+fn humanoid() -> cpgmotion_core::cpg::NetworkParams {
+    cpgmotion_core::cpg::NetworkParams::humanoid(cpgmotion_core::cpg::DEFAULT_STIFFNESS)
+}
+
+/// The script's error as `LINE: message`.
+fn script_error(text: &str) -> String {
+    match Script::parse(text, &humanoid()).unwrap_err() {
+        Error::Parse { line, message } => format!("{line}: {message}"),
+        e => panic!("not a parse error: {e}"),
+    }
+}
+
+#[test]
+fn scripts_steer_by_heading_turn_rate_and_path() {
+    let text = "[[event]]\ntime = 1\nheading = 90\n\n[[event]]\ntime = 2\nturn_rate = -30.5\n\n\
+                [[event]]\ntime = 3\npath = [\n  [0, 0],\n  [10.5, 0],\n  [10.5, 10],\n]\nloop = true\n\n\
+                [[event]]\ntime = 4\npath = [[1, 1], [2, 2]]\n";
+    let script = Script::parse(text, &humanoid()).unwrap();
+    let actions: Vec<Action> = script.events.into_iter().map(|e| e.action).collect();
+    assert_eq!(
+        actions,
+        vec![
+            Action::Heading { degrees: 90.0 },
+            Action::TurnRate { degrees_per_second: -30.5 },
+            Action::Path { points: vec![[0.0, 0.0], [10.5, 0.0], [10.5, 10.0]], looped: true },
+            Action::Path { points: vec![[1.0, 1.0], [2.0, 2.0]], looped: false },
+        ]
+    );
+    for (text, expected) in [
+        ("[[event]]\ntime = 1\nheading = nan\n", "3: invalid heading: NaN"),
+        ("[[event]]\ntime = 1\nturn_rate = 200\n", "3: invalid turn_rate: 200"),
+        ("[[event]]\ntime = 1\nspeed = 1\nloop = true\n", "4: `loop` is not allowed on `speed` (only on `path`)"),
+        ("[[event]]\ntime = 1\npath = [[0, 0], [1, 0]]\nloop = 1\n", "4: `loop` must be true or false, not an integer"),
+        ("[[event]]\ntime = 1\npath = [[0, 0], [1, 0]]\nramp = 1\n", "4: `ramp` is not allowed on `path`"),
+        ("[[event]]\ntime = 1\npath = \"route.csv\"\n", "3: `path` must be an array of [x, z] points"),
+        (
+            "[[event]]\ntime = 1\npath = [\n  [0, 0],\n  [1, 0, 2],\n]\n",
+            "5: each `path` point must be an array of two numbers [x, z], not an array of 3",
+        ),
+        ("[[event]]\ntime = 1\npath = [\n  [0, 0],\n  [1, nan],\n]\n", "5: path point 2 has coordinate NaN"),
+        ("[[event]]\ntime = 1\npath = [\n  [0, 0],\n  [\"a\", 1],\n]\n", "5: `path x` must be a number, not a string"),
+        (
+            "[[event]]\ntime = 1\npath = [[3, 4], [3, 4]]\n",
+            "3: a path needs at least 2 distinct points (x, z), got 1 distinct",
+        ),
+        ("[[event]]\ntime = 1\npath = []\n", "3: a path needs at least 2 distinct points (x, z), got none"),
+        ("[[event]]\ntime = 1\nheading = 10\nturn_rate = 5\n", "4: event has two actions, `heading` and `turn_rate`"),
+    ] {
+        let e = script_error(text);
+        assert!(e.starts_with(expected), "{e:?} should start with {expected:?}");
+        assert!(!e.contains('\n'), "{e:?}");
+    }
+}
+
+/// The path file's error as `LINE: message`.
+fn csv_error(bytes: &[u8]) -> String {
+    match parse_path_csv(bytes).unwrap_err() {
+        Error::Parse { line, message } => format!("{line}: {message}"),
+        e => panic!("not a parse error: {e}"),
+    }
+}
+
+#[test]
+fn path_files_are_read_with_a_header_and_refused_in_one_line() {
+    let points = parse_path_csv(b"x,z\r\n0,0\r\n\r\n 10.5 , -2\r\n10.5,-2\r\n1e1,3\n").unwrap();
+    assert_eq!(points, vec![[0.0, 0.0], [10.5, -2.0], [10.0, 3.0]]);
+    assert_eq!(parse_path_csv(b"0,0\n1,1").unwrap(), vec![[0.0, 0.0], [1.0, 1.0]]);
+    let big = "0,0\n".repeat(MAX_PATH_FILE_BYTES / 4 + 1);
+    let many: String = (0..=MAX_PATH_POINTS).map(|i| format!("{i},0\n")).collect();
+    for (bytes, expected) in [
+        (&b""[..], "1: no points"),
+        (b"x,z\n\n", "1: no points"),
+        (b"0,0\n", "1: a path needs at least 2 distinct points (x, z), got 1 distinct"),
+        (b"0,0\n0,0\n\n", "2: a path needs at least 2 distinct points"),
+        (b"0,0\nnan,1\n", "2: path point 2 has coordinate NaN"),
+        (b"0,0\n1,inf\n", "2: path point 2 has coordinate inf"),
+        (b"0,0\n1,1e300\n", "2: path point 2 has coordinate 1e300"),
+        (b"0,0\n1,abc\n", "2: z `abc` is not a number"),
+        (b"x,z\ny,w\n", "2: x `y` is not a number"),
+        (b"0,0\n1,2,3\n", "2: expected two values x,z separated by a comma, found 3 in `1,2,3`"),
+        (b"0;0\n1;2\n", "1: expected two values x,z separated by a comma, found 1"),
+        (b"HIERARCHY\nROOT Hips\n{\n", "1: expected two values x,z separated by a comma, found 1 in `HIERARCHY`"),
+        (b"0,0\n1,1\n\x89PNG\x00\x01", "3: not a text file (a NUL byte)"),
+        (b"0,0\n\xff\xfe1,1\n", "2: not a text file (invalid UTF-8)"),
+        (big.as_bytes(), "1: path file is"),
+        (many.as_bytes(), "100001: more than 100000 points"),
+    ] {
+        let e = csv_error(bytes);
+        assert!(e.starts_with(expected), "{e:?} should start with {expected:?}");
+        assert!(!e.contains('\n'), "{e:?}");
+    }
 }

@@ -506,6 +506,19 @@ pub fn check_path(points: &[[f64; 2]]) -> Result<()> {
     path_points(points).map(drop)
 }
 
+/// Point `index` (0-based; messages count from 1) of a path: both coordinates finite and
+/// within [`MAX_PATH_COORDINATE`].
+pub(super) fn check_path_point(index: usize, point: &[f64; 2]) -> Result<()> {
+    match point.iter().find(|c| !(c.abs() <= MAX_PATH_COORDINATE)) {
+        Some(&c) => Err(Error::Invalid(format!(
+            "path point {} has coordinate {c:e} (each must be finite, from -{MAX_PATH_COORDINATE:e} to \
+             {MAX_PATH_COORDINATE:e} file units)",
+            index + 1
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// The points of a path as followed: checked ([`check_path`]), consecutive duplicates
 /// dropped (exports often repeat a point; a segment of length 0 has no direction).
 pub fn path_points(points: &[[f64; 2]]) -> Result<Vec<[f64; 2]>> {
@@ -514,13 +527,7 @@ pub fn path_points(points: &[[f64; 2]]) -> Result<Vec<[f64; 2]>> {
     }
     let mut kept: Vec<[f64; 2]> = Vec::with_capacity(points.len());
     for (i, p) in points.iter().enumerate() {
-        if let Some(&c) = p.iter().find(|c| !(c.abs() <= MAX_PATH_COORDINATE)) {
-            return Err(Error::Invalid(format!(
-                "path point {} has coordinate {c} (each must be finite, from -{MAX_PATH_COORDINATE:e} to \
-                 {MAX_PATH_COORDINATE:e} file units)",
-                i + 1
-            )));
-        }
+        check_path_point(i, p)?;
         if kept.last() != Some(p) {
             kept.push(*p);
         }

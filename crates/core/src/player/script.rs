@@ -13,6 +13,11 @@
 //! [[event]]
 //! time = 4.0
 //! tonic = { group = "hips", c1 = 1.2, c2 = 0.8 }
+//!
+//! [[event]]
+//! time = 6.0
+//! path = [[0, 0], [100, 0], [100, 100]]   # ground points x, z in file units
+//! loop = true                              # optional: the last point joins the first
 //! ```
 //!
 //! [`Script::parse`] reads and validates a whole script for a model's network (its
@@ -22,9 +27,10 @@
 //! `FILE:LINE: message`.
 
 use super::controls::{
-    check_blend_time_constant, check_blend_weight, check_controller, check_noise, check_push_component,
-    check_push_nonzero, check_ramp, check_speed, check_time, check_tonic_input, group_list, parse_target, quoted,
-    Action, Event, Noise, Target, TargetKind, MAX_BLEND_TIME_CONSTANT, MAX_NOISE, MAX_TONIC,
+    check_blend_time_constant, check_blend_weight, check_controller, check_heading, check_noise, check_path_point,
+    check_push_component, check_push_nonzero, check_ramp, check_speed, check_time, check_tonic_input, check_turn_rate,
+    group_list, parse_target, path_points, quoted, Action, Event, Noise, Target, TargetKind, MAX_BLEND_TIME_CONSTANT,
+    MAX_NOISE, MAX_PATH_POINTS, MAX_TONIC,
 };
 use crate::cpg::NetworkParams;
 use crate::error::{Error, Result};
@@ -93,9 +99,10 @@ impl Script {
 // The parser: a walk over toml's spanned document tree
 
 /// Keys of an event, in the order they are listed in messages.
-const EVENT_KEYS: [&str; 7] = ["time", "speed", "tonic", "push", "blend", "noise", "ramp"];
+const EVENT_KEYS: [&str; 11] =
+    ["time", "speed", "tonic", "push", "blend", "noise", "heading", "turn_rate", "path", "ramp", "loop"];
 /// The keys of an event that are actions.
-const ACTIONS: [&str; 5] = ["speed", "tonic", "push", "blend", "noise"];
+const ACTIONS: [&str; 8] = ["speed", "tonic", "push", "blend", "noise", "heading", "turn_rate", "path"];
 
 type Key<'i> = Spanned<std::borrow::Cow<'i, str>>;
 type Value<'i> = Spanned<DeValue<'i>>;
@@ -233,12 +240,14 @@ impl Parser<'_> {
         };
         let mut time = None;
         let mut ramp = None;
+        let mut looped = None;
         let mut action: Option<(&Key<'_>, &Value<'_>)> = None;
         for (key, value) in in_file_order(table) {
             let name = key.get_ref().as_ref();
             match name {
                 "time" => time = Some((self.number("time", value)?, value.span().start)),
                 "ramp" => ramp = Some((self.number("ramp", value)?, key.span().start)),
+                "loop" => looped = Some((self.boolean("loop", value)?, key.span().start)),
                 _ if ACTIONS.contains(&name) => {
                     if let Some((first, _)) = action {
                         let message = format!(
@@ -277,6 +286,14 @@ impl Parser<'_> {
             }
             None => 0.0,
         };
+        // Only a path can loop.
+        let looped = match looped {
+            Some((_, offset)) if name != "path" => {
+                return Err(self.error(offset, format!("`loop` is not allowed on `{name}` (only on `path`)")));
+            }
+            Some((looped, _)) => looped,
+            None => false,
+        };
         let action = match name {
             "speed" => {
                 let factor = self.number("speed", value)?;
@@ -286,6 +303,17 @@ impl Parser<'_> {
             "tonic" => self.tonic(key, value, ramp)?,
             "push" => self.push(key, value)?,
             "blend" => self.blend(key, value)?,
+            "heading" => {
+                let degrees = self.number("heading", value)?;
+                self.at(value.span().start, check_heading(degrees))?;
+                Action::Heading { degrees }
+            }
+            "turn_rate" => {
+                let degrees_per_second = self.number("turn_rate", value)?;
+                self.at(value.span().start, check_turn_rate(degrees_per_second))?;
+                Action::TurnRate { degrees_per_second }
+            }
+            "path" => Action::Path { points: self.path(value)?, looped },
             _ => Action::Noise(self.noise(value)?),
         };
         Ok(Event { time, action, line })
@@ -421,6 +449,44 @@ impl Parser<'_> {
         Ok(Action::Blend { weight, time_constant })
     }
 
+    /// A path: an array of [x, z] pairs of numbers, each pair's errors on its line; the
+    /// rules ([`path_points`]) on the line of the array.
+    fn path(&self, value: &Value<'_>) -> Result<Vec<[f64; 2]>> {
+        let offset = value.span().start;
+        let DeValue::Array(array) = value.get_ref() else {
+            let message =
+                format!("`path` must be an array of [x, z] points like {PATH_EXAMPLE}, not {}", type_of(value));
+            return Err(self.error(offset, message));
+        };
+        if array.len() > MAX_PATH_POINTS {
+            let message = format!("a path of {} points (at most {MAX_PATH_POINTS})", array.len());
+            return Err(self.error(offset, message));
+        }
+        let mut points = Vec::with_capacity(array.len());
+        for point in array.iter() {
+            let pair = match point.get_ref() {
+                DeValue::Array(pair) if pair.len() == 2 => pair,
+                _ => {
+                    let message =
+                        format!("each `path` point must be an array of two numbers [x, z], not {}", shape(point));
+                    return Err(self.error(point.span().start, message));
+                }
+            };
+            let p = [self.number("path x", &pair[0])?, self.number("path z", &pair[1])?];
+            self.at(point.span().start, check_path_point(points.len(), &p))?;
+            points.push(p);
+        }
+        self.at(offset, path_points(&points).map(drop))?;
+        Ok(points)
+    }
+
+    fn boolean(&self, name: &str, value: &Value<'_>) -> Result<bool> {
+        match value.get_ref() {
+            DeValue::Boolean(b) => Ok(*b),
+            _ => Err(self.error(value.span().start, format!("`{name}` must be true or false, not {}", type_of(value)))),
+        }
+    }
+
     fn noise(&self, value: &Value<'_>) -> Result<Noise> {
         let offset = value.span().start;
         match value.get_ref() {
@@ -471,6 +537,15 @@ impl Parser<'_> {
 const TONIC_EXAMPLE: &str = "{ group = \"hips\", c1 = 1.2, c2 = 0.8 }";
 const PUSH_EXAMPLE: &str = "{ controller = \"hip_l\", theta = 0.5, dtheta = 0.0 }";
 const BLEND_EXAMPLE: &str = "{ weight = 1.0, time_constant = 0.5 }";
+const PATH_EXAMPLE: &str = "[[0, 0], [100, 0], [100, 100]]";
+
+/// What a path point was, as said in messages: its type, or an array's length.
+fn shape(value: &Value<'_>) -> String {
+    match value.get_ref() {
+        DeValue::Array(a) => format!("an array of {}", a.len()),
+        _ => type_of(value).to_string(),
+    }
+}
 
 /// The TOML type of `value`, as said in messages ("a string", "an integer").
 fn type_of(value: &Value<'_>) -> &'static str {

@@ -11,8 +11,10 @@
 //! braking profile on a reference course (which the course follows through the filter
 //! with unit gain and a non-negative impulse response: monotonically, no overshoot).
 
+mod csv;
 mod path;
 
+pub use csv::{parse_path_csv, MAX_PATH_FILE_BYTES};
 pub use path::PathFollower;
 
 use super::controls::MAX_TURN_RATE;
