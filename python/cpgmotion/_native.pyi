@@ -10,6 +10,8 @@ import numpy as np
 import numpy.typing as npt
 
 FloatArray = npt.NDArray[np.float64]
+Steer = tuple[str, float] | tuple[str, npt.ArrayLike, bool]
+"""A take's steering from t = 0: ("heading", deg), ("turn_rate", deg/s) or ("path", points, loop)."""
 
 DEFAULT_DT: float
 """Default fixed integration step, s (1/480)."""
@@ -374,6 +376,24 @@ class Player:
     def set_noise(self, character: int, noise: str | float) -> None:
         """Natural variation of stiffness and tonic: ``"off"``, ``"calibrated"`` (sized to
         the clip's cycle-to-cycle variability) or a relative size from 0 to 1."""
+    def set_heading(self, character: int, degrees: float) -> None:
+        """Turn toward the world heading ``degrees`` (-360 to 360; the direction of travel
+        in the ground plane from +Z toward +X: x += d sin, z += d cos), at most 120 deg/s,
+        the shorter way, without overshoot. Replaces a turn rate or path."""
+    def set_turn_rate(self, character: int, degrees_per_second: float) -> None:
+        """Turn at ``degrees_per_second`` (-120 to 120; positive from +Z toward +X).
+        Replaces a heading or path."""
+    def set_path(self, character: int, points: npt.ArrayLike, loop: bool = False) -> None:
+        """Follow ground points ``points``, shape (n, 2): x, z in file units (at least 2
+        distinct, at most 100,000; consecutive duplicates dropped), at the current speed,
+        slowing where they bend tighter than the character can turn; ``loop`` joins the
+        last to the first, an open path goes on along its last segment. Replaces a
+        heading or turn rate."""
+    def heading(self) -> FloatArray:
+        """Every character's heading, deg in (-180, 180], shape (n_characters,): the world
+        direction of travel (steered: the course, the mean over the gait's yaw wiggle)."""
+    def yaw_rate(self) -> FloatArray:
+        """Every character's yaw rate, deg/s, shape (n_characters,)."""
     def rotations(self) -> FloatArray:
         """Every joint's local rotation, shape (n_characters, n_joints, 4), unit
         quaternions x y z w (the root's includes the heading)."""
@@ -396,12 +416,15 @@ def synth_take(
     blend_with: Model | None = None,
     seed: int = 0,
     speed: float | None = None,
+    steer: Steer | None = None,
 ) -> Motion:
     """A controlled take: one character played ``duration`` s at ``fps`` under the control
     script ``script`` (TOML text, docs/control-script.md; each event applied at the first
     frame at or after its time), ``speed`` applied at t = 0 before the script. A Motion
-    on the model's skeleton with round(duration * fps) frames. Script errors raise
-    FileFormatError 'SCRIPT_PATH:LINE: problem'."""
+    on the model's skeleton with round(duration * fps) frames. ``steer`` steers from
+    t = 0: ``("heading", deg)``, ``("turn_rate", deg/s)`` or ``("path", points (n, 2),
+    loop)`` (as ``Player.set_heading``, ``set_turn_rate``, ``set_path``). Script errors
+    raise FileFormatError 'SCRIPT_PATH:LINE: problem'."""
 
 def take_outputs(
     model: Model,
@@ -412,6 +435,7 @@ def take_outputs(
     blend_with: Model | None = None,
     seed: int = 0,
     speed: float | None = None,
+    steer: Steer | None = None,
 ) -> FloatArray:
     """The outputs of every frame of the take :func:`synth_take` records with the same
     arguments: shape (round(duration * fps), channels), model units (as
@@ -427,12 +451,19 @@ def write_take(
     blend_with: Model | None = None,
     seed: int = 0,
     speed: float | None = None,
+    steer: Steer | None = None,
 ) -> tuple[int, int]:
     """:func:`synth_take` written as BVH into the text file ``out`` while it plays (its
     ``write`` called with the header, then chunks of about a megabyte), so memory does not
     grow with the take; the text is ``synth_take(...).to_bvh()``, byte for byte. Returns
     (frames written, joints of the skeleton). Errors as :func:`synth_take`'s; an error of
     ``out.write`` is raised as it is."""
+
+def read_path_csv(data: str | bytes, path: str = "path.csv") -> FloatArray:
+    """The points of a path file (CSV, ``x,z`` per line in the clip's file units, an
+    optional header line, blank lines skipped), shape (n, 2); errors raise
+    FileFormatError 'PATH:LINE: problem' (not text, not two numbers, not finite, fewer
+    than 2 distinct points, more than 100,000 points or 16 MiB)."""
 
 def parse_script(text: str, model: Model, path: str = "script.toml") -> list[tuple[float, str, str, int]]:
     """The events of a control script for ``model`` (its names are the model's controllers

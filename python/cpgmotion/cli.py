@@ -330,13 +330,26 @@ def synth_command(
     script: Annotated[Optional[Path], typer.Option(help="Control script (TOML, docs/control-script.md).")] = None,
     blend_with: Annotated[Optional[Path], typer.Option(help="Second model (same skeleton) to blend to.")] = None,
     seed: Annotated[int, typer.Option(help="Seed of the natural variation.")] = 0,
+    heading: Annotated[
+        Optional[float], typer.Option(help="World heading to turn to from t = 0, deg (from +Z toward +X).")
+    ] = None,
+    turn_rate: Annotated[Optional[float], typer.Option(help="Turn at this yaw rate from t = 0, deg/s.")] = None,
+    path: Annotated[
+        Optional[Path], typer.Option(help="Follow this path from t = 0 (CSV: x,z per line in the clip's units).")
+    ] = None,
+    loop_path: Annotated[bool, typer.Option("--loop-path", help="Join the path's last point to its first.")] = False,
 ) -> None:
     """Play a model under a control script and write the take as BVH."""
     from .synth import synth
 
-    refuse_overwrite([out], [model, script, blend_with])
+    given = [name for name, v in (("--heading", heading), ("--turn-rate", turn_rate), ("--path", path)) if v is not None]
+    if len(given) > 1:
+        raise OptionError(f"give one of --heading, --turn-rate and --path, not {' and '.join(given)}")
+    if loop_path and path is None:
+        raise OptionError("--loop-path needs --path")
+    refuse_overwrite([out], [model, script, blend_with, path])
     check_outputs([out])
-    take = synth(model, out, duration, fps, speed, script, blend_with, seed)
+    take = synth(model, out, duration, fps, speed, script, blend_with, seed, heading, turn_rate, path, loop_path)
     print(take.describe())
 
 

@@ -9,11 +9,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
-from ._native import Motion, parse_script, read_bvh, write_take
+from ._native import Motion, parse_script, read_bvh, read_path_csv, write_take
 from .files import atomic_write, read_text_input
 from .fitting import load_model
+
+if TYPE_CHECKING:
+    from ._native import FloatArray, Steer
 
 
 @dataclass(frozen=True)
@@ -43,6 +46,9 @@ class Take:
         As asked, s and frames per second.
     speed : float or None
         The speed factor applied at t = 0 (before the script), if any.
+    steering : str or None
+        The steering from t = 0 (``heading 90 deg``, ``turn rate 30 deg/s``, ``open path
+        of 12 points from route.csv``), if any.
     applied : tuple of Event
         The script's events, each applied at the first frame at or after its time (the
         core refuses a script with an event after the take's last frame).
@@ -55,6 +61,7 @@ class Take:
     fps: float
     speed: Optional[float]
     applied: tuple[Event, ...]
+    steering: Optional[str] = None
 
     @property
     def motion(self) -> Motion:
@@ -67,6 +74,8 @@ class Take:
         head = f"wrote {self.path}: {self.frames} frames, {self.duration:g} s at {self.fps:g} fps, {self.joints} joints"
         if self.speed is not None:
             head += f", speed {self.speed:g} from t = 0"
+        if self.steering is not None:
+            head += f", {self.steering} from t = 0"
         lines = [
             head
             + f"; {len(self.applied)} event{'s' if len(self.applied) != 1 else ''} applied"
@@ -82,6 +91,13 @@ def read_script(path: Path) -> str:
     return read_text_input(Path(path), "control script")
 
 
+def read_path(path: Path) -> FloatArray:
+    """The points of a path file (CSV, x,z per line in the clip's units, optional header),
+    shape (n, 2): a regular text file within the input size limit, read by the core;
+    every error one line naming the file (and line): CpgmotionError."""
+    return read_path_csv(read_text_input(Path(path), "path file").encode(), str(path))
+
+
 def synth(
     model_path: Path,
     out: Path,
@@ -91,21 +107,38 @@ def synth(
     script: Optional[Path] = None,
     blend_with: Optional[Path] = None,
     seed: int = 0,
+    heading: Optional[float] = None,
+    turn_rate: Optional[float] = None,
+    path: Optional[Path] = None,
+    loop_path: bool = False,
 ) -> Take:
     """Plays the model of ``model_path`` for ``duration`` s at ``fps`` under ``script``
     (a control script file), optionally blending toward the model of ``blend_with``, and
     writes the take to ``out`` as BVH while it plays (memory does not grow with the take;
     atomically: nothing is written on an error).
 
-    ``speed`` is applied at t = 0, before the script's events. Every error (a malformed
-    model, ``SCRIPT:LINE: problem``, an invalid speed, an event after the end) raises
-    CpgmotionError with a one-line message; the caller makes sure ``out`` is no input.
+    ``speed`` is applied at t = 0, before the script's events, and so is at most one of
+    ``heading`` (deg), ``turn_rate`` (deg/s) and ``path`` (a path file, :func:`read_path`;
+    ``loop_path`` joins its last point to its first). Every error (a malformed model,
+    ``SCRIPT:LINE: problem``, ``PATH:LINE: problem``, an invalid speed, an event after
+    the end) raises CpgmotionError with a one-line message; the caller makes sure
+    ``out`` is no input.
     """
+    steer: Optional[Steer] = None
+    steering: Optional[str] = None
+    if heading is not None:
+        steer, steering = ("heading", heading), f"heading {heading:g} deg"
+    elif turn_rate is not None:
+        steer, steering = ("turn_rate", turn_rate), f"turn rate {turn_rate:g} deg/s"
+    elif path is not None:
+        points = read_path(path)
+        steer = ("path", points, loop_path)
+        steering = f"{'looped' if loop_path else 'open'} path of {len(points)} points from {path}"
     model = load_model(Path(model_path))
     other = None if blend_with is None else load_model(Path(blend_with))
     text = None if script is None else read_script(script)
     script_name = str(script) if script is not None else "script.toml"
     events = () if text is None else tuple(Event(*e) for e in parse_script(text, model, script_name))
     with atomic_write(Path(out)) as fh:
-        frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed)
-    return Take(Path(out), frames, joints, duration, fps, speed, events)
+        frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed, steer)
+    return Take(Path(out), frames, joints, duration, fps, speed, events, steering)

@@ -64,6 +64,54 @@ fn play(c: &mut Criterion) {
         });
     }
     g.finish();
+    steering(c, &model);
+}
+
+/// A looping path from `start` (file units): a rectangle of 6 by 4 m with its corners
+/// rounded by arcs of 1 m (8 points each), turned by `angle` rad, `metres` per unit.
+fn rounded_rectangle(start: [f64; 2], angle: f64, metres: f64) -> Vec<[f64; 2]> {
+    let (mut at, mut heading) = ([0.0f64, 0.0f64], angle);
+    let mut points = vec![at];
+    for side in [5.0, 3.0, 5.0, 3.0] {
+        at = [at[0] + side * heading.sin(), at[1] + side * heading.cos()];
+        points.push(at);
+        for _ in 0..8 {
+            let step = std::f64::consts::FRAC_PI_2 / 8.0;
+            let chord = 2.0 * (0.5 * step).sin();
+            let h = heading + 0.5 * step;
+            at = [at[0] + chord * h.sin(), at[1] + chord * h.cos()];
+            heading += step;
+            points.push(at);
+        }
+    }
+    points.pop();
+    points.iter().map(|p| [start[0] + p[0] / metres, start[1] + p[1] / metres]).collect()
+}
+
+/// 10,000 characters following their own looping paths, beside the same crowd walking
+/// straight, in one run.
+fn steering(c: &mut Criterion, model: &cpgmotion_core::model::Model) {
+    let n = 10_000;
+    let metres = cpgmotion_core::guess_length_unit(&model.skeleton, &model.roles).map_or(1.0, |u| u.metres);
+    let mut g = c.benchmark_group("steering");
+    g.throughput(Throughput::Elements(n as u64));
+    g.sample_size(10);
+    let mut straight = Player::new(model, None, n, 0).unwrap();
+    straight.advance(1.0).unwrap();
+    g.bench_function(format!("{n} characters walking straight, one 60 fps frame"), |b| {
+        b.iter(|| straight.advance(1.0 / 60.0).unwrap())
+    });
+    let mut paths = Player::new(model, None, n, 0).unwrap();
+    for ch in 0..n {
+        let at = paths.root_position(ch);
+        let points = rounded_rectangle([at.x, at.z], ch as f64 * 0.001, metres);
+        paths.apply(ch, &Action::Path { points, looped: true }).unwrap();
+    }
+    paths.advance(1.0).unwrap();
+    g.bench_function(format!("{n} characters following looping paths, one 60 fps frame"), |b| {
+        b.iter(|| paths.advance(1.0 / 60.0).unwrap())
+    });
+    g.finish();
 }
 
 criterion_group!(benches, play);

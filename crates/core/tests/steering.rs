@@ -612,3 +612,18 @@ fn path_files_are_read_with_a_header_and_refused_in_one_line() {
         assert!(!e.contains('\n'), "{e:?}");
     }
 }
+
+#[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
+fn a_loop_closed_by_hand_and_a_two_point_loop_play_finite() {
+    let mut p = Player::new(walk(), None, 2, 0).unwrap();
+    let at = p.root_position(0);
+    let square = vec![[at.x, at.z], [at.x + 40.0, at.z], [at.x + 40.0, at.z + 40.0], [at.x, at.z]];
+    p.apply(0, &Action::Path { points: square, looped: true }).unwrap();
+    p.apply(1, &Action::Path { points: vec![[at.x, at.z], [at.x + 40.0, at.z]], looped: true }).unwrap();
+    p.advance(20.0).unwrap();
+    for ch in 0..2 {
+        assert!(p.root_position(ch).is_finite() && p.heading(ch).is_finite(), "character {ch}");
+        assert!(p.rotations(ch).iter().all(|q| q.is_finite()));
+    }
+}

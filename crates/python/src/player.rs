@@ -7,11 +7,12 @@ use crate::fit::Model;
 use crate::mocap::{file_err, Motion};
 use crate::{invalid, py_err};
 use cpgmotion_core::{
-    check_controller, check_work, noise_scale, noise_type_error, parse_noise, parse_target, play_frames, play_take,
-    record_take, Action, BvhWriter, Error, Model as CoreModel, Noise, Script, Target, TargetKind, MAX_CHARACTERS,
+    check_controller, check_work, noise_scale, noise_type_error, parse_noise, parse_path_csv, parse_target,
+    play_frames, play_take, record_take, Action, BvhWriter, Error, Model as CoreModel, Noise, Script, Target,
+    TargetKind, MAX_CHARACTERS,
 };
 use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray2, PyArray3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
 use pyo3::exceptions::PyOverflowError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyString};
@@ -80,6 +81,19 @@ fn describe(action: &Action) -> String {
             format!("{} path of {} points", if *looped { "looped" } else { "open" }, points.len())
         }
     }
+}
+
+/// Ground points (x, z) from Python: anything numpy reads as a float array of shape
+/// (n, 2); the core checks the rest.
+fn path_points(points: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 2]>> {
+    let shape_error = || invalid("invalid path: points must be an array of shape (n, 2) of x, z".into());
+    let array = points.py().import("numpy")?.call_method1("asarray", (points, "float64")).map_err(|_| shape_error())?;
+    let array: PyReadonlyArray2<'_, f64> = array.extract().map_err(|_| shape_error())?;
+    let view = array.as_array();
+    if view.ncols() != 2 {
+        return Err(shape_error());
+    }
+    Ok(view.rows().into_iter().map(|r| [r[0], r[1]]).collect())
 }
 
 /// Many characters playing a fitted model (and able to blend toward a second model of
@@ -215,6 +229,47 @@ impl Player {
         self.apply(py, character, Action::Noise(noise))
     }
 
+    /// Turn `character` toward world heading `degrees` (-360 to 360; from +Z toward +X:
+    /// x += d sin, z += d cos), at most 120 deg/s, the shorter way. Replaces its turn
+    /// rate or path.
+    fn set_heading(&mut self, py: Python<'_>, character: &Bound<'_, PyAny>, degrees: f64) -> PyResult<()> {
+        self.apply(py, character, Action::Heading { degrees })
+    }
+
+    /// Turn `character` at `degrees_per_second` (-120 to 120; positive from +Z toward
+    /// +X). Replaces its heading or path.
+    fn set_turn_rate(&mut self, py: Python<'_>, character: &Bound<'_, PyAny>, degrees_per_second: f64) -> PyResult<()> {
+        self.apply(py, character, Action::TurnRate { degrees_per_second })
+    }
+
+    /// Follow the ground points `points` (shape (n, 2): x, z in file units; at least 2
+    /// distinct) at the current speed, slowing where they bend too tight; `loop` joins
+    /// the last to the first. Replaces its heading or turn rate.
+    #[pyo3(signature = (character, points, r#loop = false))]
+    fn set_path(
+        &mut self,
+        py: Python<'_>,
+        character: &Bound<'_, PyAny>,
+        points: &Bound<'_, PyAny>,
+        r#loop: bool,
+    ) -> PyResult<()> {
+        let points = path_points(points)?;
+        self.apply(py, character, Action::Path { points, looped: r#loop })
+    }
+
+    /// Every character's heading, deg in (-180, 180], shape (n_characters,): the world
+    /// direction of travel (steered: the course, its mean).
+    fn heading<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let n = self.inner.n_characters();
+        (0..n).map(|ch| self.inner.heading(ch)).collect::<Vec<f64>>().into_pyarray(py)
+    }
+
+    /// Every character's yaw rate, deg/s, shape (n_characters,).
+    fn yaw_rate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let n = self.inner.n_characters();
+        (0..n).map(|ch| self.inner.yaw_rate(ch)).collect::<Vec<f64>>().into_pyarray(py)
+    }
+
     /// Every joint's local rotation, shape (n_characters, n_joints, 4), quaternions x y z w.
     fn rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
         let (n, j) = (self.inner.n_characters(), self.inner.model().skeleton.joints.len());
@@ -248,8 +303,8 @@ impl Player {
 /// `speed` applied at t = 0 before the script. Returns a Motion on the model's skeleton.
 #[pyfunction]
 #[pyo3(
-    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None),
-    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None)"
+    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, steer = None),
+    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, steer=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 fn synth_take(
@@ -262,14 +317,16 @@ fn synth_take(
     blend_with: Option<PyRef<'_, Model>>,
     seed: Option<&Bound<'_, PyAny>>,
     speed: Option<f64>,
+    steer: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Motion> {
     let seed = seed_value(seed)?;
+    let steer = steering(steer)?;
     let script = take_script(py, script, script_path, &model.inner)?;
     let other = blend_with.as_ref().map(|m| &m.inner);
     let inner = py
         .detach(|| {
             check_work(&model.inner, duration, fps)?;
-            let mut p = take_player(&model.inner, other, seed, speed)?;
+            let mut p = take_player(&model.inner, other, seed, speed, steer.as_ref())?;
             record_take(&mut p, &script, duration, fps)
         })
         .map_err(|e| take_err(script_path, e))?;
@@ -281,8 +338,8 @@ fn synth_take(
 /// loop, each event at the first frame at or after its time.
 #[pyfunction]
 #[pyo3(
-    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None),
-    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None)"
+    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, steer = None),
+    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, steer=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 fn take_outputs<'py>(
@@ -295,15 +352,17 @@ fn take_outputs<'py>(
     blend_with: Option<PyRef<'_, Model>>,
     seed: Option<&Bound<'_, PyAny>>,
     speed: Option<f64>,
+    steer: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let seed = seed_value(seed)?;
+    let steer = steering(steer)?;
     let script = take_script(py, script, script_path, &model.inner)?;
     let other = blend_with.as_ref().map(|m| &m.inner);
     let width = model.inner.channels.len();
     let (frames, values) = py
         .detach(|| {
             let frames = check_work(&model.inner, duration, fps)?;
-            let mut p = take_player(&model.inner, other, seed, speed)?;
+            let mut p = take_player(&model.inner, other, seed, speed, steer.as_ref())?;
             let mut values = Vec::with_capacity(frames * width);
             play_frames(&mut p, &script, duration, fps, |_, p| {
                 values.extend_from_slice(p.outputs(0));
@@ -324,16 +383,41 @@ fn take_script(py: Python<'_>, script: Option<&str>, script_path: &str, model: &
     }
 }
 
-/// The player of a take: one character, `speed` applied at t = 0.
+/// A take's steering from t = 0: `("heading", degrees)`, `("turn_rate", degrees per
+/// second)` or `("path", points (n, 2), loop)`, or none.
+fn steering(steer: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Action>> {
+    let Some(steer) = steer else { return Ok(None) };
+    let usage = || {
+        invalid("invalid steer: expected (\"heading\", deg), (\"turn_rate\", deg/s) or (\"path\", points, loop)".into())
+    };
+    let kind: String = steer.get_item(0).and_then(|k| k.extract()).map_err(|_| usage())?;
+    let value = steer.get_item(1).map_err(|_| usage())?;
+    let number = || value.extract::<f64>().map_err(|_| usage());
+    Ok(Some(match kind.as_str() {
+        "heading" => Action::Heading { degrees: number()? },
+        "turn_rate" => Action::TurnRate { degrees_per_second: number()? },
+        "path" => {
+            let looped = steer.get_item(2).and_then(|l| l.extract::<bool>()).map_err(|_| usage())?;
+            Action::Path { points: path_points(&value)?, looped }
+        }
+        _ => return Err(usage()),
+    }))
+}
+
+/// The player of a take: one character, `speed` and `steer` applied at t = 0.
 fn take_player(
     model: &cpgmotion_core::Model,
     other: Option<&cpgmotion_core::Model>,
     seed: u64,
     speed: Option<f64>,
+    steer: Option<&Action>,
 ) -> Result<cpgmotion_core::Player, Error> {
     let mut p = cpgmotion_core::Player::new(model, other, 1, seed)?;
     if let Some(factor) = speed {
         p.apply(0, &Action::Speed { factor, ramp: 0.0 })?;
+    }
+    if let Some(action) = steer {
+        p.apply(0, action)?;
     }
     Ok(p)
 }
@@ -355,8 +439,8 @@ const TAKE_CHUNK_BYTES: usize = 1 << 20;
 /// byte for byte. Returns (frames written, joints of the skeleton).
 #[pyfunction]
 #[pyo3(
-    signature = (out, model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None),
-    text_signature = "(out, model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None)"
+    signature = (out, model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, steer = None),
+    text_signature = "(out, model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, steer=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 fn write_take(
@@ -370,8 +454,10 @@ fn write_take(
     blend_with: Option<PyRef<'_, Model>>,
     seed: Option<&Bound<'_, PyAny>>,
     speed: Option<f64>,
+    steer: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(usize, usize)> {
     let seed = seed_value(seed)?;
+    let steer = steering(steer)?;
     let script = take_script(py, script, script_path, &model.inner)?;
     let other = blend_with.as_ref().map(|m| &m.inner);
     let skeleton = &model.inner.skeleton;
@@ -382,7 +468,7 @@ fn write_take(
     let mut failure: Option<PyErr> = None;
     let played = py.detach(|| {
         let frames = check_work(&model.inner, duration, fps)?;
-        let mut p = take_player(&model.inner, other, seed, speed)?;
+        let mut p = take_player(&model.inner, other, seed, speed, steer.as_ref())?;
         play_take(&mut p, &script, duration, fps, chunk, |recorder| {
             let mut text = String::with_capacity(TAKE_CHUNK_BYTES + (TAKE_CHUNK_BYTES >> 2));
             if std::mem::take(&mut header) {
@@ -415,7 +501,25 @@ fn parse_script(text: &str, model: &Model, path: &str) -> PyResult<Vec<(f64, &'s
     Ok(script.events.iter().map(|e| (e.time, e.action.name(), describe(&e.action), e.line)).collect())
 }
 
+/// The points of a path file (CSV of x,z per line, optional header; `data` its text or
+/// bytes, named `path` in errors), shape (n, 2), file units: the core's reader, its
+/// errors `PATH:LINE: message` (FileFormatError).
+#[pyfunction]
+#[pyo3(signature = (data, path = "path.csv"))]
+fn read_path_csv<'py>(py: Python<'py>, data: &Bound<'py, PyAny>, path: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let bytes: Vec<u8> = match data.extract::<&str>() {
+        Ok(text) => text.as_bytes().to_vec(),
+        Err(_) => {
+            data.extract::<Vec<u8>>().map_err(|_| invalid("invalid path file data: expected str or bytes".into()))?
+        }
+    };
+    let points = py.detach(|| parse_path_csv(&bytes)).map_err(|e| file_err(path, e))?;
+    let flat: Vec<f64> = points.iter().flatten().copied().collect();
+    Ok(Array2::from_shape_vec((points.len(), 2), flat).expect("shape").into_pyarray(py))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(read_path_csv, m)?)?;
     m.add_class::<Player>()?;
     m.add_function(wrap_pyfunction!(synth_take, m)?)?;
     m.add_function(wrap_pyfunction!(write_take, m)?)?;

@@ -35,8 +35,12 @@ pub struct PathFollower {
 
 impl PathFollower {
     /// The path through `points` (at least 2, consecutive ones distinct: see
-    /// [`super::super::controls::path_points`]), closed when `looped`.
-    pub fn new(points: Vec<[f64; 2]>, looped: bool) -> PathFollower {
+    /// [`super::super::controls::path_points`]), closed when `looped` (a last point equal
+    /// to the first is then dropped: the loop closes there anyway).
+    pub fn new(mut points: Vec<[f64; 2]>, looped: bool) -> PathFollower {
+        if looped && points.len() > 2 && points.first() == points.last() {
+            points.pop();
+        }
         let n = points.len();
         let segments = if looped { n } else { n - 1 };
         let mut lengths = Vec::with_capacity(segments + 1);
