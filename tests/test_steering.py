@@ -151,7 +151,10 @@ def test_steering_options_are_one_at_a_time(model_file, tmp_path):
     out = tmp_path / "take.bvh"
     out.write_text("kept")
     for args, message in [
-        (["--heading", "10", "--turn-rate", "5"], "give one of --heading, --turn-rate and --path, not --heading and --turn-rate"),
+        (
+            ["--heading", "10", "--turn-rate", "5"],
+            "give one of --heading, --turn-rate and --path, not --heading and --turn-rate",
+        ),
         (["--loop-path"], "--loop-path needs --path"),
         (["--heading", "nan"], "invalid heading: NaN"),
         (["--turn-rate", "121"], "invalid turn_rate: 121"),
@@ -163,7 +166,9 @@ def test_steering_options_are_one_at_a_time(model_file, tmp_path):
 
 def test_a_script_steers_a_take(walk, model_file, tmp_path):
     script = tmp_path / "steer.toml"
-    script.write_text("[[event]]\ntime = 1\nturn_rate = 30\n\n[[event]]\ntime = 2\npath = [\n  [0, 0],\n  [1, nan],\n]\n")
+    script.write_text(
+        "[[event]]\ntime = 1\nturn_rate = 30\n\n[[event]]\ntime = 2\npath = [\n  [0, 0],\n  [1, nan],\n]\n"
+    )
     r = cli("synth", str(model_file), "-o", str(tmp_path / "s.bvh"), "--duration", "3", "--script", str(script))
     assert r.returncode == 2 and f"{script}:9: path point 2 has coordinate NaN" in r.stderr, r.stderr
     script.write_text("[[event]]\ntime = 1\nturn_rate = 30\n\n[[event]]\ntime = 2\nheading = -45\n")

@@ -10,8 +10,6 @@ import numpy as np
 import numpy.typing as npt
 
 FloatArray = npt.NDArray[np.float64]
-Steer = tuple[str, float] | tuple[str, npt.ArrayLike, bool]
-"""A take's steering from t = 0: ("heading", deg), ("turn_rate", deg/s) or ("path", points, loop)."""
 
 DEFAULT_DT: float
 """Default fixed integration step, s (1/480)."""
@@ -416,7 +414,7 @@ def synth_take(
     blend_with: Model | None = None,
     seed: int = 0,
     speed: float | None = None,
-    steer: Steer | None = None,
+    steer: tuple[str, float] | tuple[str, npt.ArrayLike, bool] | None = None,
 ) -> Motion:
     """A controlled take: one character played ``duration`` s at ``fps`` under the control
     script ``script`` (TOML text, docs/control-script.md; each event applied at the first
@@ -435,7 +433,7 @@ def take_outputs(
     blend_with: Model | None = None,
     seed: int = 0,
     speed: float | None = None,
-    steer: Steer | None = None,
+    steer: tuple[str, float] | tuple[str, npt.ArrayLike, bool] | None = None,
 ) -> FloatArray:
     """The outputs of every frame of the take :func:`synth_take` records with the same
     arguments: shape (round(duration * fps), channels), model units (as
@@ -451,7 +449,7 @@ def write_take(
     blend_with: Model | None = None,
     seed: int = 0,
     speed: float | None = None,
-    steer: Steer | None = None,
+    steer: tuple[str, float] | tuple[str, npt.ArrayLike, bool] | None = None,
 ) -> tuple[int, int]:
     """:func:`synth_take` written as BVH into the text file ``out`` while it plays (its
     ``write`` called with the header, then chunks of about a megabyte), so memory does not

@@ -342,7 +342,9 @@ def synth_command(
     """Play a model under a control script and write the take as BVH."""
     from .synth import synth
 
-    given = [name for name, v in (("--heading", heading), ("--turn-rate", turn_rate), ("--path", path)) if v is not None]
+    given = [
+        name for name, v in (("--heading", heading), ("--turn-rate", turn_rate), ("--path", path)) if v is not None
+    ]
     if len(given) > 1:
         raise OptionError(f"give one of --heading, --turn-rate and --path, not {' and '.join(given)}")
     if loop_path and path is None:

@@ -9,14 +9,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Optional
+from typing import TYPE_CHECKING, Any, Optional
 
 from ._native import Motion, parse_script, read_bvh, read_path_csv, write_take
 from .files import atomic_write, read_text_input
 from .fitting import load_model
 
 if TYPE_CHECKING:
-    from ._native import FloatArray, Steer
+    from ._native import FloatArray
 
 
 @dataclass(frozen=True)
@@ -124,7 +124,7 @@ def synth(
     the end) raises CpgmotionError with a one-line message; the caller makes sure
     ``out`` is no input.
     """
-    steer: Optional[Steer] = None
+    steer: Optional[tuple[Any, ...]] = None
     steering: Optional[str] = None
     if heading is not None:
         steer, steering = ("heading", heading), f"heading {heading:g} deg"

@@ -509,7 +509,7 @@ pub fn check_path(points: &[[f64; 2]]) -> Result<()> {
 /// Point `index` (0-based; messages count from 1) of a path: both coordinates finite and
 /// within [`MAX_PATH_COORDINATE`].
 pub(super) fn check_path_point(index: usize, point: &[f64; 2]) -> Result<()> {
-    match point.iter().find(|c| !(c.abs() <= MAX_PATH_COORDINATE)) {
+    match point.iter().find(|c| c.is_nan() || c.abs() > MAX_PATH_COORDINATE) {
         Some(&c) => Err(Error::Invalid(format!(
             "path point {} has coordinate {c:e} (each must be finite, from -{MAX_PATH_COORDINATE:e} to \
              {MAX_PATH_COORDINATE:e} file units)",

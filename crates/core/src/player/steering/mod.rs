@@ -305,7 +305,7 @@ impl Steering {
                 e.signum() * max_rate.min(brake).min(e.abs() / (2.0 * dt))
             }
             // A clip that plays in place has no stride to follow a path with.
-            Mode::Path(_) if !(rig.stride > 0.0) => 0.0,
+            Mode::Path(_) if rig.stride <= 0.0 => 0.0,
             Mode::Path(path) => {
                 let (curvature, cap) = path.steer(input.position, self.course, rig.stride, v, 3.0 * YAW_TIME_CONSTANT);
                 // A bend tighter than three quarters of the fastest turn at this speed
