@@ -423,7 +423,7 @@ impl Player {
         let (t, tick, alpha) = (self.time(), self.tick_length(), self.alpha);
         let tau = self.model().network_period;
         let travel_yaw = self.rigs[0].model.root_frame.travel_yaw;
-        let min_speed = self.speed_range().0;
+        let (min_speed, yaw_alpha) = (self.speed_range().0, steering::yaw_alpha(tick));
         self.gains_before.copy_from_slice(&self.gains);
         for ch in 0..self.characters.len() {
             let mut velocity = self.root_velocity(ch)?;
@@ -435,7 +435,7 @@ impl Player {
             integrate_root(c, velocity, tick, travel_yaw);
             c.velocity = velocity;
             if c.steering.active() {
-                let input = TickInput { position: c.path, speed: c.speed_now.0, min_speed, tick };
+                let input = TickInput { position: c.path, speed: c.speed_now.0, min_speed, tick, alpha: yaw_alpha };
                 c.steering.tick(&self.steering, &input);
             }
             let changed = c.follow(t, alpha, tick);

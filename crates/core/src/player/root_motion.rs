@@ -36,7 +36,7 @@ pub(super) fn root_pose(
     if let Some((rig, w, f)) = steering {
         let rate = c.steering.rate_at(f);
         velocity.1 = c.steering.yaw_velocity(rig, velocity.1, s, w, rate);
-        lean = Some(Steering::lean(rig, s, rate, travel_yaw));
+        lean = Some(Steering::lean(rig, s, rate));
     }
     let (mut yaw, mut path) = (c.yaw, c.path);
     advance_root(&mut yaw, &mut path, c.velocity, velocity, partial, travel_yaw);

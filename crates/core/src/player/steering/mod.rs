@@ -66,6 +66,8 @@ pub struct SteeringRig {
     cycle_states: Vec<(f64, f64)>,
     /// Distance of one cycle at the captured speed, file units.
     stride: f64,
+    /// The direction of travel in the root's unturned frame (x, z): the lean's axis.
+    travel_axis: [f64; 2],
 }
 
 impl SteeringRig {
@@ -116,6 +118,7 @@ impl SteeringRig {
             yaw_cycle,
             cycle_states,
             stride: forward.abs() * model.network_period,
+            travel_axis: [math::sin(model.root_frame.travel_yaw), math::cos(model.root_frame.travel_yaw)],
         }
     }
 
@@ -205,6 +208,13 @@ pub struct TickInput {
     pub min_speed: f64,
     /// Tick length, s.
     pub tick: f64,
+    /// The yaw rate filter's step at this tick ([`yaw_alpha`]).
+    pub alpha: f64,
+}
+
+/// The yaw rate filter's step per stage at a tick of `tick` s.
+pub fn yaw_alpha(tick: f64) -> f64 {
+    1.0 - math::exp(-tick / YAW_TIME_CONSTANT)
 }
 
 impl Steering {
@@ -318,7 +328,7 @@ impl Steering {
         let before = self.input;
         self.input += (command - self.input).clamp(-max_step, max_step);
         self.reference += 0.5 * (before + self.input) * dt;
-        let alpha = 1.0 - math::exp(-dt / YAW_TIME_CONSTANT);
+        let alpha = input.alpha;
         self.rate_before = self.stages[0];
         self.stages[2] += (self.input - self.stages[2]) * alpha;
         self.stages[1] += (self.stages[2] - self.stages[1]) * alpha;
@@ -326,20 +336,22 @@ impl Steering {
     }
 
     /// The lean into the turn at speed factor `s` and yaw rate `rate` (rad/s): a roll
-    /// about the direction of travel (at `travel_yaw` from +Z in the root's unturned
-    /// frame) by atan(v omega / g), toward the turn's centre, v the mean forward speed in
-    /// m/s. Returns the rotation (to put between the heading and the travel joint's own)
-    /// and the shift of the travel joint (unturned frame, file units) that keeps the point
-    /// a leg's length below it in place.
-    pub fn lean(rig: &SteeringRig, s: f64, rate: f64, travel_yaw: f64) -> (DQuat, DVec3) {
+    /// about the direction of travel (in the root's unturned frame) by atan(v omega / g),
+    /// toward the turn's centre, v the mean forward speed in m/s. Returns the rotation (to
+    /// put between the heading and the travel joint's own) and the shift of the travel
+    /// joint (unturned frame, file units) that keeps the point a leg's length below it in
+    /// place.
+    pub fn lean(rig: &SteeringRig, s: f64, rate: f64) -> (DQuat, DVec3) {
         let Some(metres) = rig.metres else { return (DQuat::IDENTITY, DVec3::ZERO) };
-        let v = s * rig.forward * metres;
         // Turning from +Z toward +X (rate > 0), the centre is on the -(travel x up) side;
-        // a positive roll about the travel tips the top toward +(travel x up).
-        let roll = -math::atan2(v * rate, GRAVITY);
-        let (sin, cos) = (math::sin(0.5 * roll), math::cos(0.5 * roll));
-        let (ax, az) = (math::sin(travel_yaw), math::cos(travel_yaw));
-        let q = DQuat::from_xyzw(ax * sin, 0.0, az * sin, cos);
+        // a positive roll about the travel tips the top toward +(travel x up), so the
+        // roll is -atan(u). Its half angle's sine and cosine from cos = 1 / sqrt(1 + u^2),
+        // without a transcendental function.
+        let u = s * rig.forward * metres * rate / GRAVITY;
+        let cos = 1.0 / (1.0 + u * u).sqrt();
+        let (half_sin, half_cos) = (-u.signum() * (0.5 * (1.0 - cos)).sqrt(), (0.5 * (1.0 + cos)).sqrt());
+        let [ax, az] = rig.travel_axis;
+        let q = DQuat::from_xyzw(ax * half_sin, 0.0, az * half_sin, half_cos);
         let up = DVec3::new(0.0, rig.leg, 0.0);
         (q, q * up - up)
     }
