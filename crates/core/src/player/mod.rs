@@ -18,6 +18,9 @@
 //!   moves along the arc between the two models' means, its motion about it blends linearly;
 //! - natural variation: stiffness and tonic fluctuate (Ornstein-Uhlenbeck, seeded);
 //! - a push: an impulse on a controller's angle and velocity.
+//! - the direction ([`steering`]): a heading, a turn rate or a path, which own the course
+//!   (the mean direction of travel) while the clip's yaw oscillation stays; the body
+//!   leans into the turn.
 //!
 //! Root motion ([`root_motion`]): forward progress is the forward-speed channel times s
 //! (so the stride length stays the captured one), the heading the integral of the
