@@ -126,6 +126,32 @@ impl Player {
         let translation = |j| self.inner.translation(ch, j);
         Ok(pose_world_positions(skeleton, translation, self.inner.rotations(ch)).into_iter().flatten().collect())
     }
+
+    // Steering: direction controls and their read-outs.
+
+    /// The path action through `points`, ground x, z pairs one after the other (file
+    /// units), looped back to the first if `looped` (the core checks the points).
+    pub fn path_action(points: &[f64], looped: bool) -> Fallible<Action> {
+        if points.len() % 2 != 0 {
+            return Err(Failure::invalid(format!(
+                "invalid path: {} numbers (expected x, z pairs, an even count)",
+                points.len()
+            )));
+        }
+        Ok(Action::Path { points: points.chunks_exact(2).map(|p| [p[0], p[1]]).collect(), looped })
+    }
+
+    /// Direction of travel of character `ch`, degrees from +z toward +x.
+    pub fn heading_of(&self, ch: f64) -> Fallible<f64> {
+        let ch = self.character(ch)?;
+        Ok(self.inner.heading(ch))
+    }
+
+    /// Yaw rate of character `ch`, degrees per second (positive: turning toward +x).
+    pub fn yaw_rate_of(&self, ch: f64) -> Fallible<f64> {
+        let ch = self.character(ch)?;
+        Ok(self.inner.yaw_rate(ch))
+    }
 }
 
 /// The optional second model of the constructor, without taking the caller's object:
@@ -278,6 +304,50 @@ impl Player {
         crate::skeleton::joint_names(&self.inner.model().skeleton)
     }
 
+    // Steering: direction controls and their read-outs.
+
+    /// Turns character `ch` toward the heading `degrees` (from +z toward +x), with a
+    /// bounded turn rate.
+    #[wasm_bindgen(js_name = setHeading)]
+    pub fn set_heading(&mut self, ch: f64, degrees: f64) -> Result<(), JsValue> {
+        done(self.apply_to(ch, &Action::Heading { degrees }))
+    }
+
+    /// Turns character `ch` at `degreesPerSecond` (positive: toward +x).
+    #[wasm_bindgen(js_name = setTurnRate)]
+    pub fn set_turn_rate(
+        &mut self,
+        ch: f64,
+        #[wasm_bindgen(js_name = degreesPerSecond)] degrees_per_second: f64,
+    ) -> Result<(), JsValue> {
+        done(self.apply_to(ch, &Action::TurnRate { degrees_per_second }))
+    }
+
+    /// Character `ch` follows the ground polyline `points` (x, z pairs one after the
+    /// other, file units) at its speed, back to the first point and on if `looped`.
+    #[wasm_bindgen(js_name = setPath)]
+    pub fn set_path(&mut self, ch: f64, points: &[f64], looped: bool) -> Result<(), JsValue> {
+        done(Player::path_action(points, looped).and_then(|a| self.apply_to(ch, &a)))
+    }
+
+    /// Direction of travel of character `ch`, degrees from +z toward +x.
+    pub fn heading(&self, ch: f64) -> Result<f64, JsValue> {
+        js(self.heading_of(ch))
+    }
+
+    /// Yaw rate of character `ch`, degrees per second (positive: turning toward +x).
+    #[wasm_bindgen(js_name = yawRate)]
+    pub fn yaw_rate(&self, ch: f64) -> Result<f64, JsValue> {
+        js(self.yaw_rate_of(ch))
+    }
+
+    /// The speed factors the player's models play, [lowest, highest].
+    #[wasm_bindgen(getter = speedRange)]
+    pub fn speed_range(&self) -> Vec<f64> {
+        let (lo, hi) = self.inner.speed_range();
+        vec![lo, hi]
+    }
+
     /// Records character 0 from now on at `fps` frames per second, one frame per advance.
     #[wasm_bindgen(js_name = startRecording)]
     pub fn start_recording(&mut self, fps: f64) -> Result<(), JsValue> {
@@ -364,6 +434,31 @@ mod tests {
         assert_ne!(p.rotations_of(0.0).unwrap(), p.rotations_of(1.0).unwrap());
         // The root of the pose is where the world positions put the root joint.
         assert_eq!(p.world_positions_of(1.0).unwrap()[..3], p.root_position_of(1.0).unwrap()[..]);
+    }
+
+    #[test]
+    fn paths_come_from_x_z_pairs_and_steering_reads_out() {
+        let err = Player::path_action(&[0.0, 0.0, 1.0], false).unwrap_err();
+        assert_eq!(err.kind, cpgmotion_core::ErrorKind::Invalid);
+        assert_eq!(err.message, "invalid path: 3 numbers (expected x, z pairs, an even count)");
+        assert_eq!(
+            Player::path_action(&[0.0, 1.0, 2.0, 3.0], true),
+            Ok(Action::Path { points: vec![[0.0, 1.0], [2.0, 3.0]], looped: true })
+        );
+        let mut p = player(2.0);
+        let one_point = Player::path_action(&[1.0, 1.0], false).unwrap();
+        assert_eq!(p.apply_to(0.0, &one_point).unwrap_err().kind, cpgmotion_core::ErrorKind::Invalid);
+        assert_eq!(p.heading_of(2.0).unwrap_err().message, "character 2 out of range (the player has 2)");
+        assert_eq!(p.yaw_rate_of(-1.0).unwrap_err().message, "character -1 out of range (the player has 2)");
+        let start = p.heading_of(0.0).unwrap();
+        p.apply_to(0.0, &Action::TurnRate { degrees_per_second: 60.0 }).unwrap();
+        for _ in 0..120 {
+            p.step(1.0 / 60.0).unwrap();
+        }
+        // Turning toward +x raises the heading; the other character keeps its own.
+        assert!(p.yaw_rate_of(0.0).unwrap() > 30.0, "{}", p.yaw_rate_of(0.0).unwrap());
+        assert!(p.heading_of(0.0).unwrap() > start + 30.0);
+        assert!((p.heading_of(1.0).unwrap() - start).abs() < 5.0);
     }
 
     #[test]
