@@ -21,6 +21,8 @@ const ELEMENTS = {
   pushTheta: ["push-theta", "number"],
   plotChannel: ["plot-channel", "select"],
   inPlace: ["in-place", "check"],
+  crowd: ["crowd", "check"],
+  crowdCount: ["crowd-count", "number"],
 };
 
 export class ControlPanel {
@@ -59,6 +61,8 @@ export class ControlPanel {
       pushTheta: this.read("pushTheta"),
       plotChannel: this.read("plotChannel"),
       inPlace: this.read("inPlace"),
+      crowd: this.read("crowd"),
+      crowdCount: this.read("crowdCount"),
     };
   }
 
@@ -111,6 +115,13 @@ export class ControlPanel {
   setOptions(name, options, selected) {
     const { element } = this.elements[name];
     element.replaceChildren(...options.map(([value, label]) => new Option(label, value, false, value === selected)));
+  }
+
+  /** Limits slider `name` to [min, max] (its value kept inside). */
+  setRange(name, min, max) {
+    const { element } = this.elements[name];
+    Object.assign(element, { min: String(min), max: String(max) });
+    this.showValues();
   }
 
   /** Enables the blend sliders once a second model is loaded. */

@@ -39,6 +39,23 @@ function runLive(viewer) {
   requestAnimationFrame(frame);
 }
 
+/** A click moves the pointer less than this (CSS px) between press and release; more is an orbit. */
+const CLICK_SLOP = 4;
+
+/** The keys steer the generated character (not while a form control has them); a click on the floor sends it there. */
+function bindSteering(viewer, canvas) {
+  window.addEventListener("keydown", (event) => {
+    if (event.ctrlKey || event.metaKey || event.altKey || event.target.closest?.("input, select, textarea")) return;
+    if (viewer.key(event.key)) event.preventDefault();
+  });
+  let pressed = null;
+  canvas.addEventListener("pointerdown", (event) => (pressed = [event.clientX, event.clientY]));
+  canvas.addEventListener("click", (event) => {
+    const moved = pressed ? Math.hypot(event.clientX - pressed[0], event.clientY - pressed[1]) : 0;
+    if (moved <= CLICK_SLOP) viewer.walkTo(event.clientX, event.clientY);
+  });
+}
+
 async function openFirst(viewer) {
   let files = [];
   try {
@@ -74,6 +91,7 @@ async function startViewer() {
       }
     },
   });
+  bindSteering(viewer, document.getElementById("scene"));
   document.getElementById("push").addEventListener("click", () => viewer.push());
   document.getElementById("export").addEventListener("click", () => {
     try {

@@ -56,6 +56,70 @@ export class Stage {
     });
   }
 
+  /**
+   * Shows a crowd's `figures`, figure i with its core position moved by `cells[i]` (x, z,
+   * file units) so each walks in its own patch, scaled like show(); the camera looks down
+   * on all of them (`span`: the crowd's width, file units).
+   */
+  showCrowd(figures, cells, { height, ground }, span) {
+    this.show([], { height, ground });
+    this.figures = figures;
+    figures.forEach((f, i) => {
+      f.group.scale.setScalar(this.scale);
+      f.group.position.set(cells[i][0] * this.scale, -ground * this.scale, cells[i][1] * this.scale);
+      this.scene.add(f.group);
+    });
+    const metres = Math.max(span * this.scale, 6);
+    this.floor.scale.setScalar(metres / 6 + 1);
+    this.floor.position.set(0, 0, 0);
+    this.followed = null;
+    this.orbit.target.set(0, 0, 0);
+    this.camera.position.set(0.4 * metres, 0.6 * metres, 0.4 * metres);
+    this.orbit.update();
+  }
+
+  /** Back to the single view's camera and floor after a crowd. */
+  resetView() {
+    this.floor.scale.setScalar(1);
+    this.followed = null;
+    this.camera.position.set(3.4, 1.7, 3.4);
+    this.orbit.target.set(0, 0.9, 0);
+    this.orbit.update();
+  }
+
+  /** The point of the floor (y = 0, THREE.Vector3) under the page point (clientX, clientY), or null. */
+  groundAt(clientX, clientY) {
+    const box = this.canvas.getBoundingClientRect();
+    const ndc = new THREE.Vector2(
+      ((clientX - box.left) / box.width) * 2 - 1,
+      -((clientY - box.top) / box.height) * 2 + 1,
+    );
+    const ray = new THREE.Raycaster();
+    ray.setFromCamera(ndc, this.camera);
+    const point = new THREE.Vector3();
+    return ray.ray.intersectPlane(new THREE.Plane(new THREE.Vector3(0, 1, 0), 0), point) ? point : null;
+  }
+
+  /** The page point (clientX, clientY) where the scene point `point` (THREE.Vector3) is drawn. */
+  pageAt(point) {
+    const box = this.canvas.getBoundingClientRect();
+    const v = point.clone().project(this.camera);
+    return [box.left + ((v.x + 1) / 2) * box.width, box.top + ((1 - v.y) / 2) * box.height];
+  }
+
+  /** Marks the floor at the scene point `point` (a walk's goal), or removes the mark (null). */
+  markGoal(point) {
+    if (!this.goal) {
+      this.goal = new THREE.Mesh(
+        new THREE.RingGeometry(0.12, 0.18, 24).rotateX(-Math.PI / 2),
+        new THREE.MeshBasicMaterial({ color: 0x2a9d4a }),
+      );
+      this.scene.add(this.goal);
+    }
+    this.goal.visible = point !== null;
+    if (point) this.goal.position.set(point.x, 0.005, point.z);
+  }
+
   /** Keeps the camera on the first figure's root when the figures walk through the scene. */
   follow(root, inPlace) {
     const next = inPlace ? [0, 0] : [root[0] * this.scale, root[2] * this.scale];

@@ -66,6 +66,19 @@ export class Figure {
     this.root.position.set(x - this.shift[0], y, z - this.shift[1]);
   }
 
+  /** A ground point of the scene (THREE.Vector3) in the core's frame: [x, z], file units. */
+  groundToCore(point) {
+    this.group.updateMatrixWorld(true);
+    const v = point.clone().applyMatrix4(this.group.matrixWorld.clone().invert());
+    return [v.x + this.shift[0], v.z + this.shift[1]];
+  }
+
+  /** The scene point (THREE.Vector3) of a point of the core's frame (x, y, z, file units), as drawn now. */
+  coreToScene([x, y, z]) {
+    this.group.updateMatrixWorld(true);
+    return new THREE.Vector3(x - this.shift[0], y, z - this.shift[1]).applyMatrix4(this.group.matrixWorld);
+  }
+
   /** The drawn joints' positions in the core's frame (file units, the in-place shift undone), (n_joints * 3). */
   drawnPositions() {
     this.group.updateMatrixWorld(true);

@@ -60,6 +60,16 @@ export function installTestHooks(viewer, ready) {
       return box;
     },
 
+    /**
+     * Where the floor point (x, z, file units of the generated character's frame) is drawn
+     * now: [clientX, clientY] of the page, for a real click there.
+     */
+    pageAtGround(x, z) {
+      const point = viewer.figures.generated.coreToScene([x, 0, z]);
+      point.y = 0;
+      return viewer.stage.pageAt(point);
+    },
+
     /** The take recorded since the player started, as BVH text (what the export button downloads). */
     exportTake: () => viewer.takeBvh(),
 
@@ -108,6 +118,21 @@ export function installTestHooks(viewer, ready) {
           drawn: viewer.figures.generated.drawnPositions(),
         },
         calls: viewer.calls ?? [],
+        steering: player && {
+          heading: player.heading(0),
+          yawRate: player.yawRate(0),
+          targetHeading: viewer.targetHeading,
+          goal: viewer.goal ?? null,
+          speedRange: viewer.speedRange,
+          headingShown: text("heading"),
+        },
+        crowd: viewer.crowd && {
+          count: viewer.crowd.count,
+          time: viewer.crowd.player.time,
+          roots: plain(viewer.crowd.player.allRootPositions()),
+          paths: viewer.crowd.paths.map(({ shape, points }) => ({ shape, points: plain(points) })),
+          figures: viewer.stage.figures.length,
+        },
       };
     },
   };

@@ -3,6 +3,7 @@
 // comes from the core; this module only sequences calls and shows their results.
 import { Clip, Model, Player, messageOf } from "./core.js";
 import { ControlPanel, TONIC_GROUPS } from "./controls.js";
+import { Crowd } from "./crowd.js";
 import { isModelFile } from "./files.js";
 import { Fitter } from "./fitter.js";
 import { describeModel, meanCycleAt } from "./modelinfo.js";
@@ -10,6 +11,7 @@ import { showFit, showInspect } from "./panels.js";
 import { PeriodMeter } from "./period.js";
 import { LivePlot } from "./plot.js";
 import { Figure, poseExtent } from "./skeleton.js";
+import { HEADING_STEP, steeringKey, steppedSpeed, wrapDegrees } from "./steering.js";
 
 /** Frame time of the live loop and of recorded takes, s. */
 export const FRAME_TIME = 1 / 60;
@@ -49,11 +51,13 @@ export class Viewer {
       measured: document.getElementById("measured-period"),
       blendName: document.getElementById("blend-name"),
       take: document.getElementById("take"),
+      heading: document.getElementById("heading"),
     };
     this.capture = null; // {name, clip (Clip or null), inspect (object or null)}
     this.main = null; // Loaded
     this.partner = null; // Loaded: the blend partner
     this.player = null;
+    this.crowd = null; // Crowd, while the crowd mode is on
     this.figures = { generated: null, captured: null };
     this.error = "";
     this.loadToken = 0;
@@ -171,6 +175,11 @@ export class Viewer {
     this.plotChannel(plotted);
     showInspect(this.dom.inspect, capture.name, capture.inspect);
     showFit(this.dom.fit, model.info, model.fitMs, flexion);
+    // The speed keys and slider stay in what this model plays (inside, on the slider's grid).
+    const [lo, hi] = this.player.speedRange;
+    this.speedRange = [Math.ceil(lo * 100) / 100, Math.floor(hi * 100) / 100];
+    this.panel.setRange("speed", ...this.speedRange);
+    if (this.crowd) this.startCrowd(this.panel.values().crowdCount);
   }
 
   /** Loads `model` as the style to blend with (same skeleton): a new player holding both. */
@@ -203,6 +212,7 @@ export class Viewer {
     this.frames = 0;
     this.takeFrames = 0;
     this.cyclePhase = 0; // the captured mean cycle's phase drawn beside the output, cycles
+    this.targetHeading = null; // degrees, once a turn key is pressed; null while free or on a path
     this.player.startRecording(1 / FRAME_TIME);
     const flexion = Object.values(this.flexion());
     this.meter = new PeriodMeter(flexion);
@@ -238,8 +248,10 @@ export class Viewer {
           travelJoint: clip.travelJoint,
         })
       : null;
+    this.extent = extent;
+    this.look = { color: 0xe07020, thickness, travelJoint: model.travelJoint };
     this.figures = { generated, captured };
-    this.stage?.show(captured ? [generated, captured] : [generated], extent);
+    if (!this.crowd) this.stage?.show(captured ? [generated, captured] : [generated], extent);
   }
 
   showPartner() {
@@ -283,6 +295,10 @@ export class Viewer {
       this.call("setBlend", 0, values.blend, values.blendTime);
     } else if (name === "plotChannel") this.plotChannel(Number(values.plotChannel));
     else if (name === "inPlace") this.pose();
+    else if (name === "crowd" || (name === "crowdCount" && values.crowd)) {
+      if (values.crowd) this.startCrowd(values.crowdCount);
+      else this.stopCrowd();
+    }
   }
 
   async applyNoise(noise) {
@@ -308,6 +324,95 @@ export class Viewer {
     }
     if (v.noise !== 0) this.call("setNoise", 0, v.noise);
     if (v.blend !== 0 && this.partner) this.call("setBlend", 0, v.blend, v.blendTime);
+  }
+
+  // ---- steering and the crowd ------------------------------------------------------
+
+  /**
+   * A key pressed on the page: the turn keys move the target heading by HEADING_STEP, the
+   * speed keys the speed by SPEED_STEP (within the model's range). Returns whether the key
+   * steers (the page then keeps it from scrolling); errors are shown, not thrown.
+   */
+  key(key) {
+    const steering = steeringKey(key);
+    if (!steering || !this.player || this.crowd) return Boolean(steering);
+    const [what, direction] = steering;
+    try {
+      if (what === "turn") {
+        const from = this.targetHeading ?? this.player.heading(0);
+        this.targetHeading = wrapDegrees(from + direction * HEADING_STEP);
+        this.call("setHeading", 0, this.targetHeading);
+        this.stage?.markGoal(null);
+        this.walkThroughScene();
+      } else {
+        const speed = steppedSpeed(this.panel.read("speed"), direction, this.speedRange);
+        this.panel.set("speed", speed);
+      }
+      this.showError("");
+    } catch (error) {
+      this.showError(messageOf(error));
+    }
+    return true;
+  }
+
+  /**
+   * A click on the view at the page point (clientX, clientY): the generated character
+   * walks from where it is to the floor point under it (a path of two points). Returns
+   * the goal [x, z] in file units, or null when the click missed the floor.
+   */
+  walkTo(clientX, clientY) {
+    if (!this.player || !this.stage || this.crowd) return null;
+    try {
+      const point = this.stage.groundAt(clientX, clientY);
+      if (!point) return null;
+      // Taken in the figure's frame as drawn now (in place or not), before it travels.
+      const figure = this.figures.generated;
+      const goal = figure.groundToCore(point);
+      const root = this.player.rootPosition(0);
+      this.call("setPath", 0, [root[0], root[2], ...goal], false);
+      this.targetHeading = null;
+      this.goal = goal;
+      this.walkThroughScene();
+      this.stage.markGoal(figure.coreToScene([goal[0], 0, goal[1]]).setY(0));
+      this.showError("");
+      return goal;
+    } catch (error) {
+      this.showError(messageOf(error));
+      return null;
+    }
+  }
+
+  /** Steering needs the figure to travel: unticks "in place" (and poses again) if it was ticked. */
+  walkThroughScene() {
+    if (!this.panel.read("inPlace")) return;
+    this.panel.write("inPlace", false);
+    this.pose();
+  }
+
+  /** Shows a crowd of `count` characters on their looping paths instead of the two figures. */
+  startCrowd(count) {
+    const crowd = new Crowd(this.main.model, {
+      count,
+      seed: this.seed,
+      unit: this.extent.height,
+      look: this.look,
+    });
+    this.crowd?.dispose();
+    this.crowd = crowd;
+    this.stage?.markGoal(null);
+    this.stage?.showCrowd(crowd.figures, crowd.cells, this.extent, crowd.span);
+    crowd.pose();
+  }
+
+  /** Back from the crowd to the generated and captured figures. */
+  stopCrowd() {
+    if (!this.crowd) return;
+    this.crowd.dispose();
+    this.crowd = null;
+    this.stage?.resetView();
+    const { generated, captured } = this.figures;
+    this.stage?.show(captured ? [generated, captured] : [generated], this.extent);
+    this.pose();
   }
 
   /** Pushes the chosen controller by the chosen multiple of its amplitude. */
@@ -342,6 +447,12 @@ export class Viewer {
   /** Advances the generated character `n` frames of `dt` s, then poses the figures. */
   step(n, dt = FRAME_TIME) {
     if (!this.player) return;
+    if (this.crowd) {
+      // The crowd replaces the view; the generated character waits meanwhile.
+      for (let i = 0; i < n; i += 1) this.crowd.advance(dt);
+      this.crowd.pose();
+      return;
+    }
     const info = this.main.info;
     const speed = this.panel.read("speed");
     for (let i = 0; i < n; i += 1) {
@@ -383,6 +494,10 @@ export class Viewer {
     this.stage?.render();
     this.plot.draw();
     this.dom.take.textContent = `${(this.takeFrames * FRAME_TIME).toFixed(1)} s recorded`;
+    if (!this.player) return;
+    const target = this.targetHeading === null ? "" : ` → ${this.targetHeading.toFixed(0)}°`;
+    const rate = this.player.yawRate(0);
+    this.dom.heading.textContent = `${this.player.heading(0).toFixed(1)}°${target} (turning ${rate.toFixed(1)}°/s)`;
   }
 
   /** Updates the measured period shown (s; "-" until the window holds enough cycles). */
