@@ -11,7 +11,7 @@ use cpgmotion_core::{
     record_take, Action, BvhWriter, Error, Model as CoreModel, Noise, Script, Target, TargetKind, MAX_CHARACTERS,
 };
 use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray2, PyArray3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::exceptions::PyOverflowError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyString};
@@ -105,14 +105,15 @@ impl Player {
 #[pymethods]
 impl Player {
     #[new]
-    #[pyo3(signature = (model, blend_with = None, n_characters = None, seed = None),
-           text_signature = "(model, blend_with=None, n_characters=1, seed=0)")]
+    #[pyo3(signature = (model, blend_with = None, n_characters = None, seed = None, foot_lock = true),
+           text_signature = "(model, blend_with=None, n_characters=1, seed=0, foot_lock=True)")]
     fn new(
         py: Python<'_>,
         model: &Model,
         blend_with: Option<PyRef<'_, Model>>,
         n_characters: Option<&Bound<'_, PyAny>>,
         seed: Option<&Bound<'_, PyAny>>,
+        foot_lock: bool,
     ) -> PyResult<Self> {
         let seed = seed_value(seed)?;
         let (value, text) = match n_characters {
@@ -123,7 +124,13 @@ impl Player {
             .and_then(|v| usize::try_from(v).ok())
             .ok_or_else(|| invalid(format!("{text} characters (expected 1 to {})", MAX_CHARACTERS)))?;
         let other = blend_with.as_ref().map(|m| &m.inner);
-        let inner = py.detach(|| cpgmotion_core::Player::new(&model.inner, other, n, seed)).map_err(py_err)?;
+        let inner = py
+            .detach(|| {
+                let mut p = cpgmotion_core::Player::new(&model.inner, other, n, seed)?;
+                p.set_foot_lock(foot_lock);
+                Ok(p)
+            })
+            .map_err(py_err)?;
         Ok(Player { inner })
     }
 
@@ -210,6 +217,38 @@ impl Player {
         self.apply(py, character, Action::Noise(noise))
     }
 
+    /// Planted feet on or off for every character (on by default; off, the network's
+    /// pure output). A model without legs among its roles plays without.
+    fn set_foot_lock(&mut self, py: Python<'_>, on: bool) {
+        py.detach(|| self.inner.set_foot_lock(on))
+    }
+
+    /// Whether the feet are planted (False for a model without legs).
+    #[getter]
+    fn foot_lock(&self) -> bool {
+        self.inner.foot_lock()
+    }
+
+    /// Whether each character's left and right foot is in its contact window now,
+    /// shape (n_characters, 2), bool (all False without the lock).
+    fn foot_contacts<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
+        let n = self.inner.n_characters();
+        let flat: Vec<bool> = (0..n).flat_map(|ch| self.inner.foot_contacts(ch)).collect();
+        Array2::from_shape_vec((n, 2), flat).expect("shape").into_pyarray(py)
+    }
+
+    /// Each character's phase of its cycle, shape (n_characters,), in [0, 1).
+    fn phases<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let n = self.inner.n_characters();
+        (0..n).map(|ch| self.inner.phase(ch)).collect::<Vec<f64>>().into_pyarray(py)
+    }
+
+    /// The contact windows learned (left, right), each (touchdown phase, share of the
+    /// cycle); None without the lock.
+    fn foot_windows(&self) -> Option<[(f64, f64); 2]> {
+        self.inner.foot_windows()
+    }
+
     /// Every joint's local rotation, shape (n_characters, n_joints, 4), quaternions x y z w.
     fn rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
         let (n, j) = (self.inner.n_characters(), self.inner.model().skeleton.joints.len());
@@ -240,11 +279,12 @@ impl Player {
 
 /// A controlled take of `model`: `duration` s at `fps` under the control `script` (TOML
 /// text, named `script_path` in errors), optionally blending toward `blend_with`, with
-/// `speed` applied at t = 0 before the script. Returns a Motion on the model's skeleton.
+/// `speed` applied at t = 0 before the script, feet planted unless `foot_lock` is False.
+/// Returns a Motion on the model's skeleton.
 #[pyfunction]
 #[pyo3(
-    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None),
-    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None)"
+    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, foot_lock = true),
+    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, foot_lock=True)"
 )]
 #[allow(clippy::too_many_arguments)]
 fn synth_take(
@@ -257,6 +297,7 @@ fn synth_take(
     blend_with: Option<PyRef<'_, Model>>,
     seed: Option<&Bound<'_, PyAny>>,
     speed: Option<f64>,
+    foot_lock: bool,
 ) -> PyResult<Motion> {
     let seed = seed_value(seed)?;
     let script = take_script(py, script, script_path, &model.inner)?;
@@ -264,7 +305,7 @@ fn synth_take(
     let inner = py
         .detach(|| {
             check_work(&model.inner, duration, fps)?;
-            let mut p = take_player(&model.inner, other, seed, speed)?;
+            let mut p = take_player(&model.inner, other, seed, speed, foot_lock)?;
             record_take(&mut p, &script, duration, fps)
         })
         .map_err(|e| take_err(script_path, e))?;
@@ -298,7 +339,7 @@ fn take_outputs<'py>(
     let (frames, values) = py
         .detach(|| {
             let frames = check_work(&model.inner, duration, fps)?;
-            let mut p = take_player(&model.inner, other, seed, speed)?;
+            let mut p = take_player(&model.inner, other, seed, speed, false)?;
             let mut values = Vec::with_capacity(frames * width);
             play_frames(&mut p, &script, duration, fps, |_, p| {
                 values.extend_from_slice(p.outputs(0));
@@ -319,14 +360,17 @@ fn take_script(py: Python<'_>, script: Option<&str>, script_path: &str, model: &
     }
 }
 
-/// The player of a take: one character, `speed` applied at t = 0.
+/// The player of a take: one character, `speed` applied at t = 0, feet planted if
+/// `foot_lock`.
 fn take_player(
     model: &cpgmotion_core::Model,
     other: Option<&cpgmotion_core::Model>,
     seed: u64,
     speed: Option<f64>,
+    foot_lock: bool,
 ) -> Result<cpgmotion_core::Player, Error> {
     let mut p = cpgmotion_core::Player::new(model, other, 1, seed)?;
+    p.set_foot_lock(foot_lock);
     if let Some(factor) = speed {
         p.apply(0, &Action::Speed { factor, ramp: 0.0 })?;
     }
@@ -350,8 +394,8 @@ const TAKE_CHUNK_BYTES: usize = 1 << 20;
 /// byte for byte. Returns (frames written, joints of the skeleton).
 #[pyfunction]
 #[pyo3(
-    signature = (out, model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None),
-    text_signature = "(out, model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None)"
+    signature = (out, model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, foot_lock = true),
+    text_signature = "(out, model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, foot_lock=True)"
 )]
 #[allow(clippy::too_many_arguments)]
 fn write_take(
@@ -365,6 +409,7 @@ fn write_take(
     blend_with: Option<PyRef<'_, Model>>,
     seed: Option<&Bound<'_, PyAny>>,
     speed: Option<f64>,
+    foot_lock: bool,
 ) -> PyResult<(usize, usize)> {
     let seed = seed_value(seed)?;
     let script = take_script(py, script, script_path, &model.inner)?;
@@ -377,7 +422,7 @@ fn write_take(
     let mut failure: Option<PyErr> = None;
     let played = py.detach(|| {
         let frames = check_work(&model.inner, duration, fps)?;
-        let mut p = take_player(&model.inner, other, seed, speed)?;
+        let mut p = take_player(&model.inner, other, seed, speed, foot_lock)?;
         play_take(&mut p, &script, duration, fps, chunk, |recorder| {
             let mut text = String::with_capacity(TAKE_CHUNK_BYTES + (TAKE_CHUNK_BYTES >> 2));
             if std::mem::take(&mut header) {

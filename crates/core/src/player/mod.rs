@@ -33,6 +33,7 @@ pub mod compensation;
 pub mod controls;
 pub mod conversions;
 pub mod euler;
+pub mod feet;
 pub mod joint_lanes;
 pub mod noise;
 pub mod rig;
@@ -109,6 +110,8 @@ pub struct Player {
     /// Noise scale that reproduces the captured variability (computed when first asked).
     calibrated_noise: Option<f64>,
     seed: u64,
+    /// Planted feet, once turned on ([`feet`]).
+    feet: Option<feet::FootLock>,
 }
 
 /// Checks that two models can blend: the same skeleton and the same controllers.
@@ -195,6 +198,7 @@ impl Player {
             root_positions: vec![DVec3::ZERO; n_characters],
             calibrated_noise: None,
             seed,
+            feet: None,
             rigs: Vec::new(),
         };
         player.rigs = rigs;
@@ -348,6 +352,12 @@ impl Player {
             if self.since_tick == self.tick_steps {
                 self.since_tick = 0;
                 self.tick()?;
+                if due > 0 && self.foot_lock() {
+                    // Planted feet keep their state on the tick grid (docs/planted-feet.md).
+                    for ch in 0..self.characters.len() {
+                        self.pose_character(ch)?;
+                    }
+                }
             }
         }
         for ch in 0..self.characters.len() {
@@ -548,6 +558,10 @@ impl Player {
             None => position,
             Some(parent) => in_parent_frame(parent, position, &mut rotations[travel]),
         };
+        if let Some(feet) = self.feet.as_mut() {
+            let on_tick = self.since_tick == 0;
+            feet.pose(ch, a, states[0][feet.reference], on_tick, rotations, &mut self.root_positions[ch]);
+        }
         Ok(())
     }
 
