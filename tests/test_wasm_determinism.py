@@ -51,3 +51,33 @@ def test_native_and_wasm_runs_are_bit_identical():
     assert len(native_lines) > 900
     differing = [i for i, (a, b) in enumerate(zip(native_lines, wasm_lines)) if a != b]
     assert len(wasm_lines) == len(native_lines) and not differing, f"first differences at {differing[:5]}"
+
+
+# The browser's wasm core (web/pkg, `make web/pkg`) playing a plan of player calls: one
+# JSON object on stdin {model (the model file's text), characters, seed, frame_time,
+# frames, calls: [{frame, method, args}] (before the advance of that frame)}; prints the
+# exact bits of every frame's rotations and root positions and the take of character 0.
+WASM_PLAYER = """
+import { readFileSync } from "node:fs";
+const pkg = process.argv[1];
+const core = await import(pkg + "/cpgmotion_wasm.js");
+core.initSync({ module: readFileSync(pkg + "/cpgmotion_wasm_bg.wasm") });
+const plan = JSON.parse(readFileSync(0, "utf8"));
+const model = core.Model.fromJson(plan.model, "model.json");
+const player = new core.Player(model, null, plan.characters, plan.seed);
+player.startRecording(1 / plan.frame_time);
+const hex = (a) => Buffer.from(Float64Array.from(a).buffer).toString("hex");
+const frames = [];
+for (let f = 0; f < plan.frames; f++) {
+  for (const c of plan.calls) if (c.frame === f) player[c.method](...c.args);
+  player.advance(plan.frame_time);
+  frames.push([hex(player.allRotations()), hex(player.allRootPositions())]);
+}
+console.log(JSON.stringify({ frames, take: player.takeBvh() }));
+"""
+
+
+def wasm_package() -> Path:
+    """The browser's wasm core, built (or found up to date) by the Makefile's one rule for it."""
+    subprocess.run(["make", "--quiet", "web/pkg"], cwd=ROOT, check=True, capture_output=True, text=True)
+    return ROOT / "web" / "pkg"

@@ -21,6 +21,7 @@ const ELEMENTS = {
   pushTheta: ["push-theta", "number"],
   plotChannel: ["plot-channel", "select"],
   inPlace: ["in-place", "check"],
+  footLock: ["foot-lock", "check"],
   crowd: ["crowd", "check"],
   crowdCount: ["crowd-count", "number"],
 };
@@ -61,6 +62,7 @@ export class ControlPanel {
       pushTheta: this.read("pushTheta"),
       plotChannel: this.read("plotChannel"),
       inPlace: this.read("inPlace"),
+      footLock: this.read("footLock"),
       crowd: this.read("crowd"),
       crowdCount: this.read("crowdCount"),
     };

@@ -97,15 +97,16 @@ export function distanceToLoop(points, x, z) {
 export class Crowd {
   /**
    * @param {Model} model  the main model (the crowd plays it without a blend)
-   * @param {object} options  count, seed, unit (a character's height,
+   * @param {object} options  count, seed, footLock (boolean), unit (a character's height,
    *   file units), look (the Figure options: color, thickness, travelJoint)
    */
-  constructor(model, { count, seed, unit, look }) {
+  constructor(model, { count, seed, footLock, unit, look }) {
     if (!Number.isInteger(count) || count < CROWD_MIN || count > CROWD_MAX) {
       throw new Error(`crowd of ${count} characters (expected a whole number from ${CROWD_MIN} to ${CROWD_MAX})`);
     }
     this.player = new Player(model, null, count, seed);
     try {
+      this.player.setFootLock(footLock);
       const start = this.player.rootPosition(0);
       this.paths = crowdPaths(count, [start[0], start[2]], this.player.heading(0), unit);
       this.paths.forEach(({ points }, ch) => this.player.setPath(ch, points, true));

@@ -6,9 +6,10 @@
  * @param {Model} model  the core's model
  * @returns {{controllers: {name, tonic}[], channels: string[],
  *   units: string[], factors: number[], mainChannels: Object<string, number>,
- *   flexionRoles: string[], report, meanCycle: Float64Array, phaseSamples: number}}
+ *   flexionRoles: string[], roles: Object<string, string>, report, meanCycle: Float64Array,
+ *   phaseSamples: number}}
  *   units and factors: report units per channel and the factor from model units to them;
- *   mainChannels: role -> the channel the fit report names for it
+ *   mainChannels: role -> the channel the fit report names for it; roles: role -> joint name
  */
 export function describeModel(model) {
   const view = JSON.parse(model.view());
@@ -19,6 +20,7 @@ export function describeModel(model) {
     factors: view.channels.map((c) => c.factor),
     mainChannels: view.main_channels,
     flexionRoles: view.flexion_roles,
+    roles: view.roles,
     report: JSON.parse(model.report()),
     meanCycle: model.meanCycle(),
     phaseSamples: model.phaseSamples,

@@ -66,6 +66,24 @@ export class Figure {
     this.root.position.set(x - this.shift[0], y, z - this.shift[1]);
   }
 
+  /**
+   * Adds a marker (a sphere of `radius` file units, its own colour) on each joint of
+   * `joints` (indices), e.g. the ankles showing their contact state.
+   */
+  addMarkers(joints, radius) {
+    this.markers = joints.map((j) => {
+      const marker = new THREE.Mesh(UNIT_SPHERE, new THREE.MeshStandardMaterial({ roughness: 0.5 }));
+      marker.scale.setScalar(radius);
+      this.bones[j].add(marker);
+      return marker;
+    });
+  }
+
+  /** Colours marker k with `colors[k]` (hex numbers). */
+  colorMarkers(colors) {
+    this.markers?.forEach((marker, k) => marker.material.color.setHex(colors[k]));
+  }
+
   /** A ground point of the scene (THREE.Vector3) in the core's frame: [x, z], file units. */
   groundToCore(point) {
     this.group.updateMatrixWorld(true);
@@ -93,5 +111,6 @@ export class Figure {
   dispose() {
     this.group.removeFromParent();
     this.material.dispose();
+    for (const marker of this.markers ?? []) marker.material.dispose();
   }
 }

@@ -35,3 +35,6 @@ export function steppedSpeed(speed, direction, [lo, hi]) {
   const next = Math.round((speed + direction * SPEED_STEP) * 100) / 100;
   return Math.min(hi, Math.max(lo, next));
 }
+
+/** Text of a foot's contact state. */
+export const contactText = (planted) => (planted ? "planted" : "swinging");

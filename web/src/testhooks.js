@@ -125,6 +125,9 @@ export function installTestHooks(viewer, ready) {
           goal: viewer.goal ?? null,
           speedRange: viewer.speedRange,
           headingShown: text("heading"),
+          feetShown: text("feet"),
+          contacts: Array.from(player.footContacts(0), Boolean),
+          markers: viewer.figures.generated.markers?.map((m) => m.material.color.getHex()) ?? null,
         },
         crowd: viewer.crowd && {
           count: viewer.crowd.count,

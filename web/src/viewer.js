@@ -11,13 +11,17 @@ import { showFit, showInspect } from "./panels.js";
 import { PeriodMeter } from "./period.js";
 import { LivePlot } from "./plot.js";
 import { Figure, poseExtent } from "./skeleton.js";
-import { HEADING_STEP, steeringKey, steppedSpeed, wrapDegrees } from "./steering.js";
+import { HEADING_STEP, contactText, steeringKey, steppedSpeed, wrapDegrees } from "./steering.js";
 
 /** Frame time of the live loop and of recorded takes, s. */
 export const FRAME_TIME = 1 / 60;
 /** A take restarts after this many frames (10 minutes), so memory stays bounded. */
 const MAX_TAKE_FRAMES = 10 * 60 * 60;
 const NAME_OF_EMBEDDED_WALK = "embedded walk (synthetic)";
+/** Colours of a foot's marker: planted, swinging. */
+const FOOT_COLORS = { planted: 0x2a9d4a, swinging: 0xb8bec6 };
+/** The joints whose markers show the feet's contacts (left, right: the order of footContacts). */
+const FOOT_ROLES = ["ankle_l", "ankle_r"];
 
 /** A fitted or loaded model with what the page reads from it. */
 class Loaded {
@@ -52,6 +56,7 @@ export class Viewer {
       blendName: document.getElementById("blend-name"),
       take: document.getElementById("take"),
       heading: document.getElementById("heading"),
+      feet: document.getElementById("feet"),
     };
     this.capture = null; // {name, clip (Clip or null), inspect (object or null)}
     this.main = null; // Loaded
@@ -213,6 +218,7 @@ export class Viewer {
     this.takeFrames = 0;
     this.cyclePhase = 0; // the captured mean cycle's phase drawn beside the output, cycles
     this.targetHeading = null; // degrees, once a turn key is pressed; null while free or on a path
+    this.call("setFootLock", this.panel.read("footLock"));
     this.player.startRecording(1 / FRAME_TIME);
     const flexion = Object.values(this.flexion());
     this.meter = new PeriodMeter(flexion);
@@ -248,6 +254,9 @@ export class Viewer {
           travelJoint: clip.travelJoint,
         })
       : null;
+    const roles = this.main.info.roles;
+    const feet = FOOT_ROLES.map((r) => model.jointNames().indexOf(roles[r]));
+    if (feet.every((j) => j >= 0)) generated.addMarkers(feet, thickness * 2.2);
     this.extent = extent;
     this.look = { color: 0xe07020, thickness, travelJoint: model.travelJoint };
     this.figures = { generated, captured };
@@ -295,7 +304,10 @@ export class Viewer {
       this.call("setBlend", 0, values.blend, values.blendTime);
     } else if (name === "plotChannel") this.plotChannel(Number(values.plotChannel));
     else if (name === "inPlace") this.pose();
-    else if (name === "crowd" || (name === "crowdCount" && values.crowd)) {
+    else if (name === "footLock") {
+      this.call("setFootLock", values.footLock);
+      this.crowd?.player.setFootLock(values.footLock);
+    } else if (name === "crowd" || (name === "crowdCount" && values.crowd)) {
       if (values.crowd) this.startCrowd(values.crowdCount);
       else this.stopCrowd();
     }
@@ -394,6 +406,7 @@ export class Viewer {
     const crowd = new Crowd(this.main.model, {
       count,
       seed: this.seed,
+      footLock: this.panel.read("footLock"),
       unit: this.extent.height,
       look: this.look,
     });
@@ -487,6 +500,9 @@ export class Viewer {
       captured.setPose(clip.localRotations(this.captureFrame), 0, clip.rootPosition(this.captureFrame), 0, inPlace);
     }
     this.stage?.follow(root, inPlace);
+    this.contacts = Array.from(this.player.footContacts(0), Boolean);
+    generated.colorMarkers(this.contacts.map((c) => (c ? FOOT_COLORS.planted : FOOT_COLORS.swinging)));
+    this.dom.feet.textContent = `left ${contactText(this.contacts[0])}, right ${contactText(this.contacts[1])}`;
   }
 
   /** Redraws the scene, the plot and the figures shown in text. */

@@ -33,12 +33,14 @@ pub struct Player {
 impl Player {
     /// `n_characters` (a whole number, 1 to 1,000,000) playing `model`, able to blend
     /// toward `blend_with`; `seed` (a whole number, 0 to 2^53) seeds the natural variation.
+    /// The feet are planted, as in the Python binding and takes (`set_foot_lock`).
     pub fn create(model: &Model, blend_with: Option<&Model>, n_characters: f64, seed: f64) -> Fallible<Player> {
         let seed = numbers::seed(seed)?;
         let n = numbers::whole(n_characters)
             .and_then(|n| usize::try_from(n).ok())
             .ok_or_else(|| Failure::invalid(format!("{n_characters} characters (expected 1 to {MAX_CHARACTERS})")))?;
-        let inner = cpgmotion_core::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed)?;
+        let mut inner = cpgmotion_core::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed)?;
+        inner.set_foot_lock(true);
         Ok(Player { inner, recorder: None })
     }
 
@@ -151,6 +153,14 @@ impl Player {
     pub fn yaw_rate_of(&self, ch: f64) -> Fallible<f64> {
         let ch = self.character(ch)?;
         Ok(self.inner.yaw_rate(ch))
+    }
+
+    // Planted feet: the lock and the contacts.
+
+    /// Whether character `ch`'s left and right foot are planted (in their contact windows).
+    pub fn foot_contacts_of(&self, ch: f64) -> Fallible<[bool; 2]> {
+        let ch = self.character(ch)?;
+        Ok(self.inner.foot_contacts(ch))
     }
 }
 
@@ -341,6 +351,28 @@ impl Player {
         js(self.yaw_rate_of(ch))
     }
 
+    // Planted feet: the lock and the contacts.
+
+    /// Planted feet on or off for every character (on from the start; off, the network's
+    /// pure output). A model without legs among its roles plays without.
+    #[wasm_bindgen(js_name = setFootLock)]
+    pub fn set_foot_lock(&mut self, on: bool) {
+        self.inner.set_foot_lock(on);
+    }
+
+    /// Whether the feet are planted (false for a model without legs).
+    #[wasm_bindgen(getter = footLock)]
+    pub fn foot_lock(&self) -> bool {
+        self.inner.foot_lock()
+    }
+
+    /// Whether character `ch`'s left and right foot are planted now, [left, right]
+    /// (both false without the lock).
+    #[wasm_bindgen(js_name = footContacts)]
+    pub fn foot_contacts(&self, ch: f64) -> Result<Vec<JsValue>, JsValue> {
+        js(self.foot_contacts_of(ch)).map(|feet| feet.map(JsValue::from_bool).to_vec())
+    }
+
     /// The speed factors the player's models play, [lowest, highest].
     #[wasm_bindgen(getter = speedRange)]
     pub fn speed_range(&self) -> Vec<f64> {
@@ -459,6 +491,24 @@ mod tests {
         assert!(p.yaw_rate_of(0.0).unwrap() > 30.0, "{}", p.yaw_rate_of(0.0).unwrap());
         assert!(p.heading_of(0.0).unwrap() > start + 30.0);
         assert!((p.heading_of(1.0).unwrap() - start).abs() < 5.0);
+    }
+
+    #[test]
+    fn the_feet_are_planted_from_the_start_and_take_turns() {
+        let mut p = player(1.0);
+        assert!(p.inner.foot_lock());
+        assert_eq!(p.foot_contacts_of(1.0).unwrap_err().message, "character 1 out of range (the player has 1)");
+        let mut seen = std::collections::HashSet::new();
+        for _ in 0..120 {
+            p.step(1.0 / 60.0).unwrap();
+            seen.insert(p.foot_contacts_of(0.0).unwrap());
+        }
+        // Over two strides each foot is planted and lifted.
+        assert!(seen.iter().any(|c| c[0]) && seen.iter().any(|c| !c[0]), "{seen:?}");
+        assert!(seen.iter().any(|c| c[1]) && seen.iter().any(|c| !c[1]), "{seen:?}");
+        p.inner.set_foot_lock(false);
+        p.step(1.0 / 60.0).unwrap();
+        assert_eq!(p.foot_contacts_of(0.0).unwrap(), [false, false]);
     }
 
     #[test]

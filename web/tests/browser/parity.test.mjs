@@ -16,11 +16,14 @@ model = Model.from_json(job["model"], "page.json")
 blend = Model.from_json(job["blend"], "blend.json") if job["blend"] else None
 player = Player(model, blend, 1, job["seed"])
 names = {"setSpeed": "set_speed", "setTonic": "set_tonic", "push": "push", "setBlend": "set_blend",
-         "setNoise": "set_noise"}
+         "setNoise": "set_noise", "setHeading": "set_heading", "setFootLock": "set_foot_lock"}
 for method, *args in job["calls"]:
     if method == "advance":
         for _ in range(args[1]):
             player.advance(args[0])
+    elif method == "setPath":
+        ch, flat, looped = args
+        player.set_path(ch, [flat[i : i + 2] for i in range(0, len(flat), 2)], looped)
     else:
         getattr(player, names[method])(*args)
 bits = lambda xs: [struct.pack("<d", float(x)).hex() for x in xs]

@@ -1,5 +1,6 @@
 // Steering in the page, with real input: the turn and speed keys, a click on the floor
-// (the character walks there), and the crowd mode (characters on looping paths stay on them). No input crashes the page.
+// (the character walks there), the feet's contact display and the foot-lock toggle, and
+// the crowd mode (characters on looping paths stay on them). No input crashes the page.
 import assert from "node:assert/strict";
 import { test } from "node:test";
 import { hook, viewerSession } from "./harness.mjs";
@@ -121,6 +122,36 @@ test("a click on the floor sends the character there", async () => {
   assert.deepEqual(session.viewer.errors, []);
 });
 
+test("each foot's marker and the text show the core's contact state; the foot lock toggles", async () => {
+  const { page } = session.viewer;
+  const seen = { left: new Set(), right: new Set() };
+  for (let k = 0; k < 40; k += 1) {
+    await hook(page, "step", 3);
+    const { steering } = await hook(page, "state");
+    const [l, r] = steering.contacts;
+    seen.left.add(l);
+    seen.right.add(r);
+    // Planted is green, swinging grey; the text says the same.
+    assert.deepEqual(
+      steering.markers,
+      steering.contacts.map((c) => (c ? 0x2a9d4a : 0xb8bec6)),
+    );
+    assert.equal(steering.feetShown, `left ${l ? "planted" : "swinging"}, right ${r ? "planted" : "swinging"}`);
+  }
+  // Two seconds of walking: each foot both planted and swinging.
+  assert.deepEqual([...seen.left].sort(), [false, true]);
+  assert.deepEqual([...seen.right].sort(), [false, true]);
+  let state = await hook(page, "setSlider", "footLock", false);
+  assert.deepEqual(state.calls.at(-1), ["setFootLock", false]);
+  await hook(page, "step", 2);
+  state = await hook(page, "state");
+  assert.deepEqual(state.steering.contacts, [false, false]);
+  assert.deepEqual(state.steering.markers, [0xb8bec6, 0xb8bec6]);
+  state = await hook(page, "setSlider", "footLock", true);
+  assert.deepEqual(state.calls.at(-1), ["setFootLock", true]);
+  assert.equal(state.error, "");
+});
+
 test("the crowd mode: characters on their own looping paths stay on them", async () => {
   const { page } = session.viewer;
   const main = await hook(page, "state");
@@ -149,9 +180,10 @@ test("the crowd mode: characters on their own looping paths stay on them", async
   }
   assert.equal(state.time, main.time, "the generated character waits while the crowd plays");
   assert.ok(least > 0.5 * height, `a character has gone only ${least} from its start`);
-  // Within 0.15 heights (25 cm of a 1.7 m character) on curves of 0.6 to 2 heights'
-  // radius: the root's sway and the follower's look-ahead across a bend take about 0.12.
-  assert.ok(worst < 0.15 * height, `a character was ${worst} off its path (height ${height})`);
+  // Within 0.25 heights (42 cm of a 1.7 m character) on curves of 0.6 to 2 heights'
+  // radius: the root's sway, the follower's look-ahead across a bend and the root kept
+  // over the planted foot take up to 0.2 (0.12 without the foot lock), not growing with time.
+  assert.ok(worst < 0.25 * height, `a character was ${worst} off its path (height ${height})`);
   // A count the crowd cannot have is shown as an error; the crowd keeps playing.
   state = await hook(page, "setSlider", "crowdCount", 0);
   assert.match(state.error, /^crowd of 0 characters \(expected a whole number from 1 to 200\)$/);
