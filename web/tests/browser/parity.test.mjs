@@ -85,6 +85,28 @@ test("the page's pose equals the native one bit for bit under tonic, noise, a pu
   assert.deepEqual(session.viewer.errors, []);
 });
 
+test("the page's pose equals the native one bit for bit after steering by keys and a click", async () => {
+  const { page } = session.viewer;
+  await hook(page, "step", 20);
+  await page.keyboard.press("ArrowLeft");
+  await hook(page, "step", 50);
+  await page.keyboard.press("d");
+  await page.keyboard.press("ArrowRight");
+  await hook(page, "step", 70, 1 / 144);
+  // A floor point 2.5 m away on the far side from the camera (in view).
+  const { pose } = await hook(page, "state");
+  const [x, y] = await hook(page, "pageAtGround", pose.root[0] - 1.5, pose.root[2] - 2);
+  await page.mouse.click(x, y);
+  await hook(page, "setSlider", "footLock", false);
+  await hook(page, "step", 90);
+  await hook(page, "setSlider", "footLock", true);
+  await hook(page, "step", 40);
+  const state = await comparePoses(page);
+  const methods = new Set(state.calls.map(([m]) => m));
+  for (const m of ["setHeading", "setPath", "setFootLock"]) assert.ok(methods.has(m), `no ${m} in the log`);
+  assert.deepEqual(session.viewer.errors, []);
+});
+
 test("the page's pose equals the native one bit for bit after speed changes", async () => {
   const { page } = session.viewer;
   // Speeds between the player's calibrated ones (2^(k/8)) are interpolated in log speed.
