@@ -33,7 +33,7 @@ pub struct Player {
 impl Player {
     /// `n_characters` (a whole number, 1 to 1,000,000) playing `model`, able to blend
     /// toward `blend_with`; `seed` (a whole number, 0 to 2^53) seeds the natural variation.
-    /// The feet are planted, as in the Python binding and takes (`set_foot_lock`).
+    /// The feet are planted (as in a take), until `setFootLock(false)`.
     pub fn create(model: &Model, blend_with: Option<&Model>, n_characters: f64, seed: f64) -> Fallible<Player> {
         let seed = numbers::seed(seed)?;
         let n = numbers::whole(n_characters)
@@ -121,6 +121,13 @@ impl Player {
         Ok(self.inner.outputs(ch).to_vec())
     }
 
+    /// Whether character `ch`'s left and right foot are in their contact windows, (2)
+    /// as 0 or 1.
+    pub fn foot_contacts_of(&self, ch: f64) -> Fallible<Vec<u8>> {
+        let ch = self.character(ch)?;
+        Ok(self.inner.foot_contacts(ch).map(u8::from).to_vec())
+    }
+
     /// World positions of character `ch`'s joints, (n_joints * 3), file units.
     pub fn world_positions_of(&self, ch: f64) -> Fallible<Vec<f64>> {
         let ch = self.character(ch)?;
@@ -153,14 +160,6 @@ impl Player {
     pub fn yaw_rate_of(&self, ch: f64) -> Fallible<f64> {
         let ch = self.character(ch)?;
         Ok(self.inner.yaw_rate(ch))
-    }
-
-    // Planted feet: the lock and the contacts.
-
-    /// Whether character `ch`'s left and right foot are planted (in their contact windows).
-    pub fn foot_contacts_of(&self, ch: f64) -> Fallible<[bool; 2]> {
-        let ch = self.character(ch)?;
-        Ok(self.inner.foot_contacts(ch))
     }
 }
 
@@ -302,6 +301,32 @@ impl Player {
         js(self.world_positions_of(ch))
     }
 
+    /// Planted feet on or off for every character (on from the start; off, the network's
+    /// pure output; a model without legs plays without).
+    #[wasm_bindgen(js_name = setFootLock)]
+    pub fn set_foot_lock(&mut self, on: bool) {
+        self.inner.set_foot_lock(on)
+    }
+
+    /// Whether the feet are planted.
+    #[wasm_bindgen(getter = footLock)]
+    pub fn foot_lock(&self) -> bool {
+        self.inner.foot_lock()
+    }
+
+    /// Whether character `ch`'s left and right foot are in their contact windows, (2) as
+    /// 0 or 1 (both 0 without the lock).
+    #[wasm_bindgen(js_name = footContacts)]
+    pub fn foot_contacts(&self, ch: f64) -> Result<Vec<u8>, JsValue> {
+        js(self.foot_contacts_of(ch))
+    }
+
+    /// Every character's foot contacts in one copy, (nCharacters * 2) as 0 or 1.
+    #[wasm_bindgen(js_name = allFootContacts)]
+    pub fn all_foot_contacts(&self) -> Vec<u8> {
+        (0..self.inner.n_characters()).flat_map(|ch| self.inner.foot_contacts(ch).map(u8::from)).collect()
+    }
+
     /// The model's channel names (the entries of `outputs`).
     #[wasm_bindgen(js_name = channelNames)]
     pub fn channel_names(&self) -> Vec<String> {
@@ -349,28 +374,6 @@ impl Player {
     #[wasm_bindgen(js_name = yawRate)]
     pub fn yaw_rate(&self, ch: f64) -> Result<f64, JsValue> {
         js(self.yaw_rate_of(ch))
-    }
-
-    // Planted feet: the lock and the contacts.
-
-    /// Planted feet on or off for every character (on from the start; off, the network's
-    /// pure output). A model without legs among its roles plays without.
-    #[wasm_bindgen(js_name = setFootLock)]
-    pub fn set_foot_lock(&mut self, on: bool) {
-        self.inner.set_foot_lock(on);
-    }
-
-    /// Whether the feet are planted (false for a model without legs).
-    #[wasm_bindgen(getter = footLock)]
-    pub fn foot_lock(&self) -> bool {
-        self.inner.foot_lock()
-    }
-
-    /// Whether character `ch`'s left and right foot are planted now, [left, right]
-    /// (both false without the lock).
-    #[wasm_bindgen(js_name = footContacts)]
-    pub fn foot_contacts(&self, ch: f64) -> Result<Vec<JsValue>, JsValue> {
-        js(self.foot_contacts_of(ch)).map(|feet| feet.map(JsValue::from_bool).to_vec())
     }
 
     /// The speed factors the player's models play, [lowest, highest].
@@ -494,24 +497,6 @@ mod tests {
     }
 
     #[test]
-    fn the_feet_are_planted_from_the_start_and_take_turns() {
-        let mut p = player(1.0);
-        assert!(p.inner.foot_lock());
-        assert_eq!(p.foot_contacts_of(1.0).unwrap_err().message, "character 1 out of range (the player has 1)");
-        let mut seen = std::collections::HashSet::new();
-        for _ in 0..120 {
-            p.step(1.0 / 60.0).unwrap();
-            seen.insert(p.foot_contacts_of(0.0).unwrap());
-        }
-        // Over two strides each foot is planted and lifted.
-        assert!(seen.iter().any(|c| c[0]) && seen.iter().any(|c| !c[0]), "{seen:?}");
-        assert!(seen.iter().any(|c| c[1]) && seen.iter().any(|c| !c[1]), "{seen:?}");
-        p.inner.set_foot_lock(false);
-        p.step(1.0 / 60.0).unwrap();
-        assert_eq!(p.foot_contacts_of(0.0).unwrap(), [false, false]);
-    }
-
-    #[test]
     fn a_recorded_take_reads_back_with_its_frames() {
         let mut p = player(1.0);
         assert!(p.take().unwrap_err().message.starts_with("no take recorded"));
@@ -524,5 +509,26 @@ mod tests {
         assert_eq!(take.frames(), 45);
         assert!((take.fps() - 30.0).abs() < 1e-6);
         assert_eq!(take.joint_names(), p.joint_names());
+    }
+
+    #[test]
+    fn the_feet_are_planted_from_the_start_and_their_contacts_read_out() {
+        let mut p = player(2.0);
+        assert!(p.foot_lock());
+        assert_eq!(p.foot_contacts_of(2.0).unwrap_err().message, "character 2 out of range (the player has 2)");
+        let mut seen = [[false; 2]; 2];
+        for _ in 0..90 {
+            p.step(1.0 / 60.0).unwrap();
+            let all = p.all_foot_contacts();
+            assert_eq!(all[..2], p.foot_contacts_of(0.0).unwrap()[..]);
+            for (f, c) in all[..2].iter().enumerate() {
+                seen[f][usize::from(*c)] = true;
+            }
+        }
+        // Over a cycle and a half each foot is planted and free.
+        assert_eq!(seen, [[true; 2]; 2]);
+        p.set_foot_lock(false);
+        assert!(!p.foot_lock());
+        assert_eq!(p.all_foot_contacts(), vec![0; 4]);
     }
 }
