@@ -54,6 +54,15 @@ test("the turn keys move the target heading and the character turns that way", a
   assert.ok(Math.abs(turned - 45) < 5, `heading turned ${turned} degrees for a target of +45`);
   assert.ok(Math.abs(wrap(after - before - 45)) < 10, `the root's travel turned ${wrap(after - before)} degrees`);
   assert.match(state.steering.headingShown, new RegExp(`^${state.steering.heading.toFixed(1)}°`));
+  // A key in a form control is the control's: the focused speed slider takes the arrow.
+  const headings = state.calls.filter(([m]) => m === "setHeading").length;
+  await page.focus("#speed");
+  await page.keyboard.press("ArrowLeft");
+  await page.locator("#speed").blur();
+  state = await hook(page, "state");
+  assert.equal(state.calls.filter(([m]) => m === "setHeading").length, headings);
+  assert.ok(state.controls.speed < 1, `the slider holds ${state.controls.speed}`);
+  await hook(page, "setSlider", "speed", 1);
   // The right keys turn the other way.
   await page.keyboard.press("ArrowRight");
   await page.keyboard.press("d");
