@@ -124,14 +124,15 @@ impl Player {
 #[pymethods]
 impl Player {
     #[new]
-    #[pyo3(signature = (model, blend_with = None, n_characters = None, seed = None),
-           text_signature = "(model, blend_with=None, n_characters=1, seed=0)")]
+    #[pyo3(signature = (model, blend_with = None, n_characters = None, seed = None, foot_lock = true),
+           text_signature = "(model, blend_with=None, n_characters=1, seed=0, foot_lock=True)")]
     fn new(
         py: Python<'_>,
         model: &Model,
         blend_with: Option<PyRef<'_, Model>>,
         n_characters: Option<&Bound<'_, PyAny>>,
         seed: Option<&Bound<'_, PyAny>>,
+        foot_lock: bool,
     ) -> PyResult<Self> {
         let seed = seed_value(seed)?;
         let (value, text) = match n_characters {
@@ -142,7 +143,13 @@ impl Player {
             .and_then(|v| usize::try_from(v).ok())
             .ok_or_else(|| invalid(format!("{text} characters (expected 1 to {})", MAX_CHARACTERS)))?;
         let other = blend_with.as_ref().map(|m| &m.inner);
-        let inner = py.detach(|| cpgmotion_core::Player::new(&model.inner, other, n, seed)).map_err(py_err)?;
+        let inner = py
+            .detach(|| {
+                let mut p = cpgmotion_core::Player::new(&model.inner, other, n, seed)?;
+                p.set_foot_lock(foot_lock);
+                Ok(p)
+            })
+            .map_err(py_err)?;
         Ok(Player { inner })
     }
 
@@ -229,6 +236,38 @@ impl Player {
         self.apply(py, character, Action::Noise(noise))
     }
 
+    /// Planted feet on or off for every character (on by default; off, the network's
+    /// pure output). A model without legs among its roles plays without.
+    fn set_foot_lock(&mut self, py: Python<'_>, on: bool) {
+        py.detach(|| self.inner.set_foot_lock(on))
+    }
+
+    /// Whether the feet are planted (False for a model without legs).
+    #[getter]
+    fn foot_lock(&self) -> bool {
+        self.inner.foot_lock()
+    }
+
+    /// Whether each character's left and right foot is in its contact window now,
+    /// shape (n_characters, 2), bool (all False without the lock).
+    fn foot_contacts<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
+        let n = self.inner.n_characters();
+        let flat: Vec<bool> = (0..n).flat_map(|ch| self.inner.foot_contacts(ch)).collect();
+        Array2::from_shape_vec((n, 2), flat).expect("shape").into_pyarray(py)
+    }
+
+    /// Each character's phase of its cycle, shape (n_characters,), in [0, 1).
+    fn phases<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let n = self.inner.n_characters();
+        (0..n).map(|ch| self.inner.phase(ch)).collect::<Vec<f64>>().into_pyarray(py)
+    }
+
+    /// The contact windows learned (left, right), each (touchdown phase, share of the
+    /// cycle); None without the lock.
+    fn foot_windows(&self) -> Option<[(f64, f64); 2]> {
+        self.inner.foot_windows()
+    }
+
     /// Turn `character` toward world heading `degrees` (-360 to 360; from +Z toward +X:
     /// x += d sin, z += d cos), at most 120 deg/s, the shorter way. Replaces its turn
     /// rate or path.
@@ -300,11 +339,12 @@ impl Player {
 
 /// A controlled take of `model`: `duration` s at `fps` under the control `script` (TOML
 /// text, named `script_path` in errors), optionally blending toward `blend_with`, with
-/// `speed` applied at t = 0 before the script. Returns a Motion on the model's skeleton.
+/// `speed` applied at t = 0 before the script, feet planted unless `foot_lock` is False.
+/// Returns a Motion on the model's skeleton.
 #[pyfunction]
 #[pyo3(
-    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, steer = None),
-    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, steer=None)"
+    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, steer = None, foot_lock = true),
+    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, steer=None, foot_lock=True)"
 )]
 #[allow(clippy::too_many_arguments)]
 fn synth_take(
@@ -318,6 +358,7 @@ fn synth_take(
     seed: Option<&Bound<'_, PyAny>>,
     speed: Option<f64>,
     steer: Option<&Bound<'_, PyAny>>,
+    foot_lock: bool,
 ) -> PyResult<Motion> {
     let seed = seed_value(seed)?;
     let steer = steering(steer)?;
@@ -326,7 +367,7 @@ fn synth_take(
     let inner = py
         .detach(|| {
             check_work(&model.inner, duration, fps)?;
-            let mut p = take_player(&model.inner, other, seed, speed, steer.as_ref())?;
+            let mut p = take_player(&model.inner, other, seed, speed, steer.as_ref(), foot_lock)?;
             record_take(&mut p, &script, duration, fps)
         })
         .map_err(|e| take_err(script_path, e))?;
@@ -362,7 +403,7 @@ fn take_outputs<'py>(
     let (frames, values) = py
         .detach(|| {
             let frames = check_work(&model.inner, duration, fps)?;
-            let mut p = take_player(&model.inner, other, seed, speed, steer.as_ref())?;
+            let mut p = take_player(&model.inner, other, seed, speed, steer.as_ref(), false)?;
             let mut values = Vec::with_capacity(frames * width);
             play_frames(&mut p, &script, duration, fps, |_, p| {
                 values.extend_from_slice(p.outputs(0));
@@ -404,15 +445,18 @@ fn steering(steer: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Action>> {
     }))
 }
 
-/// The player of a take: one character, `speed` and `steer` applied at t = 0.
+/// The player of a take: one character, `speed` and `steer` applied at t = 0, feet
+/// planted if `foot_lock`.
 fn take_player(
     model: &cpgmotion_core::Model,
     other: Option<&cpgmotion_core::Model>,
     seed: u64,
     speed: Option<f64>,
     steer: Option<&Action>,
+    foot_lock: bool,
 ) -> Result<cpgmotion_core::Player, Error> {
     let mut p = cpgmotion_core::Player::new(model, other, 1, seed)?;
+    p.set_foot_lock(foot_lock);
     if let Some(factor) = speed {
         p.apply(0, &Action::Speed { factor, ramp: 0.0 })?;
     }
@@ -439,8 +483,8 @@ const TAKE_CHUNK_BYTES: usize = 1 << 20;
 /// byte for byte. Returns (frames written, joints of the skeleton).
 #[pyfunction]
 #[pyo3(
-    signature = (out, model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, steer = None),
-    text_signature = "(out, model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, steer=None)"
+    signature = (out, model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, steer = None, foot_lock = true),
+    text_signature = "(out, model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, steer=None, foot_lock=True)"
 )]
 #[allow(clippy::too_many_arguments)]
 fn write_take(
@@ -455,6 +499,7 @@ fn write_take(
     seed: Option<&Bound<'_, PyAny>>,
     speed: Option<f64>,
     steer: Option<&Bound<'_, PyAny>>,
+    foot_lock: bool,
 ) -> PyResult<(usize, usize)> {
     let seed = seed_value(seed)?;
     let steer = steering(steer)?;
@@ -468,7 +513,7 @@ fn write_take(
     let mut failure: Option<PyErr> = None;
     let played = py.detach(|| {
         let frames = check_work(&model.inner, duration, fps)?;
-        let mut p = take_player(&model.inner, other, seed, speed, steer.as_ref())?;
+        let mut p = take_player(&model.inner, other, seed, speed, steer.as_ref(), foot_lock)?;
         play_take(&mut p, &script, duration, fps, chunk, |recorder| {
             let mut text = String::with_capacity(TAKE_CHUNK_BYTES + (TAKE_CHUNK_BYTES >> 2));
             if std::mem::take(&mut header) {

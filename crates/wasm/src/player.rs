@@ -33,12 +33,14 @@ pub struct Player {
 impl Player {
     /// `n_characters` (a whole number, 1 to 1,000,000) playing `model`, able to blend
     /// toward `blend_with`; `seed` (a whole number, 0 to 2^53) seeds the natural variation.
+    /// The feet are planted (as in a take), until `setFootLock(false)`.
     pub fn create(model: &Model, blend_with: Option<&Model>, n_characters: f64, seed: f64) -> Fallible<Player> {
         let seed = numbers::seed(seed)?;
         let n = numbers::whole(n_characters)
             .and_then(|n| usize::try_from(n).ok())
             .ok_or_else(|| Failure::invalid(format!("{n_characters} characters (expected 1 to {MAX_CHARACTERS})")))?;
-        let inner = cpgmotion_core::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed)?;
+        let mut inner = cpgmotion_core::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed)?;
+        inner.set_foot_lock(true);
         Ok(Player { inner, recorder: None })
     }
 
@@ -119,12 +121,45 @@ impl Player {
         Ok(self.inner.outputs(ch).to_vec())
     }
 
+    /// Whether character `ch`'s left and right foot are in their contact windows, (2)
+    /// as 0 or 1.
+    pub fn foot_contacts_of(&self, ch: f64) -> Fallible<Vec<u8>> {
+        let ch = self.character(ch)?;
+        Ok(self.inner.foot_contacts(ch).map(u8::from).to_vec())
+    }
+
     /// World positions of character `ch`'s joints, (n_joints * 3), file units.
     pub fn world_positions_of(&self, ch: f64) -> Fallible<Vec<f64>> {
         let ch = self.character(ch)?;
         let skeleton = &self.inner.model().skeleton;
         let translation = |j| self.inner.translation(ch, j);
         Ok(pose_world_positions(skeleton, translation, self.inner.rotations(ch)).into_iter().flatten().collect())
+    }
+
+    // Steering: direction controls and their read-outs.
+
+    /// The path action through `points`, ground x, z pairs one after the other (file
+    /// units), looped back to the first if `looped` (the core checks the points).
+    pub fn path_action(points: &[f64], looped: bool) -> Fallible<Action> {
+        if points.len() % 2 != 0 {
+            return Err(Failure::invalid(format!(
+                "invalid path: {} numbers (expected x, z pairs, an even count)",
+                points.len()
+            )));
+        }
+        Ok(Action::Path { points: points.chunks_exact(2).map(|p| [p[0], p[1]]).collect(), looped })
+    }
+
+    /// Direction of travel of character `ch`, degrees from +z toward +x.
+    pub fn heading_of(&self, ch: f64) -> Fallible<f64> {
+        let ch = self.character(ch)?;
+        Ok(self.inner.heading(ch))
+    }
+
+    /// Yaw rate of character `ch`, degrees per second (positive: turning toward +x).
+    pub fn yaw_rate_of(&self, ch: f64) -> Fallible<f64> {
+        let ch = self.character(ch)?;
+        Ok(self.inner.yaw_rate(ch))
     }
 }
 
@@ -266,6 +301,32 @@ impl Player {
         js(self.world_positions_of(ch))
     }
 
+    /// Planted feet on or off for every character (on from the start; off, the network's
+    /// pure output; a model without legs plays without).
+    #[wasm_bindgen(js_name = setFootLock)]
+    pub fn set_foot_lock(&mut self, on: bool) {
+        self.inner.set_foot_lock(on)
+    }
+
+    /// Whether the feet are planted.
+    #[wasm_bindgen(getter = footLock)]
+    pub fn foot_lock(&self) -> bool {
+        self.inner.foot_lock()
+    }
+
+    /// Whether character `ch`'s left and right foot are in their contact windows, (2) as
+    /// 0 or 1 (both 0 without the lock).
+    #[wasm_bindgen(js_name = footContacts)]
+    pub fn foot_contacts(&self, ch: f64) -> Result<Vec<u8>, JsValue> {
+        js(self.foot_contacts_of(ch))
+    }
+
+    /// Every character's foot contacts in one copy, (nCharacters * 2) as 0 or 1.
+    #[wasm_bindgen(js_name = allFootContacts)]
+    pub fn all_foot_contacts(&self) -> Vec<u8> {
+        (0..self.inner.n_characters()).flat_map(|ch| self.inner.foot_contacts(ch).map(u8::from)).collect()
+    }
+
     /// The model's channel names (the entries of `outputs`).
     #[wasm_bindgen(js_name = channelNames)]
     pub fn channel_names(&self) -> Vec<String> {
@@ -276,6 +337,50 @@ impl Player {
     #[wasm_bindgen(js_name = jointNames)]
     pub fn joint_names(&self) -> Vec<String> {
         crate::skeleton::joint_names(&self.inner.model().skeleton)
+    }
+
+    // Steering: direction controls and their read-outs.
+
+    /// Turns character `ch` toward the heading `degrees` (from +z toward +x), with a
+    /// bounded turn rate.
+    #[wasm_bindgen(js_name = setHeading)]
+    pub fn set_heading(&mut self, ch: f64, degrees: f64) -> Result<(), JsValue> {
+        done(self.apply_to(ch, &Action::Heading { degrees }))
+    }
+
+    /// Turns character `ch` at `degreesPerSecond` (positive: toward +x).
+    #[wasm_bindgen(js_name = setTurnRate)]
+    pub fn set_turn_rate(
+        &mut self,
+        ch: f64,
+        #[wasm_bindgen(js_name = degreesPerSecond)] degrees_per_second: f64,
+    ) -> Result<(), JsValue> {
+        done(self.apply_to(ch, &Action::TurnRate { degrees_per_second }))
+    }
+
+    /// Character `ch` follows the ground polyline `points` (x, z pairs one after the
+    /// other, file units) at its speed, back to the first point and on if `looped`.
+    #[wasm_bindgen(js_name = setPath)]
+    pub fn set_path(&mut self, ch: f64, points: &[f64], looped: bool) -> Result<(), JsValue> {
+        done(Player::path_action(points, looped).and_then(|a| self.apply_to(ch, &a)))
+    }
+
+    /// Direction of travel of character `ch`, degrees from +z toward +x.
+    pub fn heading(&self, ch: f64) -> Result<f64, JsValue> {
+        js(self.heading_of(ch))
+    }
+
+    /// Yaw rate of character `ch`, degrees per second (positive: turning toward +x).
+    #[wasm_bindgen(js_name = yawRate)]
+    pub fn yaw_rate(&self, ch: f64) -> Result<f64, JsValue> {
+        js(self.yaw_rate_of(ch))
+    }
+
+    /// The speed factors the player's models play, [lowest, highest].
+    #[wasm_bindgen(getter = speedRange)]
+    pub fn speed_range(&self) -> Vec<f64> {
+        let (lo, hi) = self.inner.speed_range();
+        vec![lo, hi]
     }
 
     /// Records character 0 from now on at `fps` frames per second, one frame per advance.
@@ -367,6 +472,31 @@ mod tests {
     }
 
     #[test]
+    fn paths_come_from_x_z_pairs_and_steering_reads_out() {
+        let err = Player::path_action(&[0.0, 0.0, 1.0], false).unwrap_err();
+        assert_eq!(err.kind, cpgmotion_core::ErrorKind::Invalid);
+        assert_eq!(err.message, "invalid path: 3 numbers (expected x, z pairs, an even count)");
+        assert_eq!(
+            Player::path_action(&[0.0, 1.0, 2.0, 3.0], true),
+            Ok(Action::Path { points: vec![[0.0, 1.0], [2.0, 3.0]], looped: true })
+        );
+        let mut p = player(2.0);
+        let one_point = Player::path_action(&[1.0, 1.0], false).unwrap();
+        assert_eq!(p.apply_to(0.0, &one_point).unwrap_err().kind, cpgmotion_core::ErrorKind::Invalid);
+        assert_eq!(p.heading_of(2.0).unwrap_err().message, "character 2 out of range (the player has 2)");
+        assert_eq!(p.yaw_rate_of(-1.0).unwrap_err().message, "character -1 out of range (the player has 2)");
+        let start = p.heading_of(0.0).unwrap();
+        p.apply_to(0.0, &Action::TurnRate { degrees_per_second: 60.0 }).unwrap();
+        for _ in 0..120 {
+            p.step(1.0 / 60.0).unwrap();
+        }
+        // Turning toward +x raises the heading; the other character keeps its own.
+        assert!(p.yaw_rate_of(0.0).unwrap() > 30.0, "{}", p.yaw_rate_of(0.0).unwrap());
+        assert!(p.heading_of(0.0).unwrap() > start + 30.0);
+        assert!((p.heading_of(1.0).unwrap() - start).abs() < 5.0);
+    }
+
+    #[test]
     fn a_recorded_take_reads_back_with_its_frames() {
         let mut p = player(1.0);
         assert!(p.take().unwrap_err().message.starts_with("no take recorded"));
@@ -379,5 +509,26 @@ mod tests {
         assert_eq!(take.frames(), 45);
         assert!((take.fps() - 30.0).abs() < 1e-6);
         assert_eq!(take.joint_names(), p.joint_names());
+    }
+
+    #[test]
+    fn the_feet_are_planted_from_the_start_and_their_contacts_read_out() {
+        let mut p = player(2.0);
+        assert!(p.foot_lock());
+        assert_eq!(p.foot_contacts_of(2.0).unwrap_err().message, "character 2 out of range (the player has 2)");
+        let mut seen = [[false; 2]; 2];
+        for _ in 0..90 {
+            p.step(1.0 / 60.0).unwrap();
+            let all = p.all_foot_contacts();
+            assert_eq!(all[..2], p.foot_contacts_of(0.0).unwrap()[..]);
+            for (f, c) in all[..2].iter().enumerate() {
+                seen[f][usize::from(*c)] = true;
+            }
+        }
+        // Over a cycle and a half each foot is planted and free.
+        assert_eq!(seen, [[true; 2]; 2]);
+        p.set_foot_lock(false);
+        assert!(!p.foot_lock());
+        assert_eq!(p.all_foot_contacts(), vec![0; 4]);
     }
 }

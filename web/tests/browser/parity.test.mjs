@@ -16,11 +16,14 @@ model = Model.from_json(job["model"], "page.json")
 blend = Model.from_json(job["blend"], "blend.json") if job["blend"] else None
 player = Player(model, blend, 1, job["seed"])
 names = {"setSpeed": "set_speed", "setTonic": "set_tonic", "push": "push", "setBlend": "set_blend",
-         "setNoise": "set_noise"}
+         "setNoise": "set_noise", "setHeading": "set_heading", "setFootLock": "set_foot_lock"}
 for method, *args in job["calls"]:
     if method == "advance":
         for _ in range(args[1]):
             player.advance(args[0])
+    elif method == "setPath":
+        ch, flat, looped = args
+        player.set_path(ch, [flat[i : i + 2] for i in range(0, len(flat), 2)], looped)
     else:
         getattr(player, names[method])(*args)
 bits = lambda xs: [struct.pack("<d", float(x)).hex() for x in xs]
@@ -79,6 +82,28 @@ test("the page's pose equals the native one bit for bit under tonic, noise, a pu
   const methods = new Set(state.calls.map(([m]) => m));
   for (const m of ["advance", "setTonic", "setNoise", "push"]) assert.ok(methods.has(m), `no ${m} in the log`);
   assert.ok(state.time > 5, `time ${state.time}`);
+  assert.deepEqual(session.viewer.errors, []);
+});
+
+test("the page's pose equals the native one bit for bit after steering by keys and a click", async () => {
+  const { page } = session.viewer;
+  await hook(page, "step", 20);
+  await page.keyboard.press("ArrowLeft");
+  await hook(page, "step", 50);
+  await page.keyboard.press("d");
+  await page.keyboard.press("ArrowRight");
+  await hook(page, "step", 70, 1 / 144);
+  // A floor point 2.5 m away on the far side from the camera (in view).
+  const { pose } = await hook(page, "state");
+  const [x, y] = await hook(page, "pageAtGround", pose.root[0] - 1.5, pose.root[2] - 2);
+  await page.mouse.click(x, y);
+  await hook(page, "setSlider", "footLock", false);
+  await hook(page, "step", 90);
+  await hook(page, "setSlider", "footLock", true);
+  await hook(page, "step", 40);
+  const state = await comparePoses(page);
+  const methods = new Set(state.calls.map(([m]) => m));
+  for (const m of ["setHeading", "setPath", "setFootLock"]) assert.ok(methods.has(m), `no ${m} in the log`);
   assert.deepEqual(session.viewer.errors, []);
 });
 

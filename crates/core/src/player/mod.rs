@@ -36,6 +36,7 @@ pub mod compensation;
 pub mod controls;
 pub mod conversions;
 pub mod euler;
+pub mod feet;
 pub mod joint_lanes;
 pub mod noise;
 pub mod rig;
@@ -116,6 +117,8 @@ pub struct Player {
     seed: u64,
     /// What steering needs of the models.
     steering: SteeringRig,
+    /// Planted feet, once turned on ([`feet`]).
+    feet: Option<feet::FootLock>,
 }
 
 /// Checks that two models can blend: the same skeleton and the same controllers.
@@ -203,6 +206,7 @@ impl Player {
             calibrated_noise: None,
             seed,
             steering: SteeringRig::new(&rigs),
+            feet: None,
             rigs: Vec::new(),
         };
         player.rigs = rigs;
@@ -412,6 +416,12 @@ impl Player {
             if self.since_tick == self.tick_steps {
                 self.since_tick = 0;
                 self.tick()?;
+                if due > 0 && self.foot_lock() {
+                    // Planted feet keep their state on the tick grid (docs/planted-feet.md).
+                    for ch in 0..self.characters.len() {
+                        self.pose_character(ch)?;
+                    }
+                }
             }
         }
         for ch in 0..self.characters.len() {
@@ -623,6 +633,10 @@ impl Player {
             None => position,
             Some(parent) => in_parent_frame(parent, position, &mut rotations[travel]),
         };
+        if let Some(feet) = self.feet.as_mut() {
+            let on_tick = self.since_tick == 0;
+            feet.pose(ch, a, states[0][feet.reference], on_tick, rotations, &mut self.root_positions[ch]);
+        }
         Ok(())
     }
 
