@@ -221,3 +221,49 @@ fn the_synthetic_t_pose_of_the_conversions_is_dropped() {
     let s = Signals::of(&m.slice(1..m.frames()));
     assert!(!s.dropped_t_pose && s.frames.start == 0);
 }
+
+/// Two channels of a periodic motion (a gait's two harmonics), the second riding a drift
+/// of `drift` per second: (values, frame-major, width 2).
+fn drifting_signal(drift: f64) -> Vec<f64> {
+    let (period, dt) = (1.1, 1.0 / 120.0);
+    let shape = |t: f64| {
+        let w = std::f64::consts::TAU * t / period;
+        w.sin() + 0.4 * (2.0 * w + 0.3).sin() + 0.1 * (3.0 * w + 1.0).cos()
+    };
+    (0..(7.3 / dt) as usize).flat_map(|f| [shape(f as f64 * dt), shape(f as f64 * dt) + drift * f as f64 * dt]).collect()
+}
+
+#[test]
+fn a_drift_is_removed_before_the_cycles_are_averaged() {
+    // A capture that climbs (or a subject who slowly leans) keeps its cycle: the mean
+    // cycle of the drifting channel is the still channel's, raised to its mean level, and
+    // closes at its wrap; its variability stays that of a repeating motion.
+    let values = drifting_signal(0.3);
+    let c = analyse(&values, 2, &[0], 1.0 / 120.0, &CycleOptions::default());
+    assert!(c.cyclic, "{}", c.reason);
+    let column = |k: usize| c.mean_cycle.iter().skip(k).step_by(2).copied().collect::<Vec<f64>>();
+    let (still, drifting) = (column(0), column(1));
+    let level = drifting.iter().sum::<f64>() / drifting.len() as f64 - still.iter().sum::<f64>() / still.len() as f64;
+    let worst = still.iter().zip(&drifting).map(|(a, b)| (b - level - a).abs()).fold(0.0, f64::max);
+    assert!(worst < 2e-3, "the drifting channel's mean cycle is off its shape by {worst}");
+    let wrap = (drifting[0] - drifting[drifting.len() - 1]).abs();
+    let step = (drifting[1] - drifting[0]).abs().max((drifting[drifting.len() - 1] - drifting[drifting.len() - 2]).abs());
+    assert!(wrap < 1.5 * step, "a jump of {wrap} at the wrap (steps beside it {step})");
+    assert!(c.variability[1] < 2e-3, "variability {} of a drifting but repeating motion", c.variability[1]);
+}
+
+#[test]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
+fn the_height_of_a_climbing_capture_closes_its_cycle() {
+    // cmu_02_01 rises by about 0.3 units per second over the clip: its mean cycle of the
+    // root's height must still close (no jump at the wrap larger than the steps beside it).
+    let m = read(&mocap("walk/cmu_02_01_walk.bvh"));
+    let a = cpgmotion_core::signals::inspect::analyse_motion(&m).unwrap();
+    let width = a.channel_names.len();
+    let c = a.channel_names.iter().position(|n| n == "root.height").unwrap();
+    let h: Vec<f64> = a.cycles.mean_cycle.iter().skip(c).step_by(width).copied().collect();
+    let n = h.len();
+    let wrap = (h[0] - h[n - 1]).abs();
+    let steps = h.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
+    assert!(wrap <= steps, "height jumps {wrap} at the wrap, its largest step elsewhere is {steps}");
+}

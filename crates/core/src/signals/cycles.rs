@@ -270,16 +270,36 @@ fn cycle_instances(starts: &[f64], a: usize, b: usize) -> Vec<(f64, f64)> {
     out
 }
 
+/// Per channel, the linear drift per frame over the segment `a..b`: the mean change over
+/// one period `lag` (frames). A periodic motion leaves it untouched however few cycles the
+/// segment holds, and it needs no cycle marks, whose errors in a noisy take would tilt
+/// the whole mean cycle.
+fn drifts(x: &Matrix<'_>, a: usize, b: usize, lag: f64) -> Vec<f64> {
+    let last = b as f64 - 1.0 - lag;
+    if last < a as f64 {
+        return vec![0.0; x.width];
+    }
+    let last = last.floor() as usize;
+    let count = (last - a + 1) as f64;
+    (0..x.width)
+        .map(|c| (a..=last).map(|t| sample(x, c, t as f64 + lag) - x.row(t)[c]).sum::<f64>() / (count * lag))
+        .collect()
+}
+
 /// Mean cycle (phase_samples, channels) and variability (channels,) of the cycles cut at
-/// `starts` within the segment `a..b`. The mean averages the whole cycles (so it is
-/// continuous). The variability is the RMS over phases of the sample standard deviation
-/// across every instance that covers the phase (see [`cycle_instances`]; n - 1 in the
+/// `starts` within the segment `a..b`, a period being `lag` frames. Each channel's linear
+/// drift ([`drifts`]: a capture that climbs, a subject who slowly leans) is removed
+/// first, so that the mean cycle closes: a cyclic controller cannot play a drift, and a
+/// jump at the cycle's wrap would cost the conversions modes and the take its bob. The
+/// mean averages the whole cycles (so it is continuous). The variability is the RMS over
+/// phases of the sample standard deviation across every instance that covers the phase (see [`cycle_instances`]; n - 1 in the
 /// denominator, at phases covered at least twice): an unbiased estimate even from one
 /// whole cycle and a part of another.
 fn mean_and_variability(
     x: &Matrix<'_>,
     starts: &[f64],
     segment: std::ops::Range<usize>,
+    lag: f64,
     samples: usize,
 ) -> (Vec<f64>, Vec<f64>) {
     let w = x.width;
@@ -288,12 +308,15 @@ fn mean_and_variability(
     if whole == 0 {
         return (mean, vec![0.0; w]);
     }
+    let drifts = drifts(x, segment.start, segment.end, lag);
+    let centre = (starts[0] + starts[whole]) / 2.0;
+    let level = |c: usize, t: f64| sample(x, c, t) - drifts[c] * (t - centre);
     let at = |start: f64, len: f64, s: usize| start + len * s as f64 / samples as f64;
     for k in 0..whole {
         for s in 0..samples {
             let t = at(starts[k], starts[k + 1] - starts[k], s);
             for c in 0..w {
-                mean[s * w + c] += sample(x, c, t) / whole as f64;
+                mean[s * w + c] += level(c, t) / whole as f64;
             }
         }
     }
@@ -315,7 +338,7 @@ fn mean_and_variability(
         let n = times.len() as f64;
         for (k, &t) in times.iter().enumerate() {
             for c in 0..w {
-                values[k * w + c] = sample(x, c, t);
+                values[k * w + c] = level(c, t);
             }
         }
         for (c, v) in variance.iter_mut().enumerate() {
@@ -391,7 +414,7 @@ pub fn analyse(
         Some(c) if b > a + 1 => phase_marks(&x, c, a, b, lag),
         _ => Vec::new(),
     };
-    let (mean_cycle, variability) = mean_and_variability(&x, &starts, segment.clone(), opts.phase_samples);
+    let (mean_cycle, variability) = mean_and_variability(&x, &starts, segment.clone(), lag, opts.phase_samples);
     let (cyclic, reason) = if periodicity < opts.min_periodicity {
         (false, format!("periodicity {periodicity:.2} below {:.2}", opts.min_periodicity))
     } else if span < opts.min_cycles {
