@@ -230,7 +230,9 @@ fn drifting_signal(drift: f64) -> Vec<f64> {
         let w = std::f64::consts::TAU * t / period;
         w.sin() + 0.4 * (2.0 * w + 0.3).sin() + 0.1 * (3.0 * w + 1.0).cos()
     };
-    (0..(7.3 / dt) as usize).flat_map(|f| [shape(f as f64 * dt), shape(f as f64 * dt) + drift * f as f64 * dt]).collect()
+    (0..(7.3 / dt) as usize)
+        .flat_map(|f| [shape(f as f64 * dt), shape(f as f64 * dt) + drift * f as f64 * dt])
+        .collect()
 }
 
 #[test]
@@ -247,7 +249,8 @@ fn a_drift_is_removed_before_the_cycles_are_averaged() {
     let worst = still.iter().zip(&drifting).map(|(a, b)| (b - level - a).abs()).fold(0.0, f64::max);
     assert!(worst < 2e-3, "the drifting channel's mean cycle is off its shape by {worst}");
     let wrap = (drifting[0] - drifting[drifting.len() - 1]).abs();
-    let step = (drifting[1] - drifting[0]).abs().max((drifting[drifting.len() - 1] - drifting[drifting.len() - 2]).abs());
+    let step =
+        (drifting[1] - drifting[0]).abs().max((drifting[drifting.len() - 1] - drifting[drifting.len() - 2]).abs());
     assert!(wrap < 1.5 * step, "a jump of {wrap} at the wrap (steps beside it {step})");
     assert!(c.variability[1] < 2e-3, "variability {} of a drifting but repeating motion", c.variability[1]);
 }
