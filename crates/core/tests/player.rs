@@ -428,8 +428,9 @@ fn noise_is_reproducible_and_calibrated_to_the_captured_variability() {
     assert_eq!(run(3), run(3));
     assert_ne!(run(3), run(4));
     // Calibrated (docs/player.md: the hips' and knees' variability within 30% of the
-    // capture's), checked on takes the calibration never saw: characters of other seeds,
-    // each its own noise, at 60 fps instead of its 120.
+    // capture's), checked on takes the calibration never saw: a character its trial did
+    // not play (its own noise), at 60 fps instead of its 120. `calibrated` is asked for
+    // (the scale found, about 1.1, is above what `Noise::Scale` accepts).
     for (seed, per_channel) in noise_on_unseen_takes(model) {
         let (generated, captured) = per_channel.iter().fold((0.0, 0.0), |(g, c), (_, a, b)| (g + a, c + b));
         assert!(
