@@ -192,7 +192,8 @@ class Motion:
         (dropped first frame), segment (start, end) s, period s, cycles, periodicity,
         cyclic, reason, travel_joint (the joint that carries the travel), in_place (no
         travel: a take plays in place), length_unit (guessed from the legs: {name, metres
-        per file unit, leg: thigh and shin in file units}, or None)."""
+        per file unit, leg: thigh and shin in file units}, or None), side_conflicts
+        ({role: joint} for joints whose names say the other side from the motion's)."""
     def analyse(self) -> dict[str, Any]:
         """Signals and cycles. Keys: channel_names (list, three per joint ``J.rx ry rz``
         rotation vector in rad relative to the joint's mean rotation, then ``root.height``,

@@ -239,6 +239,13 @@ def inspect_command(
             f"length unit: {unit['name']} ({unit['metres']:g} m per unit), guessed from legs of "
             f"{unit['leg']:.4g} units ({unit['leg'] * unit['metres']:.2f} m)"
         )
+    conflicts = report["side_conflicts"]
+    if conflicts:
+        moved = ", ".join(f"{joint} as {role}" for role, joint in conflicts.items())
+        print(
+            f"warning: the motion puts joints on the other side from their names ({moved}): "
+            "the roles follow the motion (a --roles file overrides them)"
+        )
     if report["in_place"]:
         print("warning: the clip has no travel (an in-place or treadmill capture): a take of it plays in place")
 

@@ -69,7 +69,8 @@ fn the_jumping_jacks_part_is_cyclic() {
 fn near_static_and_non_periodic_clips_are_not_cyclic_and_say_why() {
     for (rel, why) in [
         ("noncyclic/cmu_62_07_hammering_nearly_static.bvh", "no period"),
-        ("noncyclic/cmu_05_02_dance_expressive_nonperiodic.bvh", "periodicity"),
+        // No period repeats through the dance: no steady segment, or one too weak.
+        ("noncyclic/cmu_05_02_dance_expressive_nonperiodic.bvh", "resembles the next"),
         ("other/cmu_141_16_wave_hello.bvh", "periods, fewer than"),
     ] {
         let path = mocap(rel);

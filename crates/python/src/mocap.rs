@@ -172,10 +172,14 @@ impl Motion {
         let summary = py.detach(|| cpgmotion_core::Summary::of(&self.inner, &map)).map_err(|e| self.err(e))?;
         let i = summary.inspection;
         let d = PyDict::new(py);
-        let role_dict = PyDict::new(py);
-        for (role, joint) in summary.roles {
-            role_dict.set_item(role, joint)?;
-        }
+        let pairs = |pairs: Vec<(String, String)>| -> PyResult<Bound<'py, PyDict>> {
+            let dict = PyDict::new(py);
+            for (role, joint) in pairs {
+                dict.set_item(role, joint)?;
+            }
+            Ok(dict)
+        };
+        let role_dict = pairs(summary.roles)?;
         d.set_item("fps", i.fps)?;
         d.set_item("frames", i.frames)?;
         d.set_item("duration", i.duration)?;
@@ -191,6 +195,7 @@ impl Motion {
         d.set_item("travel_joint", i.travel_joint)?;
         d.set_item("in_place", i.in_place)?;
         d.set_item("length_unit", summary.length_unit.map(|u| unit_dict(py, &u)).transpose()?)?;
+        d.set_item("side_conflicts", pairs(summary.side_conflicts)?)?;
         Ok(d)
     }
 

@@ -1,7 +1,7 @@
 //! The clip summary of `cpgmotion inspect`: the inspection of its cycles with the joint
 //! names and the roles found, and its JSON (the keys and order `--json` prints).
 
-use crate::mocap::roles::RoleMap;
+use crate::mocap::roles::{side_conflicts, RoleMap};
 use crate::mocap::units::{guess_length_unit, LengthUnit};
 use crate::mocap::Motion;
 use crate::signals::inspect::{inspect, Inspection};
@@ -19,6 +19,9 @@ pub struct Summary {
     pub inspection: Inspection,
     /// The file's length unit guessed from the legs, if one makes them an adult's.
     pub length_unit: Option<LengthUnit>,
+    /// (role, joint name) of every role whose joint's name says the other side: the
+    /// motion put it there (see [`side_conflicts`]).
+    pub side_conflicts: Vec<(String, String)>,
 }
 
 impl Summary {
@@ -34,13 +37,18 @@ impl Summary {
                 .collect(),
             inspection: inspect(motion)?,
             length_unit: guess_length_unit(&motion.skeleton, roles),
+            side_conflicts: side_conflicts(&motion.skeleton, roles)
+                .into_iter()
+                .map(|(r, j)| (r.name().to_string(), j))
+                .collect(),
         })
     }
 
     /// One JSON object: fps, frames, duration, joints, roles (role -> joint), t_pose,
     /// segment [start, end] s, period s, cycles, periodicity, cyclic, reason,
     /// travel_joint (name), in_place, length_unit ({name, metres per unit, leg: thigh and
-    /// shin in file units} or null).
+    /// shin in file units} or null), side_conflicts (role -> joint, for joints whose
+    /// names say the other side from the one the motion puts them on).
     pub fn to_json(&self) -> String {
         let i = &self.inspection;
         let view = View {
@@ -59,6 +67,7 @@ impl Summary {
             travel_joint: &i.travel_joint,
             in_place: i.in_place,
             length_unit: self.length_unit.as_ref().map(|u| Unit { name: u.name, metres: u.metres, leg: u.leg }),
+            side_conflicts: Roles(&self.side_conflicts),
         };
         serde_json::to_string(&view).expect("a summary always serialises")
     }
@@ -82,6 +91,7 @@ struct View<'a> {
     travel_joint: &'a str,
     in_place: bool,
     length_unit: Option<Unit>,
+    side_conflicts: Roles<'a>,
 }
 
 #[derive(Serialize)]
@@ -91,7 +101,7 @@ struct Unit {
     leg: f64,
 }
 
-/// Roles as a JSON object keeping role order.
+/// (role, joint) pairs as a JSON object keeping role order.
 struct Roles<'a>(&'a [(String, String)]);
 
 impl Serialize for Roles<'_> {
@@ -133,6 +143,7 @@ mod tests {
             "travel_joint",
             "in_place",
             "length_unit",
+            "side_conflicts",
         ];
         let at: Vec<usize> = keys.iter().map(|k| json.find(&format!("\"{k}\":")).unwrap()).collect();
         assert!(at.windows(2).all(|w| w[0] < w[1]), "{json}");
@@ -143,5 +154,6 @@ mod tests {
         let unit = s.length_unit.as_ref().unwrap();
         assert_eq!(value["length_unit"]["metres"].as_f64().unwrap(), unit.metres);
         assert_eq!(value["length_unit"]["name"].as_str().unwrap(), unit.name);
+        assert_eq!(value["side_conflicts"], serde_json::json!({}), "the walk's names agree with its motion");
     }
 }

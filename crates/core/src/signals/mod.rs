@@ -38,13 +38,15 @@ pub struct Signals {
     pub root_frame: RootFrame,
 }
 
-/// Largest joint rotation between consecutive frames, rad, for frames `a` and `a + 1`.
+/// How far the joints turn between frames `a` and `a + 1`, rad: the angle three quarters
+/// of the joints stay within. Not the largest: a finger or a foot near gimbal lock flips
+/// now and then, while a synthetic first pose moves most joints at once. The angle of
+/// `p^-1 q` does not depend on how the file writes a joint's local frame.
 fn jump(rotations: &[Vec<glam::DQuat>], a: usize) -> f64 {
-    rotations[a]
-        .iter()
-        .zip(&rotations[a + 1])
-        .map(|(p, q)| rotations::log(p.inverse() * *q).length())
-        .fold(0.0, f64::max)
+    let mut angles: Vec<f64> =
+        rotations[a].iter().zip(&rotations[a + 1]).map(|(p, q)| rotations::log(p.inverse() * *q).length()).collect();
+    angles.sort_by(f64::total_cmp);
+    angles.get(angles.len() * 3 / 4).copied().unwrap_or(0.0)
 }
 
 /// Share of the rotation channels of frame `f` that are exactly zero, leaving out the
@@ -68,11 +70,17 @@ fn zero_rotations(motion: &Motion, f: usize, travel: usize) -> f64 {
 /// Whether frame 0 is a synthetic pose: nearly every joint rotation exactly zero while
 /// frame 1's are not (the T-pose that MotionBuilder- and Daz-friendly conversions put
 /// first), or a jump into frame 1 far larger than the capture's later frame-to-frame
-/// changes (it is smooth at 120 fps).
+/// changes (it is smooth at 120 fps); the second holds however the file writes its local
+/// frames.
 pub fn starts_with_t_pose(motion: &Motion) -> bool {
     let n = motion.frames().min(T_POSE_WINDOW);
     t_pose_in(motion, &rotations::local_rotations(motion, 0..n), root::travel_joint(motion))
 }
+
+/// Smallest jump into frame 1 (see [`jump`]) that makes frame 0 a synthetic pose,
+/// degrees: the real T-poses of ../shared/mocap jump 7 to 45 degrees, captures 0.5 to 2
+/// between frames at 120 fps.
+const T_POSE_JUMP: f64 = 5.0;
 
 /// Frames [`starts_with_t_pose`] looks at.
 const T_POSE_WINDOW: usize = 241;
@@ -91,7 +99,7 @@ fn t_pose_in(motion: &Motion, rotations: &[Vec<glam::DQuat>], travel: usize) -> 
     let mut later: Vec<f64> = (1..n - 1).map(|a| jump(rotations, a)).collect();
     later.sort_by(f64::total_cmp);
     let typical = later[later.len() * 9 / 10];
-    first > 10f64.to_radians() && first > 8.0 * typical
+    first > T_POSE_JUMP.to_radians() && first > 8.0 * typical
 }
 
 /// Turns the travel joint's local rotations (`local[f][travel]`, shape (frames, n_joints))
@@ -143,22 +151,23 @@ impl Signals {
         self.rotations.is_empty()
     }
 
-    /// Indices, within [`Signals::channels`], of the joint-rotation channels that move
-    /// (standard deviation above 0.5 degree) and never jump by more than `max_step` rad
-    /// between frames: the ones to find periods with. Real clips have flips (a foot
-    /// near gimbal lock turning 170 degrees in one frame) that would swamp the rest.
+    /// Indices, within [`Signals::channels`], of the joint-rotation channels to find
+    /// periods with: the three of every joint that moves (the standard deviation of its
+    /// rotation vector above 0.5 degree) and never jumps by more than `max_step` rad
+    /// between frames. Real clips have flips (a foot near gimbal lock turning 170 degrees
+    /// in one frame) that would swamp the rest. Whole joints, because a joint's rotation
+    /// vector turns with the frame its file writes it in: its three components together
+    /// (their variance, the correlations summed over them) do not.
     pub fn period_channels(&self, max_step: f64) -> Vec<usize> {
         let n_joints = self.rotations.first().map_or(0, Vec::len);
+        let frames = self.rotations.len().max(1) as f64;
         let mut out = Vec::new();
         for j in 0..n_joints {
-            for axis in 0..3 {
-                let col: Vec<f64> = self.rotations.iter().map(|f| f[j].to_array()[axis]).collect();
-                let mean = col.iter().sum::<f64>() / col.len().max(1) as f64;
-                let sd = (col.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / col.len().max(1) as f64).sqrt();
-                let jumps = col.windows(2).any(|w| (w[1] - w[0]).abs() > max_step);
-                if sd > 0.5f64.to_radians() && !jumps {
-                    out.push(3 * j + axis);
-                }
+            let mean = self.rotations.iter().map(|f| f[j]).sum::<glam::DVec3>() / frames;
+            let variance = self.rotations.iter().map(|f| (f[j] - mean).length_squared()).sum::<f64>() / frames;
+            let jumps = self.rotations.windows(2).any(|w| (w[1][j] - w[0][j]).length() > max_step);
+            if variance.sqrt() > 0.5f64.to_radians() && !jumps {
+                out.extend([3 * j, 3 * j + 1, 3 * j + 2]);
             }
         }
         out

@@ -10,7 +10,11 @@
 //! MotionBuilder-friendly and Mixamo skeletons and the upper arm in the CMU
 //! 3dsMax-friendly one, constant helper joints (`LHipJoint`) sit where no role is, and a
 //! mirrored file can call the right leg "Left". So the structure comes from the topology
-//! and the geometry, and names are only hints:
+//! and the geometry, and names are only hints. The geometry is that of the captured
+//! poses (15 frames spread over the clip vote; the rest pose only without frames), since
+//! a file may write each joint's local frame any way it likes and its rest pose need not
+//! be a standing figure; [`side_conflicts`] lists the joints whose names say the other
+//! side from the one the motion gives:
 //!
 //! 1. **Trunk.** From the root, walk down while a joint has a single *major* child (one
 //!    with at least three joints below it, counting itself). The first joint with three or
@@ -34,7 +38,7 @@
 //!    further up the chain (the pelvis-side `LHipJoint`) get no role.
 //! 3. **Left and right** come from geometry: up is the sum of the directions from the
 //!    ankles to the pelvis and from the pelvis to the chest, forward the way the feet point
-//!    (ankle to toe, or to the ankle's End Site in the rest pose) plus the way the knees
+//!    (ankle to toe, or to the ankle's End Site) plus the way the knees
 //!    bend, and left is `up x forward` (right-handed axes, as in BVH). Of the two legs, the
 //!    one whose hip lies further along left is the left leg. The arms follow the hips'
 //!    left-right line (the spine cannot twist half a turn, while the chest may face away
@@ -63,6 +67,7 @@ mod names;
 mod overrides;
 
 pub use assign::{assign_roles, assign_roles_in_pose};
+pub use names::side_conflicts;
 pub use overrides::{apply_overrides, roles_from_toml, Override};
 
 use super::motion::Skeleton;

@@ -172,3 +172,22 @@ pub(super) fn fits(role: Role, kind: Kind) -> bool {
     };
     kinds.contains(&kind)
 }
+
+// ---------------------------------------------------------------------------------------
+// Names against roles
+
+/// The roles in `map` whose joint's name says the other side (`LeftUpLeg` as `hip_r`):
+/// (role, joint name) in role order. Empty when every side-named joint is on its named
+/// side; joints whose names say no side are never listed.
+pub fn side_conflicts(skeleton: &super::Skeleton, map: &super::RoleMap) -> Vec<(Role, String)> {
+    let mut out: Vec<(Role, String)> = map
+        .iter()
+        .filter(|&(role, j)| {
+            let named = name_hint(&skeleton.joints[j].name).side;
+            role.side().is_some() && named.is_some() && named != role.side()
+        })
+        .map(|(role, j)| (role, skeleton.joints[j].name.clone()))
+        .collect();
+    out.sort_by_key(|(role, _)| *role);
+    out
+}

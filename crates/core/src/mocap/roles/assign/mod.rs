@@ -12,6 +12,7 @@ mod trunk;
 
 use super::names::{name_hint, Kind, NameHint};
 use super::{Role, RoleMap};
+use crate::mocap::kinematics::world_transforms;
 use crate::mocap::motion::{Channel, Motion, Skeleton};
 use glam::DVec3;
 use limbs::Limb;
@@ -19,17 +20,67 @@ use limbs::Limb;
 // ---------------------------------------------------------------------------------------
 // Assignment
 
-/// Finds the roles of `motion`'s joints from its rest pose (the offsets, with End Sites)
-/// and names; joints whose rotations are zero in every frame count as helpers where a
-/// point holds several joints. See the module documentation for the method.
+/// Finds the roles of `motion`'s joints from its captured poses and names: the steps run
+/// on [`POSE_SAMPLES`] frames spread over the clip (the rest pose, offsets and End Sites,
+/// when it has no frames), and the roles most of them give win. The captured poses, not
+/// the rest pose, because a file may write its local frames any way (each joint's frame
+/// rotated, the rest offsets along local axes): what a pose puts where does not depend on
+/// that. Joints whose rotations are zero in every frame count as helpers where a point
+/// holds several joints. See the module documentation for the method.
 pub fn assign_roles(motion: &Motion) -> RoleMap {
     let skeleton = &motion.skeleton;
-    let Some((pos, ends)) = rest_pose(skeleton) else { return RoleMap::new() };
-    let carries_data = carries_data(motion);
-    match Body::new(skeleton, pos, ends, carries_data) {
-        Some(body) => body.assign(),
-        None => RoleMap::new(),
+    if !parents_first(skeleton) {
+        return RoleMap::new();
     }
+    let carries_data = carries_data(motion);
+    let maps = poses(motion)
+        .into_iter()
+        .filter_map(|(pos, ends)| Body::new(skeleton, pos, ends, carries_data.clone()).map(|body| body.assign()));
+    most_common(maps)
+}
+
+/// Frames of a clip whose poses vote on the roles: enough that a few odd poses (a foot
+/// raised high, a bend over) are outvoted.
+const POSE_SAMPLES: usize = 15;
+
+/// Joint and End Site positions of [`POSE_SAMPLES`] frames evenly spread over the clip,
+/// or of the rest pose when it has none.
+fn poses(motion: &Motion) -> Vec<(Vec<DVec3>, Ends)> {
+    let skeleton = &motion.skeleton;
+    let frames = motion.frames();
+    if frames == 0 {
+        return rest_pose(skeleton).into_iter().collect();
+    }
+    let starts = skeleton.channel_starts();
+    let samples = POSE_SAMPLES.min(frames);
+    (0..samples)
+        .map(|k| {
+            let f = if samples == 1 { 0 } else { k * (frames - 1) / (samples - 1) };
+            let world = world_transforms(skeleton, &starts, motion.frame(f));
+            let ends = skeleton
+                .joints
+                .iter()
+                .zip(&world)
+                .map(|(joint, (t, q))| joint.end_site.map(|e| *t + *q * DVec3::from_array(e)))
+                .collect();
+            (world.into_iter().map(|(t, _)| t).collect(), ends)
+        })
+        .collect()
+}
+
+/// The map given most often, of the non-empty ones if there are any (ties: the first
+/// given).
+fn most_common(maps: impl Iterator<Item = RoleMap>) -> RoleMap {
+    let mut counts: Vec<(RoleMap, usize)> = Vec::new();
+    for map in maps {
+        match counts.iter_mut().find(|(m, _)| *m == map) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((map, 1)),
+        }
+    }
+    let score = |(m, n): &(RoleMap, usize)| (!m.is_empty(), *n);
+    let best = counts.iter().enumerate().max_by(|(i, a), (j, b)| score(a).cmp(&score(b)).then(j.cmp(i)));
+    best.map(|(_, (m, _))| m.clone()).unwrap_or_default()
 }
 
 /// Finds the roles of `skeleton`'s joints with the joints at `positions` (world
