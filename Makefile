@@ -171,7 +171,7 @@ bench-rust:
 
 bench-python: setup
 	@mkdir -p $(BENCH_OUT)
-	set -o pipefail; $(BIN)/cpgmotion bench --json | tee $(BENCH_OUT)/engine.json
+	set -o pipefail; $(BIN)/cpgmotion bench --json --clips $(MOCAP) | tee $(BENCH_OUT)/engine.json
 
 # 100 characters stepped and posed per frame in headless Chromium, wasm beside native.
 bench-web: web setup $(STAMPS)/chromium

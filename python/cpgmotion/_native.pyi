@@ -296,7 +296,8 @@ class Model:
         c2)}], ``channels`` [{name, unit, factor}] (factor: model units to the report
         unit), ``main_channels`` {role: channel index} (the channel the fit report names
         for the role: of its joint's rotation components, the one whose mean cycle varies
-        most), ``flexion_roles`` [role] (:data:`FLEXION_ROLES`)."""
+        most), ``flexion_roles`` [role] (:data:`FLEXION_ROLES`), ``clip_speed`` (the
+        clip's forward speed over its mean cycle, file units/s)."""
 
 def fit_motion(
     motion: Motion,

@@ -107,6 +107,36 @@ def fit_benchmark(repeats: int = 5) -> dict[str, float]:
     return out
 
 
+def fit_folder_benchmark(folder: Path) -> dict[str, float | int]:
+    """Wall time of fitting every clip under ``folder`` (``cpgmotion fit DIR``) on one
+    thread and on every core, in the same run, models written to a temporary folder.
+
+    Returns ``fit_folder_clips``, ``fit_folder_fitted``, ``fit_folder_jobs`` (cores),
+    ``fit_folder_serial_s``, ``fit_folder_parallel_s`` and ``fit_folder_speedup``.
+    """
+    import tempfile
+
+    from .batch import FITTED, FitSettings, find_clips, fit_folder
+
+    options = FitSettings(harmonics="auto", method="vp", paper=False, roles=None, seed=0)
+    jobs = os.cpu_count() or 1
+    times = {}
+    with tempfile.TemporaryDirectory() as out:
+        clips = find_clips(Path(folder), Path(out))
+        for key, n in (("serial", 1), ("parallel", jobs)):
+            start = time.perf_counter()
+            rows = fit_folder(clips, options, force=True, jobs=n)
+            times[key] = time.perf_counter() - start
+    return {
+        "fit_folder_clips": len(clips),
+        "fit_folder_fitted": sum(r.verdict == FITTED for r in rows),
+        "fit_folder_jobs": jobs,
+        "fit_folder_serial_s": times["serial"],
+        "fit_folder_parallel_s": times["parallel"],
+        "fit_folder_speedup": times["serial"] / times["parallel"],
+    }
+
+
 #: What makes the figures: a change here makes a figure's commit not the whole story.
 CODE = ("crates", "python", "web", "Makefile", "Cargo.lock", "pyproject.toml", "requirements.lock")
 

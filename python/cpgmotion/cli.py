@@ -17,7 +17,7 @@ import os
 import signal
 import sys
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 from rich.console import Console
@@ -36,6 +36,9 @@ from .files import (
     stop_on_signals,
     write_theta_csv,
 )
+
+if TYPE_CHECKING:
+    from .batch import FitSettings
 
 app = typer.Typer(
     add_completion=False,
@@ -132,12 +135,18 @@ def figure_command(
 @app.command("bench")
 def bench_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+    clips: Annotated[
+        Optional[Path], typer.Option(help="Also time fitting this folder of clips on one core and on all.")
+    ] = None,
 ) -> None:
-    """Measure the engine's speed in ns per controller-step (single character and batch)
-    and the fit time of the embedded clip in ms."""
-    from .bench import engine_benchmark, fit_benchmark
+    """Measure the engine's speed in ns per controller-step (single character and batch),
+    the fit time of the embedded clip in ms, and with --clips a folder's fit on one core
+    against all cores."""
+    from .bench import engine_benchmark, fit_benchmark, fit_folder_benchmark
 
-    result = {**engine_benchmark(), **fit_benchmark()}
+    if clips is not None and not clips.is_dir():
+        raise OptionError(f"--clips {clips}: not a folder")
+    result = {**engine_benchmark(), **fit_benchmark(), **(fit_folder_benchmark(clips) if clips else {})}
     if as_json:
         print(json.dumps(result, indent=2))
         return
@@ -267,17 +276,40 @@ def refuse_overwrite(outputs: list[Optional[Path]], inputs: list[Optional[Path]]
 
 @app.command("fit")
 def fit_command(
-    clip: Annotated[Path, typer.Argument(help="A BVH file, or an AMC file with --asf.")],
-    out: Annotated[Path, typer.Option("-o", "--out", help="Model file to write (JSON).")],
+    clip: Annotated[
+        Path, typer.Argument(help="A BVH file, an AMC file with --asf, or a folder of clips (every one fitted).")
+    ],
+    out: Annotated[
+        Path, typer.Option("-o", "--out", help="Model file to write (JSON); for a folder, the folder of models.")
+    ],
     harmonics: Annotated[str, typer.Option(help="Modes per channel: 1..8 or auto.")] = "auto",
     method: Annotated[str, typer.Option(help="Optimiser: vp (variable projection), ga, simplex or anneal.")] = "vp",
     paper: Annotated[bool, typer.Option("--paper", help="The paper's setting: 7 hinge joints, 2 modes.")] = False,
-    report: Annotated[Optional[Path], typer.Option(help="Also write the fit report here (JSON).")] = None,
+    report: Annotated[
+        Optional[Path],
+        typer.Option(help="Also write the fit report here (JSON); for a folder, the summary of every clip."),
+    ] = None,
     asf: Annotated[Optional[Path], typer.Option(help="The ASF skeleton of an AMC clip.")] = None,
     roles: Annotated[Optional[Path], typer.Option(help="TOML file overriding roles.")] = None,
     seed: Annotated[int, typer.Option(help="Seed of the ga, simplex and anneal optimisers.")] = 0,
+    force: Annotated[
+        bool, typer.Option("--force", help="For a folder: fit again clips whose model is newer than the clip.")
+    ] = False,
+    jobs: Annotated[
+        Optional[int], typer.Option(help="For a folder: clips fitted at once (default: every core).", min=1)
+    ] = None,
 ) -> None:
-    """Fit controllers to a cyclic clip; write the model (and its report)."""
+    """Fit controllers to a cyclic clip; write the model (and its report). Given a folder,
+    fit every clip under it on all cores and print a summary (a clip that fails is
+    reported and skipped; up-to-date models are kept unless --force)."""
+    from .batch import FitSettings
+
+    options = FitSettings(harmonics=harmonics, method=method, paper=paper, roles=roles, seed=seed)
+    if clip.is_dir():
+        if asf is not None:
+            raise OptionError("--asf is for one AMC clip: in a folder each AMC clip's skeleton is the .asf beside it")
+        fit_folder_command(clip, out, report, options, force, jobs)
+        return
     from rich.progress import Progress
 
     from .fitting import fit, read_clip, save_model
@@ -290,21 +322,65 @@ def fit_command(
     with Progress(transient=True, console=console, disable=not console.is_terminal) as bar:
         task = bar.add_task(f"fitting {clip.name} ({method})", total=None)
         try:
-            model = fit(
-                motion,
-                harmonics,
-                method,
-                paper,
-                roles,
-                lambda done, total: bar.update(task, completed=done, total=total),
-                seed,
-            )
+            model = fit(motion, **options, progress=lambda done, total: bar.update(task, completed=done, total=total))
         except CpgmotionError as exc:
             raise type(exc)(f"{clip}: {exc}") from None  # the same class: the kind stays
     model = model.with_source_file(clip.name)
     save_model(model, out, report)
     print(summarise_fit(model))
     print(f"wrote {out}" + (f" and {report}" if report is not None else ""))
+
+
+def fit_folder_command(
+    folder: Path, out: Path, report: Optional[Path], options: "FitSettings", force: bool, jobs: Optional[int]
+) -> None:
+    """``fit DIR -o OUTDIR``: every clip under DIR, one progress bar, the summary table."""
+    import time
+
+    from rich.progress import Progress
+
+    from .batch import REFUSED, find_clips, fit_folder, write_summary
+    from .fitting import METHODS
+
+    if options["method"] not in METHODS:
+        raise OptionError(f"unknown method '{options['method']}' (expected one of: {', '.join(METHODS)})")
+    check_output_folder(out)
+    check_outputs([report])
+    clips = find_clips(folder, out)
+    if not clips:
+        raise OptionError(f"{folder}: no clips (.bvh, or .amc with its .asf) in this folder")
+    console = Console(stderr=True)
+    start = time.perf_counter()
+    with Progress(transient=True, console=console, disable=not console.is_terminal) as bar:
+        task = bar.add_task(f"fitting {len(clips)} clips of {folder}", total=len(clips))
+        rows = fit_folder(clips, options, force, jobs, done=lambda row: bar.advance(task))
+    wall = time.perf_counter() - start
+    table = Table(title=f"{folder}: {len(clips)} clips in {wall:.1f} s")
+    for column in ("clip", "verdict", "period s", "speed units/s", "hip deg", "knee deg", "time s"):
+        table.add_column(column, justify="left" if column in ("clip", "verdict") else "right")
+
+    def number(value: Optional[float], digits: int) -> str:
+        return "-" if value is None else f"{value:.{digits}f}"
+
+    for row in rows:
+        # The clip column names the file already.
+        reason = row.reason.split(": ", 1)[1] if row.reason.startswith(str(folder)) else row.reason
+        verdict = row.verdict if row.verdict != REFUSED else f"refused: {reason}"
+        table.add_row(
+            row.clip,
+            verdict,
+            number(row.period, 3),
+            number(row.speed, 2),
+            number(row.hip_error, 3),
+            number(row.knee_error, 3),
+            f"{row.time:.2f}",
+        )
+    Console(width=200).print(table)
+    counts = {v: sum(r.verdict == v for r in rows) for v in ("fitted", "skipped", "refused")}
+    print(", ".join(f"{n} {v}" for v, n in counts.items()) + f"; models in {out}")
+    if report is not None:
+        write_summary(rows, report, wall)
+        print(f"wrote {report}")
 
 
 def summarise_fit(model: Model) -> str:

@@ -235,6 +235,7 @@ impl Model {
         out.set_item("channels", channels)?;
         out.set_item("main_channels", view.main_channels.into_py_dict(py)?)?;
         out.set_item("flexion_roles", view.flexion_roles)?;
+        out.set_item("clip_speed", view.clip_speed)?;
         Ok(out)
     }
 

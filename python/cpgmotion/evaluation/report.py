@@ -313,6 +313,14 @@ def native_and_browser_section(criterion: list[CriterionResult], web: dict | Non
             f"{engine['n_characters']}; the embedded walk fits in {engine['fit_ms_auto']:.0f} ms "
             f"({engine['fit_ms_paper']:.0f} ms in the paper's setting)."
         ]
+        if "fit_folder_serial_s" in engine:
+            out += [
+                "",
+                f"`cpgmotion fit` on the folder ../shared/mocap ({engine['fit_folder_clips']} clips, "
+                f"{engine['fit_folder_fitted']} fitted): {engine['fit_folder_serial_s']:.2f} s on one core, "
+                f"{engine['fit_folder_parallel_s']:.2f} s on {engine['fit_folder_jobs']}, "
+                f"{engine['fit_folder_speedup']:.2f} times faster.",
+            ]
     return out
 
 

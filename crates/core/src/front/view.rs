@@ -51,6 +51,8 @@ pub struct ModelView {
     pub main_channels: Vec<(String, usize)>,
     /// The names of [`FLEXION_ROLES`], found or not.
     pub flexion_roles: Vec<&'static str>,
+    /// The clip's ground speed, file units/s ([`Model::clip_speed`]).
+    pub clip_speed: f64,
 }
 
 impl ModelView {
@@ -75,6 +77,7 @@ impl ModelView {
                 .filter_map(|&(r, _)| model.role_channel(r).map(|c| (r.name().to_string(), c)))
                 .collect(),
             flexion_roles: FLEXION_ROLES.map(Role::name).to_vec(),
+            clip_speed: model.clip_speed(),
         }
     }
 
@@ -85,7 +88,7 @@ impl ModelView {
 
     /// One JSON object: roles {role: joint}, controllers [{name, tonic: [c1, c2]}],
     /// channels [{name, unit, factor}], main_channels {role: channel index},
-    /// flexion_roles [role]. Numbers read back to the same doubles.
+    /// flexion_roles [role], clip_speed (file units/s). Numbers read back to the same doubles.
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("a model view always serialises")
     }
@@ -134,6 +137,12 @@ mod tests {
             assert!((3 * joint..3 * joint + 3).all(|o| var(o) <= var(c)), "{}", role.name());
         }
         assert_eq!(view.flexion_roles, ["hip_l", "hip_r", "knee_l", "knee_r"]);
+        // The clip's speed: its root's travel over the whole clip, within 2%.
+        let walk = synthetic_walk(&WalkOptions::default()).unwrap();
+        let ends = [0, walk.frames() - 1].map(|f| crate::mocap::world_positions(&walk, f)[0]);
+        let travelled = ((ends[1][0] - ends[0][0]).powi(2) + (ends[1][2] - ends[0][2]).powi(2)).sqrt();
+        let speed = travelled / ((walk.frames() - 1) as f64 * walk.frame_time);
+        assert!((view.clip_speed / speed - 1.0).abs() < 0.02, "{} against {speed}", view.clip_speed);
         assert_eq!(view.main_channel("no_such_role"), None);
     }
 

@@ -118,6 +118,14 @@ impl Model {
         self.roles.get(role).map(|j| self.main_channel(j))
     }
 
+    /// The clip's ground speed, file units/s: its forward speed averaged over the mean
+    /// cycle (what a take plays at speed factor 1 without steering).
+    pub fn clip_speed(&self) -> f64 {
+        // After three rotation components per joint: height, sway, forward speed, heading rate.
+        let forward = &self.channels[3 * self.skeleton.joints.len() + 2].mean_cycle;
+        forward.iter().sum::<f64>() / forward.len().max(1) as f64
+    }
+
     /// Checks the model's internal consistency (what a loaded file must satisfy).
     pub fn validate(&self) -> Result<()> {
         schema::validate(self)
