@@ -61,15 +61,18 @@ fn smootherstep(x: f64) -> f64 {
 }
 
 impl Window {
-    /// The lock's weight at phase `p`: 0 outside the window, rising to 1 over [`RAMP`]
-    /// after touchdown and falling to 0 over as long before lift-off (C2 ramps).
+    /// The lock's weight at phase `p`: rising from 0 to 1 over [`RAMP`] after touchdown
+    /// (at most half the window), 1 to lift-off, falling to 0 over as long after it while
+    /// the foot rises (C2 ramps), 0 in the rest of the swing.
     pub fn weight(&self, p: f64) -> f64 {
         let x = wrap(p - self.start);
-        if x >= self.length {
-            return 0.0;
+        let catch = RAMP.min(0.5 * self.length);
+        let release = RAMP.min(0.5 * (1.0 - self.length));
+        if x < self.length {
+            smootherstep(x / catch)
+        } else {
+            smootherstep((self.length + release - x) / release)
         }
-        let ramp = RAMP.min(0.5 * self.length);
-        smootherstep(x / ramp) * smootherstep((self.length - x) / ramp)
     }
 
     /// Whether phase `p` is inside the window.
@@ -88,10 +91,12 @@ impl Window {
 
     /// The window of one foot from samples over at least a cycle: each sample's phase,
     /// and the ankle's and toe's heights above their lowest and horizontal speeds, in
-    /// shares of the leg's length (per cycle for speeds). `None` if the foot is never
-    /// low and still.
+    /// shares of the leg's length (per cycle for speeds). It opens where the ankle or
+    /// the toe is low and still (touchdown) and closes where neither is low any more
+    /// (lift-off). `None` if the foot is never low and still.
     pub fn learn(phase: &[f64], ankle: &[(f64, f64)], toe: &[(f64, f64)]) -> Option<Window> {
         let mut contact = [false; BINS];
+        let mut low = [false; BINS];
         let mut seen = [false; BINS];
         let mut pivot = [0.0; BINS];
         let mut count = [0usize; BINS];
@@ -100,6 +105,7 @@ impl Window {
             let ((ha, sa), (ht, st)) = (ankle[k], toe[k]);
             let down = (ha < LOW && sa < STILL) || (ht < LOW && st < STILL);
             contact[bin] |= down;
+            low[bin] |= ha < LOW || ht < LOW;
             seen[bin] = true;
             // The lower joint carries the foot: the ankle at heel strike, the toe at
             // heel off, both when flat.
@@ -112,6 +118,7 @@ impl Window {
             if !seen[b] {
                 let (l, r) = ((b + BINS - 1) % BINS, (b + 1) % BINS);
                 contact[b] = contact[l] && contact[r];
+                low[b] = low[l] && low[r];
             }
         }
         // The longest run of contact bins, round the cycle.
@@ -133,6 +140,11 @@ impl Window {
             } else {
                 run = 0;
             }
+        }
+        // The foot stays planted until it lifts: at push-off the toe rolls and slides a
+        // little while still on the ground.
+        while best.1 < BINS - 1 && low[(best.0 + best.1) % BINS] {
+            best.1 += 1;
         }
         let mut table = vec![0.0; BINS];
         for b in 0..BINS {
