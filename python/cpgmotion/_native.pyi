@@ -340,12 +340,15 @@ class Player:
     (docs/player.md), stepped together by any frame time (fixed internal step of the model's network).
     Every character starts on the model's limit cycle at phase 0, where the clip's root
     started. ``blend_with``: a second model of the same skeleton to blend toward;
-    ``seed`` seeds the natural variation (each character its own sequence). Controls
-    take effect from the current time and are smoothed by the player. Bad values
+    ``seed`` seeds the natural variation (each character its own sequence);
+    ``foot_lock`` plants the feet (docs/planted-feet.md; False: the network's pure
+    output). Controls take effect from the current time and are smoothed by the player. Bad values
     (NaN, out of range, an unknown controller or group, a character index out of range)
     raise InvalidInputError with a one-line message."""
 
-    def __new__(cls, model: Model, blend_with: Model | None = None, n_characters: int = 1, seed: int = 0) -> Self: ...
+    def __new__(
+        cls, model: Model, blend_with: Model | None = None, n_characters: int = 1, seed: int = 0, foot_lock: bool = True
+    ) -> Self: ...
     @property
     def time(self) -> float:
         """Time since the start, s (whole fixed steps)."""
@@ -374,6 +377,20 @@ class Player:
     def set_noise(self, character: int, noise: str | float) -> None:
         """Natural variation of stiffness and tonic: ``"off"``, ``"calibrated"`` (sized to
         the clip's cycle-to-cycle variability) or a relative size from 0 to 1."""
+    def set_foot_lock(self, on: bool) -> None:
+        """Planted feet on or off for every character (a model without legs plays
+        without); turned off while playing, the root keeps the offset the lock gave it."""
+    @property
+    def foot_lock(self) -> bool:
+        """Whether the feet are planted (False for a model without legs)."""
+    def foot_contacts(self) -> npt.NDArray[np.bool_]:
+        """Whether each character's left and right foot is in its contact window, shape
+        (n_characters, 2), bool (all False without the lock)."""
+    def phases(self) -> FloatArray:
+        """Each character's phase of its cycle, shape (n_characters,), in [0, 1)."""
+    def foot_windows(self) -> tuple[tuple[float, float], tuple[float, float]] | None:
+        """The contact windows learned, left and right, each (touchdown phase, share of
+        the cycle); None without the lock."""
     def rotations(self) -> FloatArray:
         """Every joint's local rotation, shape (n_characters, n_joints, 4), unit
         quaternions x y z w (the root's includes the heading)."""
@@ -396,10 +413,12 @@ def synth_take(
     blend_with: Model | None = None,
     seed: int = 0,
     speed: float | None = None,
+    foot_lock: bool = True,
 ) -> Motion:
     """A controlled take: one character played ``duration`` s at ``fps`` under the control
     script ``script`` (TOML text, docs/control-script.md; each event applied at the first
-    frame at or after its time), ``speed`` applied at t = 0 before the script. A Motion
+    frame at or after its time), ``speed`` applied at t = 0 before the script, the feet
+    planted unless ``foot_lock`` is False. A Motion
     on the model's skeleton with round(duration * fps) frames. Script errors raise
     FileFormatError 'SCRIPT_PATH:LINE: problem'."""
 
@@ -427,6 +446,7 @@ def write_take(
     blend_with: Model | None = None,
     seed: int = 0,
     speed: float | None = None,
+    foot_lock: bool = True,
 ) -> tuple[int, int]:
     """:func:`synth_take` written as BVH into the text file ``out`` while it plays (its
     ``write`` called with the header, then chunks of about a megabyte), so memory does not

@@ -330,13 +330,16 @@ def synth_command(
     script: Annotated[Optional[Path], typer.Option(help="Control script (TOML, docs/control-script.md).")] = None,
     blend_with: Annotated[Optional[Path], typer.Option(help="Second model (same skeleton) to blend to.")] = None,
     seed: Annotated[int, typer.Option(help="Seed of the natural variation.")] = 0,
+    no_foot_lock: Annotated[
+        bool, typer.Option("--no-foot-lock", help="Let the feet slide: the network's pure output.")
+    ] = False,
 ) -> None:
     """Play a model under a control script and write the take as BVH."""
     from .synth import synth
 
     refuse_overwrite([out], [model, script, blend_with])
     check_outputs([out])
-    take = synth(model, out, duration, fps, speed, script, blend_with, seed)
+    take = synth(model, out, duration, fps, speed, script, blend_with, seed, not no_foot_lock)
     print(take.describe())
 
 

@@ -91,13 +91,16 @@ def synth(
     script: Optional[Path] = None,
     blend_with: Optional[Path] = None,
     seed: int = 0,
+    foot_lock: bool = True,
 ) -> Take:
     """Plays the model of ``model_path`` for ``duration`` s at ``fps`` under ``script``
     (a control script file), optionally blending toward the model of ``blend_with``, and
     writes the take to ``out`` as BVH while it plays (memory does not grow with the take;
     atomically: nothing is written on an error).
 
-    ``speed`` is applied at t = 0, before the script's events. Every error (a malformed
+    ``speed`` is applied at t = 0, before the script's events. The feet are planted
+    (docs/planted-feet.md) unless ``foot_lock`` is False, which gives the network's pure
+    output. Every error (a malformed
     model, ``SCRIPT:LINE: problem``, an invalid speed, an event after the end) raises
     CpgmotionError with a one-line message; the caller makes sure ``out`` is no input.
     """
@@ -107,5 +110,5 @@ def synth(
     script_name = str(script) if script is not None else "script.toml"
     events = () if text is None else tuple(Event(*e) for e in parse_script(text, model, script_name))
     with atomic_write(Path(out)) as fh:
-        frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed)
+        frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed, foot_lock)
     return Take(Path(out), frames, joints, duration, fps, speed, events)

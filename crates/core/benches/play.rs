@@ -1,7 +1,7 @@
 //! The player's speed against its goals: a full-body pose per character-frame (step,
 //! every channel's conversion, every joint's quaternion, the root) in at most 2 us, and
 //! at least 10,000 characters in real time at 60 fps on one core (a frame in at most
-//! 16.7 ms). Needs ../shared/mocap (the model is fitted from a real walk); without it the
+//! 16.7 ms), and the cost of planted feet beside it. Needs ../shared/mocap (the model is fitted from a real walk); without it the
 //! bench says so and measures nothing.
 
 use cpgmotion_core::fit::{fit, FitOptions, Silent};
@@ -60,6 +60,21 @@ fn play(c: &mut Criterion) {
         player.advance(1.0).unwrap();
         g.throughput(Throughput::Elements(n as u64));
         g.bench_function(format!("{n} characters blending walk and march, one 60 fps frame"), |b| {
+            b.iter(|| player.advance(1.0 / 60.0).unwrap())
+        });
+    }
+    g.finish();
+    // Planted feet beside the plain player, in the same run: every character's legs
+    // posed by FK, the planted ones solved by IK, the root moved by the stance feet.
+    let mut g = c.benchmark_group("player foot lock");
+    for lock in [false, true] {
+        let mut player = Player::new(&model, None, n, 0).unwrap();
+        player.set_foot_lock(lock);
+        player.advance(0.5).unwrap();
+        g.throughput(Throughput::Elements(n as u64));
+        g.sample_size(10);
+        let name = if lock { "with planted feet" } else { "without" };
+        g.bench_function(format!("{n} characters {name}, one 60 fps frame"), |b| {
             b.iter(|| player.advance(1.0 / 60.0).unwrap())
         });
     }

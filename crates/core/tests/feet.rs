@@ -107,7 +107,7 @@ fn world(player: &Player) -> Vec<DVec3> {
 }
 
 #[test]
-#[ignore = "needs ../shared/mocap"]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn a_new_player_plays_without_the_lock_and_off_is_the_same_bits() {
     let m = walk();
     let mut plain = Player::new(m, None, 1, 3).unwrap();
@@ -132,7 +132,7 @@ fn a_new_player_plays_without_the_lock_and_off_is_the_same_bits() {
 }
 
 #[test]
-#[ignore = "needs ../shared/mocap"]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn contacts_follow_the_windows_and_the_planted_foot_holds_still() {
     let m = walk();
     let mut p = Player::new(m, None, 1, 0).unwrap();
@@ -174,7 +174,7 @@ fn contacts_follow_the_windows_and_the_planted_foot_holds_still() {
 }
 
 #[test]
-#[ignore = "needs ../shared/mocap"]
+#[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn the_lock_is_deterministic_and_near_the_same_at_30_and_60_fps() {
     let m = walk();
     let play = |fps: f64| {

@@ -33,12 +33,14 @@ pub struct Player {
 impl Player {
     /// `n_characters` (a whole number, 1 to 1,000,000) playing `model`, able to blend
     /// toward `blend_with`; `seed` (a whole number, 0 to 2^53) seeds the natural variation.
+    /// The feet are planted (as in a take), until `setFootLock(false)`.
     pub fn create(model: &Model, blend_with: Option<&Model>, n_characters: f64, seed: f64) -> Fallible<Player> {
         let seed = numbers::seed(seed)?;
         let n = numbers::whole(n_characters)
             .and_then(|n| usize::try_from(n).ok())
             .ok_or_else(|| Failure::invalid(format!("{n_characters} characters (expected 1 to {MAX_CHARACTERS})")))?;
-        let inner = cpgmotion_core::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed)?;
+        let mut inner = cpgmotion_core::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed)?;
+        inner.set_foot_lock(true);
         Ok(Player { inner, recorder: None })
     }
 
@@ -117,6 +119,13 @@ impl Player {
     pub fn outputs_of(&self, ch: f64) -> Fallible<Vec<f64>> {
         let ch = self.character(ch)?;
         Ok(self.inner.outputs(ch).to_vec())
+    }
+
+    /// Whether character `ch`'s left and right foot are in their contact windows, (2)
+    /// as 0 or 1.
+    pub fn foot_contacts_of(&self, ch: f64) -> Fallible<Vec<u8>> {
+        let ch = self.character(ch)?;
+        Ok(self.inner.foot_contacts(ch).map(u8::from).to_vec())
     }
 
     /// World positions of character `ch`'s joints, (n_joints * 3), file units.
@@ -266,6 +275,32 @@ impl Player {
         js(self.world_positions_of(ch))
     }
 
+    /// Planted feet on or off for every character (on from the start; off, the network's
+    /// pure output; a model without legs plays without).
+    #[wasm_bindgen(js_name = setFootLock)]
+    pub fn set_foot_lock(&mut self, on: bool) {
+        self.inner.set_foot_lock(on)
+    }
+
+    /// Whether the feet are planted.
+    #[wasm_bindgen(getter = footLock)]
+    pub fn foot_lock(&self) -> bool {
+        self.inner.foot_lock()
+    }
+
+    /// Whether character `ch`'s left and right foot are in their contact windows, (2) as
+    /// 0 or 1 (both 0 without the lock).
+    #[wasm_bindgen(js_name = footContacts)]
+    pub fn foot_contacts(&self, ch: f64) -> Result<Vec<u8>, JsValue> {
+        js(self.foot_contacts_of(ch))
+    }
+
+    /// Every character's foot contacts in one copy, (nCharacters * 2) as 0 or 1.
+    #[wasm_bindgen(js_name = allFootContacts)]
+    pub fn all_foot_contacts(&self) -> Vec<u8> {
+        (0..self.inner.n_characters()).flat_map(|ch| self.inner.foot_contacts(ch).map(u8::from)).collect()
+    }
+
     /// The model's channel names (the entries of `outputs`).
     #[wasm_bindgen(js_name = channelNames)]
     pub fn channel_names(&self) -> Vec<String> {
@@ -379,5 +414,26 @@ mod tests {
         assert_eq!(take.frames(), 45);
         assert!((take.fps() - 30.0).abs() < 1e-6);
         assert_eq!(take.joint_names(), p.joint_names());
+    }
+
+    #[test]
+    fn the_feet_are_planted_from_the_start_and_their_contacts_read_out() {
+        let mut p = player(2.0);
+        assert!(p.foot_lock());
+        assert_eq!(p.foot_contacts_of(2.0).unwrap_err().message, "character 2 out of range (the player has 2)");
+        let mut seen = [[false; 2]; 2];
+        for _ in 0..90 {
+            p.step(1.0 / 60.0).unwrap();
+            let all = p.all_foot_contacts();
+            assert_eq!(all[..2], p.foot_contacts_of(0.0).unwrap()[..]);
+            for (f, c) in all[..2].iter().enumerate() {
+                seen[f][usize::from(*c)] = true;
+            }
+        }
+        // Over a cycle and a half each foot is planted and free.
+        assert_eq!(seen, [[true; 2]; 2]);
+        p.set_foot_lock(false);
+        assert!(!p.foot_lock());
+        assert_eq!(p.all_foot_contacts(), vec![0; 4]);
     }
 }
