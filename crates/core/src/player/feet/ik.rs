@@ -48,15 +48,32 @@ pub fn soft_reach(d: f64, full: f64) -> f64 {
     start + room * (1.0 - math::exp(-(d - start) / room))
 }
 
-/// Rotation by `angle` rad about the unit `axis`.
-fn axis_angle(axis: DVec3, angle: f64) -> DQuat {
-    let (s, c) = math::sin_cos(0.5 * angle);
+/// (cos, sin) of half the angle whose cosine is `c` (the angle in [0, pi]).
+fn half(c: f64) -> (f64, f64) {
+    let c = c.clamp(-1.0, 1.0);
+    ((0.5 * (1.0 + c)).sqrt(), (0.5 * (1.0 - c)).sqrt())
+}
+
+/// Rotation about the unit `axis` from the angle whose cosine is `from` to the one whose
+/// cosine is `to` (both in [0, pi]): by their difference, from the half angles' sines
+/// and cosines (no transcendental function).
+fn turn(axis: DVec3, from: f64, to: f64) -> DQuat {
+    let ((cf, sf), (ct, st)) = (half(from), half(to));
+    let (c, s) = (ct * cf + st * sf, st * cf - ct * sf);
     DQuat::from_xyzw(axis.x * s, axis.y * s, axis.z * s, c)
 }
 
-/// The angle between unit vectors `a` and `b`, rad.
-fn angle(a: DVec3, b: DVec3) -> f64 {
-    math::acos(a.dot(b).clamp(-1.0, 1.0))
+/// The smallest rotation taking the unit vector `a` onto the unit vector `b`.
+fn arc(a: DVec3, b: DVec3) -> DQuat {
+    let w = 1.0 + a.dot(b);
+    let v = a.cross(b);
+    if w < 1e-12 {
+        // Half a turn: about any axis across `a`.
+        let across = if a.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+        let axis = a.cross(across).normalize();
+        return DQuat::from_xyzw(axis.x, axis.y, axis.z, 0.0);
+    }
+    DQuat::from_xyzw(v.x, v.y, v.z, w).normalize()
 }
 
 /// Solves `leg` for the ankle at `target` (world). `bend_axis` (unit, world) is used as
@@ -75,27 +92,16 @@ pub fn solve(leg: &LegPose, target: DVec3, bend_axis: DVec3) -> Solution {
     let ac_unit = ac / ac_length;
     let normal = ac.cross(b - a);
     let knee_axis = if normal.length() > 1e-9 * thigh * shin { normal.normalize() } else { bend_axis };
-    // Angles at the hip (between hip-ankle and hip-knee) and at the knee, now and wanted.
-    let hip_now = angle(ac_unit, ab);
-    let knee_now = angle(-ab, (c - b) / shin);
-    let hip_wanted =
-        math::acos(((shin * shin - thigh * thigh - reach * reach) / (-2.0 * thigh * reach)).clamp(-1.0, 1.0));
-    let knee_wanted =
-        math::acos(((reach * reach - thigh * thigh - shin * shin) / (-2.0 * thigh * shin)).clamp(-1.0, 1.0));
-    let bend_hip = axis_angle(knee_axis, hip_wanted - hip_now);
-    let bend_knee = axis_angle(knee_axis, knee_wanted - knee_now);
+    // Cosines of the angles at the hip (between hip-ankle and hip-knee) and at the knee,
+    // now and wanted (the law of cosines).
+    let hip_now = ac_unit.dot(ab);
+    let knee_now = (-ab).dot((c - b) / shin);
+    let hip_wanted = (shin * shin - thigh * thigh - reach * reach) / (-2.0 * thigh * reach);
+    let knee_wanted = (reach * reach - thigh * thigh - shin * shin) / (-2.0 * thigh * shin);
+    let bend_hip = turn(knee_axis, hip_now, hip_wanted);
+    let bend_knee = turn(knee_axis, knee_now, knee_wanted);
     // The bend keeps the hip-to-ankle direction; swing it onto the target's.
-    let swing = if distance > 0.0 {
-        let t = to_target / distance;
-        let cross = ac_unit.cross(t);
-        if cross.length() > 1e-12 {
-            axis_angle(cross.normalize(), angle(ac_unit, t))
-        } else {
-            DQuat::IDENTITY
-        }
-    } else {
-        DQuat::IDENTITY
-    };
+    let swing = if distance > 0.0 { arc(ac_unit, to_target / distance) } else { DQuat::IDENTITY };
     let hip_turn = swing * bend_hip;
     let knee = a + hip_turn * (b - a);
     let knee_turn = hip_turn * bend_knee;

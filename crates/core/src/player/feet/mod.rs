@@ -19,10 +19,6 @@ use contacts::{phase_of, Window};
 use glam::{DQuat, DVec3};
 use lock::{FeetState, FootState};
 
-/// Most joints from the skeleton's root to a toe the lock follows (forward kinematics
-/// on the stack).
-const MAX_CHAIN: usize = 24;
-
 /// Cycles the model plays straight to learn its windows (the first starts on the limit
 /// cycle; the rest covers the wrap of the phase).
 const LEARN_CYCLES: f64 = 1.25;
@@ -47,10 +43,15 @@ struct Leg {
     ground: [f64; 2],
 }
 
-/// A leg posed: every chain joint's world transform.
+/// A leg posed: the positions of the hip, knee, ankle and toe, and the rotations of
+/// each of the hip, knee and ankle and of its parent.
 struct Posed {
-    positions: [DVec3; MAX_CHAIN],
-    rotations: [DQuat; MAX_CHAIN],
+    hip: DVec3,
+    knee: DVec3,
+    ankle: DVec3,
+    toe: DVec3,
+    /// (parent's, own) of the hip, the knee and the ankle.
+    rotations: [(DQuat, DQuat); 3],
 }
 
 impl Leg {
@@ -70,7 +71,7 @@ impl Leg {
         chain.push(end);
         let at = |j: usize| chain.iter().position(|&c| c == j);
         let (h, k, a) = (at(hip)?, at(knee)?, at(ankle)?);
-        if !(h < k && k < a) || chain.len() > MAX_CHAIN {
+        if !(h < k && k < a) {
             return None;
         }
         let t = toe.and_then(at).unwrap_or(a);
@@ -79,24 +80,34 @@ impl Leg {
     }
 
     /// Forward kinematics of the chain from the local `rotations` of every joint and the
-    /// travel joint's translation `root`.
+    /// travel joint's translation `root`, in the travel joint's parent's frame (see
+    /// [`Rig::travel_parent`]).
     fn pose(&self, rig: &Rig, rotations: &[DQuat], root: DVec3) -> Posed {
-        let mut p = Posed { positions: [DVec3::ZERO; MAX_CHAIN], rotations: [DQuat::IDENTITY; MAX_CHAIN] };
+        let mut p = Posed {
+            hip: DVec3::ZERO,
+            knee: DVec3::ZERO,
+            ankle: DVec3::ZERO,
+            toe: DVec3::ZERO,
+            rotations: [(DQuat::IDENTITY, DQuat::IDENTITY); 3],
+        };
         let (mut t, mut q) = (DVec3::ZERO, DQuat::IDENTITY);
         for (i, &j) in self.chain.iter().enumerate() {
             let local = if j == rig.model.travel_joint { root } else { rig.translations[j] };
             t += q * local;
+            let parent = q;
             q *= rotations[j];
-            p.positions[i] = t;
-            p.rotations[i] = q;
+            if i == self.hip {
+                (p.hip, p.rotations[0]) = (t, (parent, q));
+            } else if i == self.knee {
+                (p.knee, p.rotations[1]) = (t, (parent, q));
+            } else if i == self.ankle {
+                (p.ankle, p.rotations[2]) = (t, (parent, q));
+            }
+            if i == self.toe {
+                p.toe = t;
+            }
         }
         p
-    }
-
-    /// The thigh's and shin's lengths in `posed`.
-    fn length(&self, posed: &Posed) -> f64 {
-        let p = &posed.positions;
-        (p[self.knee] - p[self.hip]).length() + (p[self.ankle] - p[self.knee]).length()
     }
 }
 
@@ -148,17 +159,17 @@ impl FootLock {
             phases.push(player.phase(0));
             for (f, leg) in legs.iter().enumerate() {
                 let p = leg.pose(rig, player.rotations(0), player.root_position(0));
-                let world = |i: usize| match rig.travel_parent {
-                    Some((t, q)) => t + q * p.positions[i],
-                    None => p.positions[i],
+                let world = |x: DVec3| match rig.travel_parent {
+                    Some((t, q)) => t + q * x,
+                    None => x,
                 };
-                posed[f].push((world(leg.ankle), world(leg.toe)));
-                lengths[f] = leg.length(&p);
-                let (a, b, c) = (p.positions[leg.hip], p.positions[leg.knee], p.positions[leg.ankle]);
+                posed[f].push((world(p.ankle), world(p.toe)));
+                let (a, b, c) = (p.hip, p.knee, p.ankle);
+                lengths[f] = (b - a).length() + (c - b).length();
                 let normal = (c - a).cross(b - a);
                 let bend = normal.length() / ((b - a).length() * (c - b).length()).max(f64::MIN_POSITIVE);
                 if bend > bends[f].0 {
-                    bends[f] = (bend, p.rotations[leg.knee].inverse() * normal.normalize_or_zero());
+                    bends[f] = (bend, p.rotations[1].1.inverse() * normal.normalize_or_zero());
                 }
             }
         }
@@ -234,8 +245,8 @@ impl FootLock {
         for (f, leg) in self.legs.iter().enumerate() {
             weights[f] = leg.window.weight(phase);
             pivots[f] = leg.window.pivot(phase);
-            ankles[f] = above(posed[f].positions[leg.ankle]);
-            toes[f] = above(posed[f].positions[leg.toe]) - ankles[f];
+            ankles[f] = above(posed[f].ankle);
+            toes[f] = above(posed[f].toe) - ankles[f];
             let before = &s.feet[f];
             mean_weights[f] = 0.5 * (before.weight + weights[f]);
             if s.started {
@@ -265,19 +276,15 @@ impl FootLock {
                 anchor.y = leg.ground[0] + (leg.ground[1] - leg.ground[0]) * pivot;
                 let target = ankle + (anchor - toe * pivot - ankle) * w;
                 let p = &posed[f];
-                let shifted = |i: usize| above(p.positions[i]) + shift;
-                let pose = ik::LegPose { hip: shifted(leg.hip), knee: shifted(leg.knee), ankle };
+                let pose = ik::LegPose { hip: above(p.hip) + shift, knee: above(p.knee) + shift, ankle };
                 let above_rotation = rig.travel_parent.map_or(DQuat::IDENTITY, |(_, q)| q);
-                let world = |i: usize| above_rotation * p.rotations[i];
-                let bend = world(leg.knee) * leg.bend_axis;
-                let solved = ik::solve(&pose, target, bend);
+                let [hip, knee, foot] = p.rotations.map(|(parent, own)| (above_rotation * parent, above_rotation * own));
+                let solved = ik::solve(&pose, target, knee.1 * leg.bend_axis);
                 // New local rotations: the hip and the knee turned, the foot kept at its
                 // world orientation (the joints between them turn with their parents).
-                let parent = |i: usize| world(i - 1);
-                let (hip, knee, ankle_joint) = (leg.chain[leg.hip], leg.chain[leg.knee], leg.chain[leg.ankle]);
-                rotations[hip] = parent(leg.hip).inverse() * solved.hip_turn * world(leg.hip);
-                rotations[knee] = (solved.hip_turn * parent(leg.knee)).inverse() * solved.knee_turn * world(leg.knee);
-                rotations[ankle_joint] = (solved.knee_turn * parent(leg.ankle)).inverse() * world(leg.ankle);
+                rotations[leg.chain[leg.hip]] = hip.0.inverse() * solved.hip_turn * hip.1;
+                rotations[leg.chain[leg.knee]] = (solved.hip_turn * knee.0).inverse() * solved.knee_turn * knee.1;
+                rotations[leg.chain[leg.ankle]] = (solved.knee_turn * foot.0).inverse() * foot.1;
             }
             s.feet[f] = FootState { weight: w, pivot, anchor, raw_ankle: ankle - s.offset, ankle, toe };
         }
