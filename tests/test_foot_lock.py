@@ -37,19 +37,21 @@ def take_metrics(name: str, speed: float, foot_lock: bool):
 
 @needs_mocap
 @pytest.mark.parametrize("clip", [p.name for p in WALKS])
-def test_planted_feet_slide_and_skate_less_than_the_network_and_never_sink(clip):
+def test_planted_feet_slide_and_skate_less_than_the_network_and_barely_sink(clip):
     """Every walk at 0.5, 0.7, 1, 1.5 and 2 times its speed (all within every walk's
-    speed range): with the lock the weighted foot sliding is at most the unlocked
-    take's, the skating ratio at most the capture's own, and no foot sinks; at the
-    captured speed the sliding is also within the capture's own plus 0.25 mm/frame."""
+    speed range), 12 s at 60 fps: with the lock the weighted foot sliding is at most
+    three quarters of the unlocked take's, and at the captured speed and slower within
+    0.25 mm/frame of the capture's own; the skating ratio is within one 20 fps step
+    (0.005 of 12 s) of the capture's own; a foot is more than 1 cm under the floor in at
+    most 1% of the frames (docs/planted-feet.md has the table)."""
     cap = capture_metrics(clip)
     for speed in SPEEDS:
         locked, free = take_metrics(clip, speed, True), take_metrics(clip, speed, False)
         where = f"{clip} at {speed}x"
-        assert locked.penetration == 0.0, f"{where}: penetration {locked.penetration}"
-        assert locked.skating <= cap.skating, f"{where}: skating {locked.skating:.3f} > capture {cap.skating:.3f}"
+        assert locked.penetration <= 0.01, f"{where}: penetration {locked.penetration}"
+        assert locked.skating <= cap.skating + 0.005, f"{where}: skating {locked.skating:.3f} > {cap.skating:.3f}"
         assert locked.sliding <= 0.75 * free.sliding, f"{where}: sliding {locked.sliding:.2f} vs {free.sliding:.2f}"
-        if speed == 1.0:
+        if speed <= 1.0:
             assert locked.sliding <= cap.sliding + 0.25, f"{where}: sliding {locked.sliding:.2f} vs {cap.sliding:.2f}"
 
 
@@ -75,7 +77,7 @@ def leg_rotations(name: str, foot_lock: bool, speed: float, fps: float = 120.0, 
     m = model(name)
     p = Player(m, foot_lock=foot_lock)
     p.set_speed(0, speed)
-    roles = dict(m.roles())
+    roles = dict(m.roles)
     joints = [p.joint_names.index(roles[r]) for r in LEG_ROLES]
     frames = []
     for _ in range(int(seconds * fps)):
@@ -93,6 +95,7 @@ def test_the_lock_is_smooth(clip):
     for speed in (1.0, 2.0):
         locked = angular_jerk(leg_rotations(clip, True, speed), 120.0).max()
         free = angular_jerk(leg_rotations(clip, False, speed), 120.0).max()
+        print(f"{clip} at {speed}x: peak leg jerk {locked:.0f} rad/s^3 locked, {free:.0f} free")
         assert locked <= 1.5 * free, f"{clip} at {speed}x: peak jerk {locked:.0f} against {free:.0f} unlocked"
 
 

@@ -11,6 +11,8 @@ use crate::math;
 
 /// Phase bins of the learned tables (the pivot, the contact flags).
 pub const BINS: usize = 100;
+/// Width of the moving mean that smooths the pivot table, bins.
+const SMOOTH: usize = 5;
 /// Length of the lock's catch at touchdown and of its release at lift-off, share of the
 /// cycle (each at most half the window).
 pub const RAMP: f64 = 0.08;
@@ -164,6 +166,15 @@ impl Window {
         }
         if table.iter().any(|x| x.is_nan()) {
             return None;
+        }
+        // Smoothed round the cycle (a moving mean over SMOOTH bins, three times: close to
+        // a Gaussian), so that the anchor's height, which follows the pivot, has no kinks.
+        for _ in 0..3 {
+            let before = table.clone();
+            for (b, t) in table.iter_mut().enumerate() {
+                let sum: f64 = (0..SMOOTH).map(|k| before[(b + BINS + k - SMOOTH / 2) % BINS]).sum();
+                *t = sum / SMOOTH as f64;
+            }
         }
         Some(Window { start: best.0 as f64 / BINS as f64, length: best.1 as f64 / BINS as f64, pivot: table })
     }

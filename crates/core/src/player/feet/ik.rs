@@ -54,11 +54,11 @@ fn half(c: f64) -> (f64, f64) {
     ((0.5 * (1.0 + c)).sqrt(), (0.5 * (1.0 - c)).sqrt())
 }
 
-/// Rotation about the unit `axis` from the angle whose cosine is `from` to the one whose
-/// cosine is `to` (both in [0, pi]): by their difference, from the half angles' sines
-/// and cosines (no transcendental function).
-fn turn(axis: DVec3, from: f64, to: f64) -> DQuat {
-    let ((cf, sf), (ct, st)) = (half(from), half(to));
+/// Rotation about the unit `axis` from the angle whose half has the cosine and sine
+/// `from` to the angle whose cosine is `to` (in [0, pi]): by their difference, from the
+/// half angles' sines and cosines (no transcendental function).
+fn turn(axis: DVec3, from: (f64, f64), to: f64) -> DQuat {
+    let ((cf, sf), (ct, st)) = (from, half(to));
     let (c, s) = (ct * cf + st * sf, st * cf - ct * sf);
     DQuat::from_xyzw(axis.x * s, axis.y * s, axis.z * s, c)
 }
@@ -76,9 +76,11 @@ fn arc(a: DVec3, b: DVec3) -> DQuat {
     DQuat::from_xyzw(v.x, v.y, v.z, w).normalize()
 }
 
-/// Solves `leg` for the ankle at `target` (world). `bend_axis` (unit, world) is used as
-/// the knee's hinge when the leg is straight (its plane is then undefined): the knee's
-/// bend axis as the model's cycle had it.
+/// Solves `leg` for the ankle at `target` (world). `bend_axis` (unit, world) is the
+/// way the knee bends, (ankle - hip) x (knee - hip) of a bent leg (the model's cycle
+/// where it bends most): the hinge where the leg is straight (its plane is then
+/// undefined), and the side the knee goes back to where the pose has it bent past
+/// straight.
 pub fn solve(leg: &LegPose, target: DVec3, bend_axis: DVec3) -> Solution {
     let (a, b, c) = (leg.hip, leg.knee, leg.ankle);
     let (thigh, shin) = ((b - a).length(), (c - b).length());
@@ -91,11 +93,20 @@ pub fn solve(leg: &LegPose, target: DVec3, bend_axis: DVec3) -> Solution {
     let (ac_length, ab) = (ac.length(), (b - a) / thigh);
     let ac_unit = ac / ac_length;
     let normal = ac.cross(b - a);
-    let knee_axis = if normal.length() > 1e-9 * thigh * shin { normal.normalize() } else { bend_axis };
+    // Bent past straight (the knee on the other side of the hip-ankle line than its
+    // bend axis says): the angles are measured the other way round the axis, so the
+    // solution bends the knee forward again, continuously through straight.
+    let past = normal.dot(bend_axis) < 0.0;
+    let knee_axis = match normal.length() > 1e-9 * thigh * shin {
+        true if past => -normal.normalize(),
+        true => normal.normalize(),
+        false => bend_axis,
+    };
     // Cosines of the angles at the hip (between hip-ankle and hip-knee) and at the knee,
-    // now and wanted (the law of cosines).
-    let hip_now = ac_unit.dot(ab);
-    let knee_now = (-ab).dot((c - b) / shin);
+    // now and wanted (the law of cosines); the angles now as their halves' (cos, sin).
+    let (hip_c, hip_s) = half(ac_unit.dot(ab));
+    let (knee_c, knee_s) = half((-ab).dot((c - b) / shin));
+    let (hip_now, knee_now) = if past { ((hip_c, -hip_s), (-knee_c, knee_s)) } else { ((hip_c, hip_s), (knee_c, knee_s)) };
     let hip_wanted = (shin * shin - thigh * thigh - reach * reach) / (-2.0 * thigh * reach);
     let knee_wanted = (reach * reach - thigh * thigh - shin * shin) / (-2.0 * thigh * shin);
     let bend_hip = turn(knee_axis, hip_now, hip_wanted);
