@@ -77,6 +77,19 @@ impl Window {
         }
     }
 
+    /// The share of the root's motion the foot carries at phase `p`: 0 outside the
+    /// window, rising to 1 over [`RAMP`] after touchdown and falling to 0 over as long
+    /// before lift-off (C2 ramps, each at most half the window): a foot that lifts no
+    /// longer pushes the body, though it is still being released.
+    pub fn carry(&self, p: f64) -> f64 {
+        let x = wrap(p - self.start);
+        if x >= self.length {
+            return 0.0;
+        }
+        let ramp = RAMP.min(0.5 * self.length);
+        smootherstep(x / ramp) * smootherstep((self.length - x) / ramp)
+    }
+
     /// Whether phase `p` is inside the window.
     pub fn contains(&self, p: f64) -> bool {
         wrap(p - self.start) < self.length

@@ -106,7 +106,8 @@ pub fn solve(leg: &LegPose, target: DVec3, bend_axis: DVec3) -> Solution {
     // now and wanted (the law of cosines); the angles now as their halves' (cos, sin).
     let (hip_c, hip_s) = half(ac_unit.dot(ab));
     let (knee_c, knee_s) = half((-ab).dot((c - b) / shin));
-    let (hip_now, knee_now) = if past { ((hip_c, -hip_s), (-knee_c, knee_s)) } else { ((hip_c, hip_s), (knee_c, knee_s)) };
+    let (hip_now, knee_now) =
+        if past { ((hip_c, -hip_s), (-knee_c, knee_s)) } else { ((hip_c, hip_s), (knee_c, knee_s)) };
     let hip_wanted = (shin * shin - thigh * thigh - reach * reach) / (-2.0 * thigh * reach);
     let knee_wanted = (reach * reach - thigh * thigh - shin * shin) / (-2.0 * thigh * shin);
     let bend_hip = turn(knee_axis, hip_now, hip_wanted);

@@ -8,6 +8,8 @@ use glam::DVec3;
 pub struct FootState {
     /// The lock's weight (0: free, 1: planted).
     pub weight: f64,
+    /// The share of the root's motion the foot carries ([`Window::carry`](super::contacts::Window::carry)).
+    pub carry: f64,
     /// Where along the foot it pivots (0: ankle, 1: toe).
     pub pivot: f64,
     /// Where the pivot is held, world, file units (meaningful while `weight` > 0).
