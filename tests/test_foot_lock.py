@@ -25,7 +25,6 @@ def model(name: str):
     return fit(read_bvh(str(MOCAP / "walk" / name)))
 
 
-
 def take_metrics(name: str, speed: float, foot_lock: bool):
     return motion_foot_metrics(synth_take(model(name), duration=12.0, fps=60.0, speed=speed, foot_lock=foot_lock), CMU)
 
@@ -124,6 +123,8 @@ def test_synth_plants_the_feet_unless_told_not_to(tmp_path):
     for flags, lock in (((), True), (("--no-foot-lock",), False)):
         out = tmp_path / f"take{lock}.bvh"
         args = ["synth", str(tmp_path / "walk.json"), "-o", str(out), "--duration", "2", *flags]
-        done = subprocess.run([sys.executable, "-m", "cpgmotion.cli", *args], capture_output=True, text=True, timeout=120)
+        done = subprocess.run(
+            [sys.executable, "-m", "cpgmotion.cli", *args], capture_output=True, text=True, timeout=120
+        )
         assert done.returncode == 0, done.stderr
         assert out.read_text() == synth_take(m, duration=2.0, foot_lock=lock).to_bvh()
