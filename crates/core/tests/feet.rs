@@ -195,7 +195,7 @@ fn contacts_follow_the_windows_and_the_planted_foot_holds_still() {
 
 #[test]
 #[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
-fn the_lock_is_deterministic_and_near_the_same_at_30_and_60_fps() {
+fn the_lock_is_deterministic_and_the_same_at_30_and_60_fps() {
     let m = walk();
     let play = |fps: f64| {
         let mut p = Player::new(m, None, 1, 7).unwrap();
