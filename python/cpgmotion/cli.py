@@ -421,6 +421,9 @@ def synth_command(
         Optional[Path], typer.Option(help="Follow this path from t = 0 (CSV: x,z per line in the clip's units).")
     ] = None,
     loop_path: Annotated[bool, typer.Option("--loop-path", help="Join the path's last point to its first.")] = False,
+    no_foot_lock: Annotated[
+        bool, typer.Option("--no-foot-lock", help="Let the feet slide: the network's pure output.")
+    ] = False,
 ) -> None:
     """Play a model under a control script and write the take as BVH."""
     from .synth import synth
@@ -434,7 +437,21 @@ def synth_command(
         raise OptionError("--loop-path needs --path")
     refuse_overwrite([out], [model, script, blend_with, path])
     check_outputs([out])
-    take = synth(model, out, duration, fps, speed, script, blend_with, seed, heading, turn_rate, path, loop_path)
+    take = synth(
+        model,
+        out,
+        duration,
+        fps,
+        speed,
+        script,
+        blend_with,
+        seed,
+        heading,
+        turn_rate,
+        path,
+        loop_path,
+        not no_foot_lock,
+    )
     print(take.describe())
 
 

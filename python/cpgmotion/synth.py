@@ -111,6 +111,7 @@ def synth(
     turn_rate: Optional[float] = None,
     path: Optional[Path] = None,
     loop_path: bool = False,
+    foot_lock: bool = True,
 ) -> Take:
     """Plays the model of ``model_path`` for ``duration`` s at ``fps`` under ``script``
     (a control script file), optionally blending toward the model of ``blend_with``, and
@@ -122,7 +123,8 @@ def synth(
     ``loop_path`` joins its last point to its first). Every error (a malformed model,
     ``SCRIPT:LINE: problem``, ``PATH:LINE: problem``, an invalid speed, an event after
     the end) raises CpgmotionError with a one-line message; the caller makes sure
-    ``out`` is no input.
+    ``out`` is no input. The feet are planted (docs/planted-feet.md) unless ``foot_lock``
+    is False, which gives the network's pure output.
     """
     steer: Optional[tuple[Any, ...]] = None
     steering: Optional[str] = None
@@ -140,5 +142,5 @@ def synth(
     script_name = str(script) if script is not None else "script.toml"
     events = () if text is None else tuple(Event(*e) for e in parse_script(text, model, script_name))
     with atomic_write(Path(out)) as fh:
-        frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed, steer)
+        frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed, steer, foot_lock)
     return Take(Path(out), frames, joints, duration, fps, speed, events, steering)

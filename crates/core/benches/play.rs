@@ -1,7 +1,7 @@
 //! The player's speed against its goals: a full-body pose per character-frame (step,
 //! every channel's conversion, every joint's quaternion, the root) in at most 2 us, and
 //! at least 10,000 characters in real time at 60 fps on one core (a frame in at most
-//! 16.7 ms). Needs ../shared/mocap (the model is fitted from a real walk); without it the
+//! 16.7 ms), and the cost of planted feet beside it. Needs ../shared/mocap (the model is fitted from a real walk); without it the
 //! bench says so and measures nothing.
 
 use cpgmotion_core::fit::{fit, FitOptions, Silent};
@@ -64,7 +64,7 @@ fn play(c: &mut Criterion) {
         });
     }
     g.finish();
-    steering(c, &model);
+    crowd(c, &model);
 }
 
 /// A looping path from `start` (file units): a rectangle of 6 by 4 m with its corners
@@ -88,29 +88,35 @@ fn rounded_rectangle(start: [f64; 2], angle: f64, metres: f64) -> Vec<[f64; 2]> 
     points.iter().map(|p| [start[0] + p[0] / metres, start[1] + p[1] / metres]).collect()
 }
 
-/// 10,000 characters following their own looping paths, beside the same crowd walking
-/// straight, in one run.
-fn steering(c: &mut Criterion, model: &cpgmotion_core::model::Model) {
+/// 10,000 characters one 60 fps frame at a time, in one run: walking straight or
+/// following their own looping paths, each without and with planted feet (every
+/// character's legs posed by FK, the planted ones solved by IK, the root moved by the
+/// stance feet).
+fn crowd(c: &mut Criterion, model: &cpgmotion_core::model::Model) {
     let n = 10_000;
     let metres = cpgmotion_core::guess_length_unit(&model.skeleton, &model.roles).map_or(1.0, |u| u.metres);
-    let mut g = c.benchmark_group("steering");
+    let mut g = c.benchmark_group("crowd");
     g.throughput(Throughput::Elements(n as u64));
     g.sample_size(10);
-    let mut straight = Player::new(model, None, n, 0).unwrap();
-    straight.advance(1.0).unwrap();
-    g.bench_function(format!("{n} characters walking straight, one 60 fps frame"), |b| {
-        b.iter(|| straight.advance(1.0 / 60.0).unwrap())
-    });
-    let mut paths = Player::new(model, None, n, 0).unwrap();
-    for ch in 0..n {
-        let at = paths.root_position(ch);
-        let points = rounded_rectangle([at.x, at.z], ch as f64 * 0.001, metres);
-        paths.apply(ch, &Action::Path { points, looped: true }).unwrap();
+    for paths in [false, true] {
+        for lock in [false, true] {
+            let mut player = Player::new(model, None, n, 0).unwrap();
+            player.set_foot_lock(lock);
+            if paths {
+                for ch in 0..n {
+                    let at = player.root_position(ch);
+                    let points = rounded_rectangle([at.x, at.z], ch as f64 * 0.001, metres);
+                    player.apply(ch, &Action::Path { points, looped: true }).unwrap();
+                }
+            }
+            player.advance(1.0).unwrap();
+            let walk = if paths { "following looping paths" } else { "walking straight" };
+            let feet = if lock { ", planted feet" } else { "" };
+            g.bench_function(format!("{n} characters {walk}{feet}, one 60 fps frame"), |b| {
+                b.iter(|| player.advance(1.0 / 60.0).unwrap())
+            });
+        }
     }
-    paths.advance(1.0).unwrap();
-    g.bench_function(format!("{n} characters following looping paths, one 60 fps frame"), |b| {
-        b.iter(|| paths.advance(1.0 / 60.0).unwrap())
-    });
     g.finish();
 }
 

@@ -11,6 +11,8 @@ use crate::math;
 
 /// Phase bins of the learned tables (the pivot, the contact flags).
 pub const BINS: usize = 100;
+/// Width of the moving mean that smooths the pivot table, bins.
+const SMOOTH: usize = 5;
 /// Length of the lock's catch at touchdown and of its release at lift-off, share of the
 /// cycle (each at most half the window).
 pub const RAMP: f64 = 0.08;
@@ -61,9 +63,25 @@ fn smootherstep(x: f64) -> f64 {
 }
 
 impl Window {
-    /// The lock's weight at phase `p`: 0 outside the window, rising to 1 over [`RAMP`]
-    /// after touchdown and falling to 0 over as long before lift-off (C2 ramps).
+    /// The lock's weight at phase `p`: rising from 0 to 1 over [`RAMP`] after touchdown
+    /// (at most half the window), 1 to lift-off, falling to 0 over as long after it while
+    /// the foot rises (C2 ramps), 0 in the rest of the swing.
     pub fn weight(&self, p: f64) -> f64 {
+        let x = wrap(p - self.start);
+        let catch = RAMP.min(0.5 * self.length);
+        let release = RAMP.min(0.5 * (1.0 - self.length));
+        if x < self.length {
+            smootherstep(x / catch)
+        } else {
+            smootherstep((self.length + release - x) / release)
+        }
+    }
+
+    /// The share of the root's motion the foot carries at phase `p`: 0 outside the
+    /// window, rising to 1 over [`RAMP`] after touchdown and falling to 0 over as long
+    /// before lift-off (C2 ramps, each at most half the window): a foot that lifts no
+    /// longer pushes the body, though it is still being released.
+    pub fn carry(&self, p: f64) -> f64 {
         let x = wrap(p - self.start);
         if x >= self.length {
             return 0.0;
@@ -88,10 +106,12 @@ impl Window {
 
     /// The window of one foot from samples over at least a cycle: each sample's phase,
     /// and the ankle's and toe's heights above their lowest and horizontal speeds, in
-    /// shares of the leg's length (per cycle for speeds). `None` if the foot is never
-    /// low and still.
+    /// shares of the leg's length (per cycle for speeds). It opens where the ankle or
+    /// the toe is low and still (touchdown) and closes where neither is low any more
+    /// (lift-off). `None` if the foot is never low and still.
     pub fn learn(phase: &[f64], ankle: &[(f64, f64)], toe: &[(f64, f64)]) -> Option<Window> {
         let mut contact = [false; BINS];
+        let mut low = [false; BINS];
         let mut seen = [false; BINS];
         let mut pivot = [0.0; BINS];
         let mut count = [0usize; BINS];
@@ -100,6 +120,7 @@ impl Window {
             let ((ha, sa), (ht, st)) = (ankle[k], toe[k]);
             let down = (ha < LOW && sa < STILL) || (ht < LOW && st < STILL);
             contact[bin] |= down;
+            low[bin] |= ha < LOW || ht < LOW;
             seen[bin] = true;
             // The lower joint carries the foot: the ankle at heel strike, the toe at
             // heel off, both when flat.
@@ -112,6 +133,7 @@ impl Window {
             if !seen[b] {
                 let (l, r) = ((b + BINS - 1) % BINS, (b + 1) % BINS);
                 contact[b] = contact[l] && contact[r];
+                low[b] = low[l] && low[r];
             }
         }
         // The longest run of contact bins, round the cycle.
@@ -134,6 +156,11 @@ impl Window {
                 run = 0;
             }
         }
+        // The foot stays planted until it lifts: at push-off the toe rolls and slides a
+        // little while still on the ground.
+        while best.1 < BINS - 1 && low[(best.0 + best.1) % BINS] {
+            best.1 += 1;
+        }
         let mut table = vec![0.0; BINS];
         for b in 0..BINS {
             table[b] = if count[b] > 0 { pivot[b] / count[b] as f64 } else { f64::NAN };
@@ -152,6 +179,15 @@ impl Window {
         }
         if table.iter().any(|x| x.is_nan()) {
             return None;
+        }
+        // Smoothed round the cycle (a moving mean over SMOOTH bins, three times: close to
+        // a Gaussian), so that the anchor's height, which follows the pivot, has no kinks.
+        for _ in 0..3 {
+            let before = table.clone();
+            for (b, t) in table.iter_mut().enumerate() {
+                let sum: f64 = (0..SMOOTH).map(|k| before[(b + BINS + k - SMOOTH / 2) % BINS]).sum();
+                *t = sum / SMOOTH as f64;
+            }
         }
         Some(Window { start: best.0 as f64 / BINS as f64, length: best.1 as f64 / BINS as f64, pivot: table })
     }
