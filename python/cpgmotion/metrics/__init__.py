@@ -10,6 +10,9 @@
 - :mod:`.feet`: foot metrics by their published definitions (weighted foot sliding,
   skating ratio, physical foot contact, foot penetration), in metres, of arrays or of a
   BVH file;
+- :mod:`.turning`: turning measurements of a walk (speed, turn radius and yaw rate per
+  turning stretch, pelvis yaw amplitude, lean into the turn, inner/outer stride ratio),
+  in metres, of arrays or of a BVH file;
 - :mod:`.timing`: time per character-frame and fit time (benchmark helpers).
 """
 
@@ -29,15 +32,19 @@ from .recovery import Recovery, phase_relation_change, phase_relations, recovery
 from .skate import FootSkate, foot_contacts, foot_skate
 from .smoothness import SuddenChange, angular_jerk, largest_jump, peak_jerk, sudden_change
 from .timing import fit_time, median_seconds, time_per_character_frame
+from .turning import Stretch, TurningMetrics, bvh_turning_metrics, motion_turning_metrics, turning_metrics
 
 __all__ = [
     "FitErrorRow",
     "FootMetrics",
     "FootSkate",
     "Recovery",
+    "Stretch",
     "SuddenChange",
+    "TurningMetrics",
     "angular_jerk",
     "bvh_foot_metrics",
+    "bvh_turning_metrics",
     "fit_error_table",
     "fit_time",
     "floor_height",
@@ -49,6 +56,7 @@ __all__ = [
     "largest_jump",
     "median_seconds",
     "motion_foot_metrics",
+    "motion_turning_metrics",
     "peak_jerk",
     "phase_relation_change",
     "phase_relations",
@@ -58,4 +66,5 @@ __all__ = [
     "skating_ratio",
     "sudden_change",
     "time_per_character_frame",
+    "turning_metrics",
 ]
