@@ -18,7 +18,7 @@ yaw rate is a left turn.
   joined: no swing is that short) lasting at least 0.1 s and cut by neither end of the
   motion, placed at the toe's mean ground position over the run. The gait cycle (stride period) ``T``
   is the median time between successive contacts of the same foot, ``N`` = round(T fps)
-  frames.
+  frames (below, ``T`` stands for ``N / fps``, the time between the path's samples).
 - **The path**: the pelvis's ground position once per cycle, ``q_k`` at frame ``k N``,
   so that its sway and bob (periodic over a stride) drop out; chord ``k`` is ``q_{k+1} -
   q_k``, its heading ``psi_k``, its speed ``|chord| / T``. A chord walks when its speed
@@ -223,6 +223,7 @@ class _Walk:
         self.right = _contacts(p[:, 7], fps, up, floor)
         self.period = _period(self.left, self.right, fps)
         self.n = max(round(self.period * fps), 1)
+        self.step = self.n / fps  # the time between the path's samples, s
         q = p[:: self.n, 0]
         if q.shape[0] < 3:
             raise CpgmotionError(
@@ -233,7 +234,7 @@ class _Walk:
         first, second = _ground_axes(up)
         self.length = np.hypot(chords[:, first], chords[:, second])
         self.psi = np.unwrap(_heading(chords, up))
-        self.walking = self.length / self.period >= WALK_SPEED
+        self.walking = self.length / self.step >= WALK_SPEED
 
     def stretches(self) -> tuple[tuple[int, int], list[tuple[int, int]]]:
         """The longest run of walking chords and the turning stretches, as (first, last)
@@ -244,7 +245,7 @@ class _Walk:
                 f"no walk: fewer than 2 cycles in a row at {WALK_SPEED} m/s or more (gait cycle {self.period:.4g} s)"
             )
         walk = max(walks, key=lambda r: r[1] - r[0])
-        rate = np.degrees(np.diff(self.psi)) / self.period
+        rate = np.degrees(np.diff(self.psi)) / self.step
         both = self.walking[:-1] & self.walking[1:]
         turns = []
         for sign in (1.0, -1.0):
@@ -253,12 +254,12 @@ class _Walk:
 
     def measure(self, i: int, last: int) -> Stretch:
         """The measurements over chords ``i .. last`` (at least 2)."""
-        p, fps, up, n, period = self.p, self.fps, self.up, self.n, self.period
+        p, fps, up, n, step = self.p, self.fps, self.up, self.n, self.step
         turned = float(self.psi[last] - self.psi[i])
-        omega = turned / ((last - i) * period)  # rad/s
-        a = abs(omega) * period
+        omega = turned / ((last - i) * step)  # rad/s
+        a = abs(omega) * step
         arc = 1.0 if a == 0.0 else (a / 2) / math.sin(a / 2)
-        speed = float(self.length[i : last + 1].mean()) / period * arc
+        speed = float(self.length[i : last + 1].mean()) / step * arc
         radius = math.inf if omega == 0.0 else speed / abs(omega)
         # Whole cycles between the middles of the first and last chords.
         begin, cycles = round((i + 0.5) * n), last - i
