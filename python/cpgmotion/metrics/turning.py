@@ -22,7 +22,9 @@ yaw rate is a left turn.
 - **The path**: the pelvis's ground position once per cycle, ``q_k`` at frame ``k N``,
   so that its sway and bob (periodic over a stride) drop out; chord ``k`` is ``q_{k+1} -
   q_k``, its heading ``psi_k``, its speed ``|chord| / T``. A chord walks when its speed
-  is at least 0.2 m/s; the turn per cycle is ``alpha_k = psi_{k+1} - psi_k``.
+  is at least 0.2 m/s and at least 75% of the median speed of the chords above 0.2 m/s
+  (starting and stopping are not steady walking); the turn per cycle is ``alpha_k =
+  psi_{k+1} - psi_k``.
 - **Turning stretches**: runs of at least two successive turns per cycle of one sign
   with ``|alpha_k| / T`` at least 10 deg/s, between walking chords. The walk as a whole
   is the longest run of walking chords (at least two).
@@ -66,8 +68,9 @@ CONTACT_HEIGHT, CONTACT_SPEED = SKATING_HEIGHT, SKATING_SPEED
 MIN_CONTACT = 0.1
 #: Runs of planted frames closer than this, s, are one contact (no swing is that short).
 MIN_SWING = 0.2
-#: A chord walks at this speed or above, m/s.
-WALK_SPEED = 0.2
+#: A chord walks at this speed or above, m/s, and at this share or more of the median
+#: speed of those that do (the cycles of starting and stopping are not steady walking).
+WALK_SPEED, STEADY_SHARE = 0.2, 0.75
 #: A cycle turns at this yaw rate or above, deg/s.
 TURN_RATE = 10.0
 #: A turning stretch has at least this many turns per cycle in a row.
@@ -234,7 +237,9 @@ class _Walk:
         first, second = _ground_axes(up)
         self.length = np.hypot(chords[:, first], chords[:, second])
         self.psi = np.unwrap(_heading(chords, up))
-        self.walking = self.length / self.step >= WALK_SPEED
+        speed = self.length / self.step
+        moving = speed >= WALK_SPEED
+        self.walking = moving & (speed >= STEADY_SHARE * np.median(speed[moving])) if moving.any() else moving
 
     def stretches(self) -> tuple[tuple[int, int], list[tuple[int, int]]]:
         """The longest run of walking chords and the turning stretches, as (first, last)
