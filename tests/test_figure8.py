@@ -20,8 +20,8 @@ FIGURE8 = MOCAP / "noncyclic" / "cmu_91_62_walk_figure8.bvh"
 #: its own speed: 0.92 m/s, a gait cycle of 1.10 s and strides of 1.02 m, against the
 #: figure-8's 0.88 to 0.98 m/s, 1.12 s and 1.02 to 1.15 m (the other walks' takes: 0.75
 #: to 0.86 m/s with cycles of 1.2 to 1.25 s, or cmu_07_01's 1.13 m/s with strides of
-#: 1.23 m). The speed factor is then near 1 and the cadence
-#: the capture's, so what differs is the turning, not the gait.
+#: 1.23 m). The speed factor is then near 1 and the cadence the capture's, so what
+#: differs is the turning, not the gait.
 MODEL_CLIP = MOCAP / "walk" / "cmu_02_01_walk.bvh"
 #: Metres per CMU length unit.
 CMU_UNIT = 0.056444
