@@ -5,7 +5,9 @@
 //! of +/- h (0.15 of the stride): kappa(s) = wrap(theta(s + h) - theta(s - h)) / 2h,
 //! exact on an arc and a corner turned over 2h. The commanded curvature is
 //!
-//!     kappa_c = kappa(s + v T) - (2 / L) wrap(psi + atan(y / 2L))
+//! ```text
+//! kappa_c = kappa(s + v T) - (2 / L) wrap(psi + atan(y / 2L))
+//! ```
 //!
 //! with y the signed lateral error, psi the course's error against the path's heading,
 //! T the yaw shaper's lag and L half the stride: linearised, y'' + (2/L) y' + y / L^2 = 0
