@@ -13,6 +13,7 @@ use cpgmotion_core::mocap::roles::{assign_roles, Role};
 use cpgmotion_core::model::Model;
 use cpgmotion_core::player::controls::{path_points, Action, Noise, MAX_PATH_POINTS};
 use cpgmotion_core::player::script::Script;
+use cpgmotion_core::player::steering::LEAN_GAIN;
 use cpgmotion_core::player::Player;
 use cpgmotion_core::{parse_path_csv, MAX_PATH_FILE_BYTES};
 use glam::{DQuat, DVec3};
@@ -227,10 +228,10 @@ fn a_turn_rate_of_speed_over_radius_walks_a_circle_of_that_radius_leaning_in() {
     let spread = ground.iter().map(|g| ((g[0] - centre[0]).hypot(g[1] - centre[1]) - r).abs()).fold(0.0, f64::max);
     let lean = lean_toward_turn(&circle);
     let lean = lean.iter().sum::<f64>() / lean.len() as f64 - straight_lean;
-    let expected = (v * omega / 9.81).atan().to_degrees();
+    let expected = (LEAN_GAIN * v * omega / 9.81).atan().to_degrees();
     eprintln!(
         "circle at {v:.3} m/s, {:.2} deg/s: radius {r:.4} m (asked {radius}), the root within {spread:.3} m of it; \
-         lean {lean:.2} deg into the turn (atan(v omega / g) = {expected:.2})",
+         lean {lean:.2} deg into the turn (atan(k v omega / g) = {expected:.2}, k = {LEAN_GAIN})",
         omega.to_degrees()
     );
     assert!((r - radius).abs() < 0.03 * radius, "radius {r:.3} m");

@@ -33,6 +33,14 @@ pub const YAW_TIME_CONSTANT: f64 = 0.06;
 /// Gravity, m/s^2, for the lean into a turn.
 pub const GRAVITY: f64 = 9.81;
 
+/// Share of the centripetal lean atan(v omega / g) a walker takes: the figure-8 walk of
+/// ../shared/mocap leans 0.36, 0.59 and 0.22 of it over its three turns (0.84, 2.79 and
+/// 0.69 degrees at radii of 1.95, 1.09 and 1.77 m), a least-squares share of 0.46 and of
+/// 0.52 with the subject's own sideways lean fitted beside it (docs/turning.md). A walker
+/// is no cyclist: the stance foot's push, not the whole body's tilt, turns most of the
+/// path.
+pub const LEAN_GAIN: f64 = 0.5;
+
 /// What a steered character is asked to do.
 #[derive(Debug, Clone, PartialEq)]
 enum Mode {
@@ -229,8 +237,9 @@ impl Steering {
     }
 
     /// The lean into the turn at speed factor `s` and yaw rate `rate` (rad/s): a roll
-    /// about the direction of travel (in the root's unturned frame) by atan(v omega / g),
-    /// toward the turn's centre, v the mean forward speed in m/s. Returns the rotation (to
+    /// about the direction of travel (in the root's unturned frame) by
+    /// atan(LEAN_GAIN v omega / g), toward the turn's centre, v the mean forward speed in
+    /// m/s. Returns the rotation (to
     /// put between the heading and the travel joint's own) and the shift of the travel
     /// joint (unturned frame, file units) that keeps the point a leg's length below it in
     /// place.
@@ -240,7 +249,7 @@ impl Steering {
         // a positive roll about the travel tips the top toward +(travel x up), so the
         // roll is -atan(u). Its half angle's sine and cosine from cos = 1 / sqrt(1 + u^2),
         // without a transcendental function.
-        let u = s * rig.forward * metres * rate / GRAVITY;
+        let u = LEAN_GAIN * s * rig.forward * metres * rate / GRAVITY;
         let cos = 1.0 / (1.0 + u * u).sqrt();
         let (half_sin, half_cos) = (-u.signum() * (0.5 * (1.0 - cos)).sqrt(), (0.5 * (1.0 + cos)).sqrt());
         let [ax, az] = rig.travel_axis;
