@@ -10,7 +10,7 @@ use cpgmotion_core::mocap::roles::{assign_roles, Role};
 use cpgmotion_core::mocap::synthetic_walk::{synthetic_walk, WalkOptions};
 use cpgmotion_core::model::Model;
 use cpgmotion_core::player::controls::{Action, Group, Noise, Target};
-use cpgmotion_core::player::noise::TRIAL_CHARACTERS;
+use cpgmotion_core::player::noise::calibrate_noise;
 use cpgmotion_core::player::rig::Rig;
 use cpgmotion_core::player::Player;
 use std::sync::OnceLock;
@@ -428,9 +428,8 @@ fn noise_is_reproducible_and_calibrated_to_the_captured_variability() {
     assert_eq!(run(3), run(3));
     assert_ne!(run(3), run(4));
     // Calibrated (docs/player.md: the hips' and knees' variability within 30% of the
-    // capture's), checked on takes the calibration never saw: a character its trial did
-    // not play (its own noise), at 60 fps instead of its 120. `calibrated` is asked for
-    // (the scale found, about 1.1, is above what `Noise::Scale` accepts).
+    // capture's), checked on takes the calibration never saw: other seeds, 60 fps instead
+    // of its 120, a 30-cycle window after four cycles instead of its first 24.
     for (seed, per_channel) in noise_on_unseen_takes(model) {
         let (generated, captured) = per_channel.iter().fold((0.0, 0.0), |(g, c), (_, a, b)| (g + a, c + b));
         assert!(
@@ -443,26 +442,26 @@ fn noise_is_reproducible_and_calibrated_to_the_captured_variability() {
 /// (channel name, generated, captured) cycle-to-cycle variability, rad.
 type ChannelVariability = (String, f64, f64);
 
-/// Calibrated noise played with seeds 5 and 23 at 60 fps, measured over 30 cycles after
-/// 4, on the first character the calibration's trial take did not play (its characters
-/// are the first [`TRIAL_CHARACTERS`] of the seed): per seed, (channel, generated,
-/// captured) cycle-to-cycle variability of each hip and knee flexion channel, rad.
+/// Calibrated noise (the scale found with seed 11) played with seeds 5 and 23 at 60 fps,
+/// measured over 30 cycles after 4: per seed, (channel, generated, captured) cycle-to-cycle
+/// variability of each hip and knee flexion channel, rad.
 fn noise_on_unseen_takes(model: &Model) -> Vec<(u64, Vec<ChannelVariability>)> {
+    let scale = calibrate_noise(&Rig::new(model).unwrap(), 11).unwrap();
     let channels = hips_and_knees(model);
-    let (fps, ch) = (60.0, TRIAL_CHARACTERS);
+    let fps = 60.0;
     let all: Vec<usize> = (0..channels.len()).collect();
     [5, 23]
         .into_iter()
         .map(|seed| {
-            let mut p = Player::new(model, None, ch + 1, seed).unwrap();
-            p.apply(ch, &Action::Noise(Noise::Calibrated)).unwrap();
+            let mut p = Player::new(model, None, 1, seed).unwrap();
+            p.apply(0, &Action::Noise(Noise::Scale(scale))).unwrap();
             let skip = (4.0 * model.period * fps).round() as usize;
             let frames = (34.0 * model.period * fps).round() as usize;
             let mut values = Vec::with_capacity(frames * channels.len());
             for f in 0..frames {
                 p.advance(1.0 / fps).unwrap();
                 if f >= skip {
-                    values.extend(channels.iter().map(|&c| p.outputs(ch)[c]));
+                    values.extend(channels.iter().map(|&c| p.outputs(0)[c]));
                 }
             }
             let cycles =

@@ -214,92 +214,34 @@ fn steady_segment(x: &Matrix<'_>, lag: usize, threshold: f64) -> std::ops::Range
     }
 }
 
-/// The fundamental's phasor (re, im) of the complex signal `re + i im` (shape (frames,)
-/// each) over `periods` whole periods from frame `s`: the discrete Fourier transform of
-/// `twiddles.len()` samples a period at bin `periods`, onto which no harmonic of the
-/// period falls. `sample` reads a channel at a fractional frame.
-fn phasor(
-    sample: &dyn Fn(usize, f64) -> f64,
-    channels: (usize, Option<usize>),
-    s: f64,
-    period: f64,
-    periods: usize,
-    twiddles: &[(f64, f64)],
-) -> (f64, f64) {
-    let n = twiddles.len();
-    let (mut re, mut im) = (0.0, 0.0);
-    for j in 0..n * periods {
-        let (sn, cs) = twiddles[j % n];
-        let t = s + period * j as f64 / n as f64;
-        let (r, i) = (sample(channels.0, t), channels.1.map_or(0.0, |c| sample(c, t)));
-        re += r * cs + i * sn;
-        im += i * cs - r * sn;
-    }
-    (re, im)
-}
-
-/// Cycle starts within `a..b` (fractional frames), one a period: where the gait's phase
-/// passes the upward mean crossing of the fundamental of the channel with the most
-/// energy. The gait's phase at a frame is that of the fundamentals of every channel over
-/// the period around it, each channel turned by its own mean phase over the segment and
-/// weighted by its amplitude (one complex signal, then one Fourier transform of a
-/// period, which rejects every harmonic); that channel only sets where phase 0 is. A
-/// single channel's crossings would put the starts where that channel's waveform and
-/// noise put them: a knee whose plateau lies near its mean crosses it once or three
-/// times a cycle, and which of two near-equal channels has the most energy changes with
-/// the noise of a take.
-fn phase_marks(x: &Matrix<'_>, a: usize, b: usize, period: f64) -> Vec<f64> {
-    use std::f64::consts::{FRAC_PI_2, TAU};
-    let last = (b - 1) as f64 - period;
-    if last < a as f64 || x.width == 0 {
-        return Vec::new();
-    }
-    let n = period.ceil() as usize;
-    let twiddles: Vec<(f64, f64)> = (0..n).map(|j| crate::math::sin_cos(TAU * j as f64 / n as f64)).collect();
-    let whole = ((b - 1 - a) as f64 / period).floor() as usize;
-    let read = |c: usize, t: f64| sample(x, c, t);
-    let means: Vec<(f64, f64)> =
-        (0..x.width).map(|c| phasor(&read, (c, None), a as f64, period, whole, &twiddles)).collect();
-    let size = |&(re, im): &(f64, f64)| (re * re + im * im).sqrt();
-    let energy: Vec<f64> = (0..x.width).map(|c| (a..b).map(|t| x.row(t)[c].powi(2)).sum()).collect();
-    let reference = (0..x.width).max_by(|&i, &j| energy[i].total_cmp(&energy[j])).expect("channels");
-    if size(&means[reference]) == 0.0 {
-        return Vec::new();
-    }
-    // The pooled signal sum_c x_c conj(z_c) / |z_c|, as (re, im) columns.
-    let mut pooled = Vec::with_capacity(2 * x.rows());
-    for t in 0..x.rows() {
-        let (mut re, mut im) = (0.0, 0.0);
-        for (v, z) in x.row(t).iter().zip(&means) {
-            let r = size(z);
-            if r > 0.0 {
-                re += v * z.0 / r;
-                im -= v * z.1 / r;
+/// Upward crossings of channel `c`'s mean within `a..b`, fractional frames, kept one per
+/// period (the crossing nearest to the previous plus the period).
+fn phase_marks(x: &Matrix<'_>, c: usize, a: usize, b: usize, period: f64) -> Vec<f64> {
+    let m = (a..b).map(|t| x.row(t)[c]).sum::<f64>() / (b - a) as f64;
+    let crossings: Vec<f64> = (a..b - 1)
+        .filter_map(|t| {
+            let (p, q) = (x.row(t)[c] - m, x.row(t + 1)[c] - m);
+            (p < 0.0 && q >= 0.0).then(|| t as f64 + p / (p - q))
+        })
+        .collect();
+    let mut marks: Vec<f64> = Vec::new();
+    for &t in &crossings {
+        match marks.last() {
+            None => marks.push(t),
+            Some(&last) => {
+                let gap = t - last;
+                if (gap - period).abs() < 0.25 * period {
+                    marks.push(t);
+                } else if gap > 1.25 * period {
+                    // A lost crossing: restart the chain only if nothing was kept yet.
+                    if marks.len() == 1 {
+                        marks[0] = t;
+                    } else {
+                        break;
+                    }
+                }
             }
         }
-        pooled.extend([re, im]);
-    }
-    let pooled = Matrix { values: &pooled, width: 2 };
-    let read = |c: usize, t: f64| sample(&pooled, c, t);
-    let origin = crate::math::atan2(means[reference].1, means[reference].0);
-    let phase = |t: f64| {
-        let s = (t - 0.5 * period).clamp(a as f64, last);
-        let (re, im) = phasor(&read, (0, Some(1)), s, period, 1, &twiddles);
-        TAU * (t - s) / period + crate::math::atan2(im, re) + origin
-    };
-    let level = |k: f64| TAU * k - FRAC_PI_2;
-    let mut marks = Vec::new();
-    let mut previous = phase(a as f64);
-    let mut k = ((previous + FRAC_PI_2) / TAU).floor() + 1.0;
-    for t in a + 1..b {
-        // Unwrapped: a frame moves the phase by 2 pi / period, far less than pi.
-        let mut current = phase(t as f64);
-        current += TAU * ((previous - current) / TAU).round();
-        while current >= level(k) {
-            marks.push(t as f64 - 1.0 + ((level(k) - previous) / (current - previous)).clamp(0.0, 1.0));
-            k += 1.0;
-        }
-        previous = current;
     }
     marks
 }
@@ -329,15 +271,11 @@ fn cycle_instances(starts: &[f64], a: usize, b: usize) -> Vec<(f64, f64)> {
 }
 
 /// Mean cycle (phase_samples, channels) and variability (channels,) of the cycles cut at
-/// `starts` within the segment `a..b`. Each channel's linear drift (a capture that
-/// climbs, a subject who slowly leans), its change from the first start to the last per
-/// frame, is removed first, so that the mean cycle closes exactly: a cyclic controller
-/// cannot play a drift, and a jump at the cycle's wrap would cost the conversions modes
-/// and the take its bob. The mean averages the whole cycles (so it is continuous). The
-/// variability is the RMS over phases of the sample standard deviation across every
-/// instance that covers the phase (see [`cycle_instances`]; n - 1 in the denominator, at
-/// phases covered at least twice): an unbiased estimate even from one whole cycle and a
-/// part of another.
+/// `starts` within the segment `a..b`. The mean averages the whole cycles (so it is
+/// continuous). The variability is the RMS over phases of the sample standard deviation
+/// across every instance that covers the phase (see [`cycle_instances`]; n - 1 in the
+/// denominator, at phases covered at least twice): an unbiased estimate even from one
+/// whole cycle and a part of another.
 fn mean_and_variability(
     x: &Matrix<'_>,
     starts: &[f64],
@@ -350,18 +288,12 @@ fn mean_and_variability(
     if whole == 0 {
         return (mean, vec![0.0; w]);
     }
-    // The change from the first start to the last, per frame: removed, it closes the
-    // mean cycle exactly.
-    let (first, last) = (starts[0], starts[whole]);
-    let drifts: Vec<f64> = (0..w).map(|c| (sample(x, c, last) - sample(x, c, first)) / (last - first)).collect();
-    let centre = (starts[0] + starts[whole]) / 2.0;
-    let level = |c: usize, t: f64| sample(x, c, t) - drifts[c] * (t - centre);
     let at = |start: f64, len: f64, s: usize| start + len * s as f64 / samples as f64;
     for k in 0..whole {
         for s in 0..samples {
             let t = at(starts[k], starts[k + 1] - starts[k], s);
             for c in 0..w {
-                mean[s * w + c] += level(c, t) / whole as f64;
+                mean[s * w + c] += sample(x, c, t) / whole as f64;
             }
         }
     }
@@ -383,7 +315,7 @@ fn mean_and_variability(
         let n = times.len() as f64;
         for (k, &t) in times.iter().enumerate() {
             for c in 0..w {
-                values[k * w + c] = level(c, t);
+                values[k * w + c] = sample(x, c, t);
             }
         }
         for (c, v) in variance.iter_mut().enumerate() {
@@ -453,7 +385,12 @@ pub fn analyse(
     let (lag, periodicity) = refined.unwrap_or((global, 0.0));
     let period_s = lag * frame_time;
     let span = (b - a) as f64 / lag;
-    let starts = if b > a + 1 { phase_marks(&p, a, b, lag) } else { Vec::new() };
+    let energy: Vec<f64> = (0..p.width).map(|c| (a..b).map(|t| p.row(t)[c].powi(2)).sum()).collect();
+    let dominant = (0..p.width).max_by(|&i, &j| energy[i].total_cmp(&energy[j])).map(|c| period_channels[c]);
+    let starts = match dominant {
+        Some(c) if b > a + 1 => phase_marks(&x, c, a, b, lag),
+        _ => Vec::new(),
+    };
     let (mean_cycle, variability) = mean_and_variability(&x, &starts, segment.clone(), opts.phase_samples);
     let (cyclic, reason) = if periodicity < opts.min_periodicity {
         (false, format!("periodicity {periodicity:.2} below {:.2}", opts.min_periodicity))
