@@ -222,6 +222,13 @@ def parse_length_unit(text: str) -> float:
     """Metres per file unit: a unit's name (m, ft, cmu, in, cm, mm) or a number of metres
     (> 0); anything else raises InvalidInputError."""
 
+def write_gltf(out: IO[bytes], motion: Motion, binary: bool = True, metres: float | None = None) -> float:
+    """Writes ``motion`` as glTF 2.0 into the binary file ``out`` (one ``write`` call):
+    binary glTF (``.glb``) if ``binary``, else JSON with the buffer embedded (``.gltf``).
+    Lengths are scaled to metres by ``metres`` per file unit, or by the unit guessed from
+    the legs when None (InvalidInputError if none can be). Returns the metres per unit
+    used."""
+
 def synthetic_walk(
     seed: int = 1, cycles: int = 6, period: float = 1.1, fps: float = 120.0, variation: float = 0.04
 ) -> Motion:

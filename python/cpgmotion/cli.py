@@ -323,7 +323,7 @@ def summarise_fit(model: Model) -> str:
 @app.command("synth")
 def synth_command(
     model: Annotated[Path, typer.Argument(help="A fitted model (MODEL.json from cpgmotion fit).")],
-    out: Annotated[Path, typer.Option("-o", "--out", help="The take to write (BVH, on the clip's skeleton).")],
+    out: Annotated[Path, typer.Option("-o", "--out", help="The take to write: BVH on the clip's skeleton, or glTF 2.0 for .glb or .gltf.")],
     duration: Annotated[float, typer.Option(help="Length of the take, s.")] = 10.0,
     fps: Annotated[float, typer.Option(help="Frames per second of the take.")] = 60.0,
     speed: Annotated[Optional[float], typer.Option(help="Speed factor from t = 0 (0.5 to 2).")] = None,

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from ._native import Motion, parse_script, read_bvh, write_take
+from ._native import Motion, parse_script, read_bvh, synth_take, write_gltf, write_take
 from .files import atomic_write, read_text_input
 from .fitting import load_model
 
@@ -76,6 +76,11 @@ class Take:
         return "\n".join(lines)
 
 
+#: Extensions of the outputs written as glTF 2.0 (``docs/gltf.md``): binary, and JSON
+#: with the buffer embedded. Any other is written as BVH.
+GLTF_SUFFIXES = (".glb", ".gltf")
+
+
 def read_script(path: Path) -> str:
     """The text of a control script: a regular file of UTF-8 text within the input size
     limit (``cpgmotion.files.read_text_input``), CpgmotionError otherwise."""
@@ -95,7 +100,8 @@ def synth(
     """Plays the model of ``model_path`` for ``duration`` s at ``fps`` under ``script``
     (a control script file), optionally blending toward the model of ``blend_with``, and
     writes the take to ``out`` as BVH while it plays (memory does not grow with the take;
-    atomically: nothing is written on an error).
+    atomically: nothing is written on an error), or as glTF 2.0 in metres if ``out`` ends
+    in ``.glb`` or ``.gltf`` (:data:`GLTF_SUFFIXES`; the take is held whole, then written).
 
     ``speed`` is applied at t = 0, before the script's events. Every error (a malformed
     model, ``SCRIPT:LINE: problem``, an invalid speed, an event after the end) raises
@@ -106,6 +112,13 @@ def synth(
     text = None if script is None else read_script(script)
     script_name = str(script) if script is not None else "script.toml"
     events = () if text is None else tuple(Event(*e) for e in parse_script(text, model, script_name))
-    with atomic_write(Path(out)) as fh:
-        frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed)
+    suffix = Path(out).suffix.lower()
+    if suffix in GLTF_SUFFIXES:
+        motion = synth_take(model, duration, fps, text, script_name, other, seed, speed)
+        with atomic_write(Path(out), "wb") as fh:
+            write_gltf(fh, motion, binary=suffix == ".glb")
+        frames, joints = motion.frames, len(motion.joint_names)
+    else:
+        with atomic_write(Path(out)) as fh:
+            frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed)
     return Take(Path(out), frames, joints, duration, fps, speed, events)

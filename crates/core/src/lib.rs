@@ -42,6 +42,7 @@ pub use error::{Error, ErrorKind, Result};
 // Clips: the motion type, its readers and writer, the skeleton's roles.
 pub use mocap::asf_amc::read as read_asf_amc;
 pub use mocap::bvh::{read as read_bvh, read_from as read_bvh_from, write as write_bvh, Writer as BvhWriter};
+pub use mocap::gltf::{metres_per_unit, write as write_gltf, Format as GltfFormat};
 pub use mocap::kinematics::{all_world_positions, local_transform, world_positions};
 pub use mocap::limits::MAX_FILE_BYTES;
 pub use mocap::roles::{assign_roles, Role, RoleMap};

@@ -16,6 +16,7 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
 
 mod fit;
+mod gltf;
 mod mocap;
 mod player;
 
@@ -530,6 +531,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(mocap::synthetic_walk, m)?)?;
     m.add_function(wrap_pyfunction!(mocap::parse_length_unit, m)?)?;
     fit::register(m)?;
+    gltf::register(m)?;
     player::register(m)?;
     Ok(())
 }

@@ -1,8 +1,9 @@
-//! Motion capture in and out: the motion type, BVH reading and writing, and forward
-//! kinematics.
+//! Motion capture in and out: the motion type, BVH reading and writing, glTF writing,
+//! and forward kinematics.
 
 pub mod asf_amc;
 pub mod bvh;
+pub mod gltf;
 pub mod kinematics;
 pub mod limits;
 pub mod motion;
