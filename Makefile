@@ -69,10 +69,12 @@ $(STAMPS)/chromium:
 	@test -x /usr/bin/chromium || { apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium; }
 	@touch $@
 
-# Blender's own BVH importer reads our BVH in the Python tests: Debian's.
+# Blender's own BVH and glTF importers read our files in the Python tests: Debian's,
+# whose glTF importer needs Debian's numpy.
 $(STAMPS)/blender:
 	@mkdir -p $(STAMPS)
-	@command -v blender >/dev/null || { apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends blender; }
+	@{ command -v blender && /usr/bin/python3 -c 'import numpy'; } >/dev/null 2>&1 || { apt-get update && \
+		DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends blender python3-numpy; }
 	@touch $@
 
 web/pkg: $(WEB_PKG)

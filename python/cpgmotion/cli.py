@@ -323,7 +323,7 @@ def summarise_fit(model: Model) -> str:
 @app.command("synth")
 def synth_command(
     model: Annotated[Path, typer.Argument(help="A fitted model (MODEL.json from cpgmotion fit).")],
-    out: Annotated[Path, typer.Option("-o", "--out", help="The take to write: BVH on the clip's skeleton, or glTF 2.0 for .glb or .gltf.")],
+    out: Annotated[Path, typer.Option("-o", "--out", help="The take: BVH, or glTF for .glb/.gltf.")],
     duration: Annotated[float, typer.Option(help="Length of the take, s.")] = 10.0,
     fps: Annotated[float, typer.Option(help="Frames per second of the take.")] = 60.0,
     speed: Annotated[Optional[float], typer.Option(help="Speed factor from t = 0 (0.5 to 2).")] = None,
@@ -331,7 +331,7 @@ def synth_command(
     blend_with: Annotated[Optional[Path], typer.Option(help="Second model (same skeleton) to blend to.")] = None,
     seed: Annotated[int, typer.Option(help="Seed of the natural variation.")] = 0,
 ) -> None:
-    """Play a model under a control script and write the take as BVH."""
+    """Play a model under a control script and write the take as BVH or glTF 2.0."""
     from .synth import synth
 
     refuse_overwrite([out], [model, script, blend_with])

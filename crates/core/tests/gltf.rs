@@ -108,7 +108,8 @@ fn worst_distance(motion: &Motion, metres: f64, format: GltfFormat) -> f64 {
     let n = motion.skeleton.joints.len();
     assert_eq!(root.skins.len(), 1);
     assert_eq!(root.skins[0].joints.len(), n, "one skin joint per joint");
-    let names: Vec<&str> = root.skins[0].joints.iter().map(|j| root.nodes[j.value()].name.as_deref().unwrap()).collect();
+    let names: Vec<&str> =
+        root.skins[0].joints.iter().map(|j| root.nodes[j.value()].name.as_deref().unwrap()).collect();
     let expected: Vec<&str> = motion.skeleton.joints.iter().map(|j| j.name.as_str()).collect();
     assert_eq!(names, expected);
     let times = floats(&root, &bin, root.animations[0].samplers[0].input);
@@ -157,7 +158,9 @@ fn mocap() -> PathBuf {
 #[test]
 #[cfg_attr(mocap_missing, ignore = "needs the motion capture at ../shared/mocap")]
 fn real_clips_in_their_guessed_units_match_their_bvh_to_a_tenth_of_a_millimetre() {
-    for name in ["walk/cmu_02_01_walk.bvh", "conventions/cmu_131_01_maxfriendly.bvh", "walk/cmu_104_02_walk_neutral.bvh"] {
+    for name in
+        ["walk/cmu_02_01_walk.bvh", "conventions/cmu_131_01_maxfriendly.bvh", "walk/cmu_104_02_walk_neutral.bvh"]
+    {
         let text = std::fs::read(mocap().join(name)).unwrap();
         let clip = read_bvh(&text).unwrap();
         // A few hundred frames keep the test short; the whole path is the same per frame.
@@ -179,7 +182,8 @@ fn a_take_whose_unit_cannot_be_guessed_or_an_invalid_unit_is_refused_in_one_line
     assert!(e.contains("length unit cannot be guessed") && !e.contains('\n'), "{e}");
     assert_eq!(metres_per_unit(&tiny, Some(0.5)).unwrap(), 0.5);
     for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-        for e in [metres_per_unit(&walk, Some(bad)).unwrap_err(), write_gltf(&walk, bad, GltfFormat::Binary).unwrap_err()]
+        for e in
+            [metres_per_unit(&walk, Some(bad)).unwrap_err(), write_gltf(&walk, bad, GltfFormat::Binary).unwrap_err()]
         {
             let e = e.to_string();
             assert!(e.starts_with("invalid metres per file unit") && !e.contains('\n'), "{e}");

@@ -12,7 +12,13 @@ use pyo3::types::PyBytes;
 /// guessed from the legs when None. Returns the metres per unit used.
 #[pyfunction]
 #[pyo3(name = "write_gltf", signature = (out, motion, binary = true, metres = None))]
-fn write_gltf_take(py: Python<'_>, out: &Bound<'_, PyAny>, motion: &Motion, binary: bool, metres: Option<f64>) -> PyResult<f64> {
+fn write_gltf_take(
+    py: Python<'_>,
+    out: &Bound<'_, PyAny>,
+    motion: &Motion,
+    binary: bool,
+    metres: Option<f64>,
+) -> PyResult<f64> {
     let format = if binary { GltfFormat::Binary } else { GltfFormat::Embedded };
     let (bytes, metres) = py
         .detach(|| {

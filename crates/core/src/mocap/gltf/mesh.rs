@@ -49,7 +49,7 @@ impl BoneMesh {
     fn octahedron(&mut self, start: DVec3, end: DVec3, joint: usize) {
         let axis = end - start;
         let length = axis.length();
-        if !(length > 1e-9) {
+        if length <= 1e-9 {
             return;
         }
         let along = axis / length;

@@ -15,10 +15,10 @@
 //! right-handed) is glTF's. Values are stored as f32, the only float glTF has.
 
 use super::mesh::bone_mesh;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Short};
+use crate::mocap::kinematics::local_transform;
 use crate::mocap::roles::assign_roles;
 use crate::mocap::units::guess_length_unit;
-use crate::mocap::kinematics::local_transform;
 use crate::mocap::{Channel, Motion};
 use base64::Engine;
 use glam::{DQuat, DVec3};
@@ -92,6 +92,9 @@ fn write_within(motion: &Motion, metres: f64, format: Format, limit: u64) -> Res
     for (j, joint) in joints.iter().enumerate() {
         rest.push(joint.parent.map_or(offsets[j], |p| rest[p] + offsets[j]));
     }
+    if let Some(j) = rest.iter().position(|r| !r.as_vec3().is_finite()) {
+        return Err(beyond_f32(&joints[j].name));
+    }
     let mesh = bone_mesh(skeleton, &rest, scale);
 
     // Refused before the samples are made: the buffer's size follows from the counts.
@@ -143,7 +146,8 @@ fn write_within(motion: &Motion, metres: f64, format: Format, limit: u64) -> Res
     let normals: Vec<f32> = mesh.normals.iter().flatten().copied().collect();
     let position = file.floats(&positions, json::accessor::Type::Vec3, Some(json::buffer::Target::ArrayBuffer), true);
     let normal = file.floats(&normals, json::accessor::Type::Vec3, Some(json::buffer::Target::ArrayBuffer), false);
-    let bound: Vec<u8> = mesh.joints.iter().flat_map(|&j| [j.to_le_bytes(), [0; 2], [0; 2], [0; 2]]).flatten().collect();
+    let bound: Vec<u8> =
+        mesh.joints.iter().flat_map(|&j| [j.to_le_bytes(), [0; 2], [0; 2], [0; 2]]).flatten().collect();
     let joint_ids = file.accessor(
         &bound,
         mesh.joints.len(),
@@ -175,8 +179,12 @@ fn write_within(motion: &Motion, metres: f64, format: Format, limit: u64) -> Res
         }],
         weights: None,
     });
-    let mesh_node =
-        file.root.push(json::Node { name: Some("figure".into()), mesh: Some(figure), skin: Some(skin), ..Default::default() });
+    let mesh_node = file.root.push(json::Node {
+        name: Some("figure".into()),
+        mesh: Some(figure),
+        skin: Some(skin),
+        ..Default::default()
+    });
     let scene = file.root.push(json::Scene {
         extensions: None,
         extras: Default::default(),
@@ -186,7 +194,7 @@ fn write_within(motion: &Motion, metres: f64, format: Format, limit: u64) -> Res
     file.root.scene = Some(scene);
 
     if frames > 0 {
-        file.animation(motion, scale, &rotated, &moved);
+        file.animation(motion, scale, &rotated, &moved)?;
     }
 
     // For `.gltf` an empty URI holds the place of the buffer's, spliced into the text
@@ -211,13 +219,12 @@ fn write_within(motion: &Motion, metres: f64, format: Format, limit: u64) -> Res
             glb.to_vec().map_err(|e| Error::Invalid(format!("glTF binary: {e}")))?
         }
         Format::Embedded => {
-            let uri = base64::engine::general_purpose::STANDARD.encode(&file.bin);
             let marker = "\"uri\":\"\"";
             let at = text.find(marker).expect("the buffer's placeholder URI");
-            let mut out = String::with_capacity(text.len() + uri.len() + 64);
+            let mut out = String::with_capacity(text.len() + file.bin.len().div_ceil(3) * 4 + 64);
             out.push_str(&text[..at]);
             out.push_str("\"uri\":\"data:application/octet-stream;base64,");
-            out.push_str(&uri);
+            base64::engine::general_purpose::STANDARD.encode_string(&file.bin, &mut out);
             out.push('"');
             out.push_str(&text[at + marker.len()..]);
             out.into_bytes()
@@ -242,15 +249,13 @@ impl Builder {
         bounds: bool,
     ) -> json::Index<json::Accessor> {
         let width = kind.multiplicity();
-        let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
-        self.accessor(
-            &bytes,
-            values.len() / width,
-            kind,
-            json::accessor::ComponentType::F32,
-            target,
-            bounds.then(|| min_max(values, width)),
-        )
+        let offset = self.bin.len();
+        self.bin.reserve(4 * values.len());
+        for v in values {
+            self.bin.extend_from_slice(&v.to_le_bytes());
+        }
+        let bounds = bounds.then(|| min_max(values, width));
+        self.view(offset, values.len() / width, kind, json::accessor::ComponentType::F32, target, bounds)
     }
 
     /// An accessor of `count` elements in `bytes`, in a buffer view of its own.
@@ -265,11 +270,26 @@ impl Builder {
     ) -> json::Index<json::Accessor> {
         let offset = self.bin.len();
         self.bin.extend_from_slice(bytes);
+        self.view(offset, count, kind, component, target, bounds)
+    }
+
+    /// The accessor of `count` elements written to the buffer from byte `offset` on, in a
+    /// buffer view of its own.
+    fn view(
+        &mut self,
+        offset: usize,
+        count: usize,
+        kind: json::accessor::Type,
+        component: json::accessor::ComponentType,
+        target: Option<json::buffer::Target>,
+        bounds: Option<(json::Value, json::Value)>,
+    ) -> json::Index<json::Accessor> {
+        let length = self.bin.len() - offset;
         // Every accessor starts on 4 bytes, as glTF requires of vertex attributes.
         self.bin.resize(self.bin.len().next_multiple_of(4), 0);
         let view = self.root.push(json::buffer::View {
             buffer: json::Index::new(0),
-            byte_length: USize64::from(bytes.len()),
+            byte_length: USize64::from(length),
             byte_offset: Some(USize64::from(offset)),
             byte_stride: None,
             extensions: None,
@@ -295,39 +315,57 @@ impl Builder {
     }
 
     /// The motion's animation: times, then each joint's rotations and translations.
-    fn animation(&mut self, motion: &Motion, scale: f64, rotated: &[usize], moved: &[usize]) {
+    /// Fails if a time or a translation is beyond f32's range.
+    fn animation(&mut self, motion: &Motion, scale: f64, rotated: &[usize], moved: &[usize]) -> Result<()> {
         let skeleton = &motion.skeleton;
         let starts = skeleton.channel_starts();
         let frames = motion.frames();
         let times: Vec<f32> = (0..frames).map(|f| (f as f64 * motion.frame_time) as f32).collect();
+        if !times[frames - 1].is_finite() {
+            return Err(Error::Invalid(format!(
+                "a take of {frames} frames {} s apart lasts beyond what glTF's f32 times hold",
+                Short(motion.frame_time)
+            )));
+        }
         let mut rotations = vec![Vec::with_capacity(frames * 4); skeleton.joints.len()];
         let mut translations = vec![Vec::with_capacity(frames * 3); skeleton.joints.len()];
         let mut previous = vec![DQuat::IDENTITY; skeleton.joints.len()];
+        let mut track = vec![(false, false); skeleton.joints.len()];
+        rotated.iter().for_each(|&j| track[j].0 = true);
+        moved.iter().for_each(|&j| track[j].1 = true);
         for f in 0..frames {
             let row = motion.frame(f);
-            for &j in rotated {
-                let channels = &row[starts[j]..starts[j] + skeleton.joints[j].channels.len()];
-                let (_, q) = local_transform(skeleton, j, channels);
-                let q = q.normalize();
-                let q = if q.dot(previous[j]) < 0.0 { -q } else { q };
-                previous[j] = q;
-                rotations[j].extend_from_slice(&q.as_quat().to_array());
-            }
-            for &j in moved {
-                let channels = &row[starts[j]..starts[j] + skeleton.joints[j].channels.len()];
-                let (t, _) = local_transform(skeleton, j, channels);
-                translations[j].extend_from_slice(&(t * scale).as_vec3().to_array());
+            for (j, &(rotates, moves)) in track.iter().enumerate() {
+                if !(rotates || moves) {
+                    continue;
+                }
+                let (t, q) =
+                    local_transform(skeleton, j, &row[starts[j]..starts[j] + skeleton.joints[j].channels.len()]);
+                if rotates {
+                    let q = q.normalize();
+                    let q = if q.dot(previous[j]) < 0.0 { -q } else { q };
+                    previous[j] = q;
+                    rotations[j].extend_from_slice(&q.as_quat().to_array());
+                }
+                if moves {
+                    let t = (t * scale).as_vec3();
+                    if !t.is_finite() {
+                        return Err(beyond_f32(&skeleton.joints[j].name));
+                    }
+                    translations[j].extend_from_slice(&t.to_array());
+                }
             }
         }
         let input = self.floats(&times, json::accessor::Type::Scalar, None, true);
         let mut samplers = Vec::new();
         let mut channels = Vec::new();
-        let tracks = rotated
-            .iter()
-            .map(|&j| (j, json::animation::Property::Rotation, &rotations[j], json::accessor::Type::Vec4))
-            .chain(
-                moved.iter().map(|&j| (j, json::animation::Property::Translation, &translations[j], json::accessor::Type::Vec3)),
-            );
+        let tracks =
+            rotated
+                .iter()
+                .map(|&j| (j, json::animation::Property::Rotation, &rotations[j], json::accessor::Type::Vec4))
+                .chain(moved.iter().map(|&j| {
+                    (j, json::animation::Property::Translation, &translations[j], json::accessor::Type::Vec3)
+                }));
         for (j, property, values, kind) in tracks {
             let output = self.floats(values, kind, None, false);
             channels.push(json::animation::Channel {
@@ -356,7 +394,13 @@ impl Builder {
             name: Some("take".into()),
             samplers,
         });
+        Ok(())
     }
+}
+
+/// The refusal of a joint placed beyond f32's range (about 3e38 m), glTF's only float.
+fn beyond_f32(joint: &str) -> Error {
+    Error::Invalid(format!("joint {joint} lies beyond the range of glTF's f32 numbers (in metres)"))
 }
 
 /// Per component, the least and the greatest of `values` (`width` components each).
@@ -370,4 +414,38 @@ fn min_max(values: &[f32], width: usize) -> (json::Value, json::Value) {
         }
     }
     (json::Value::from(min), json::Value::from(max))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mocap::synthetic_walk::{synthetic_walk, WalkOptions};
+
+    #[test]
+    fn a_buffer_over_the_limit_is_refused_before_it_is_built() {
+        let walk = synthetic_walk(&WalkOptions::default()).unwrap();
+        let size = write(&walk, 1.0, Format::Binary).unwrap().len() as u64;
+        let e = write_within(&walk, 1.0, Format::Binary, size / 2).unwrap_err().to_string();
+        assert!(
+            e.starts_with("the take's glTF buffer would be ") && e.contains("limit of") && !e.contains('\n'),
+            "{e}"
+        );
+        assert!(write_within(&walk, 1.0, Format::Embedded, size).is_ok());
+    }
+
+    #[test]
+    fn lengths_and_times_beyond_f32_are_refused() {
+        let walk = synthetic_walk(&WalkOptions::default()).unwrap();
+        let mut far = walk.clone();
+        far.skeleton.joints[3].offset[0] = 1e300;
+        let e = write(&far, 1.0, Format::Binary).unwrap_err().to_string();
+        assert!(e.contains(&format!("joint {} lies beyond", walk.skeleton.joints[3].name)), "{e}");
+        let mut slow = walk.clone();
+        slow.frame_time = 1e300;
+        let e = write(&slow, 1.0, Format::Binary).unwrap_err().to_string();
+        assert!(e.contains("beyond what glTF's f32 times hold"), "{e}");
+        let mut moved = walk.clone();
+        moved.values[0] = 1e300;
+        assert!(write(&moved, 1.0, Format::Binary).unwrap_err().to_string().contains("lies beyond"));
+    }
 }
