@@ -34,7 +34,7 @@ class Take:
     Attributes
     ----------
     path : Path
-        The BVH file written.
+        The file written (BVH, or glTF for :data:`GLTF_SUFFIXES`).
     frames : int
         Frames written, ``round(duration * fps)`` (at least 1).
     joints : int
@@ -59,7 +59,8 @@ class Take:
     @property
     def motion(self) -> Motion:
         """The take as written, read back from ``path`` (frames x channels: the model's
-        skeleton with the rotations the BVH writer adds)."""
+        skeleton with the rotations the BVH writer adds); a BVH take only (glTF is not
+        read)."""
         return read_bvh(str(self.path))
 
     def describe(self) -> str:
