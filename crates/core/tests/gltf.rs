@@ -212,3 +212,20 @@ fn a_long_rotation_flip_keeps_quaternions_on_the_short_way() {
         assert!(dot > 0.0, "{dot}");
     }
 }
+
+#[test]
+fn names_with_quotes_and_takes_of_one_or_no_frame_are_written() {
+    let walk = synthetic_walk(&WalkOptions::default()).unwrap();
+    let mut named = walk.slice(0..1);
+    named.skeleton.joints[1].name = "a \"uri\":\"\" \\ é".into();
+    for format in [GltfFormat::Binary, GltfFormat::Embedded] {
+        let (root, bin) = open(&write_gltf(&named, 1.0, format).unwrap(), format);
+        assert_eq!(root.nodes[1].name.as_deref(), Some(named.skeleton.joints[1].name.as_str()));
+        let length = root.buffers[0].byte_length.0 as usize;
+        assert!((length..length + 4).contains(&bin.len()), "{length} {}", bin.len());
+        assert_eq!(floats(&root, &bin, root.animations[0].samplers[0].input), vec![0.0]);
+    }
+    let (root, _) = open(&write_gltf(&walk.slice(0..0), 1.0, GltfFormat::Embedded).unwrap(), GltfFormat::Embedded);
+    assert!(root.animations.is_empty());
+    assert_eq!(root.skins[0].joints.len(), walk.skeleton.joints.len());
+}
