@@ -406,7 +406,7 @@ def summarise_fit(model: Model) -> str:
 @app.command("synth")
 def synth_command(
     model: Annotated[Path, typer.Argument(help="A fitted model (MODEL.json from cpgmotion fit).")],
-    out: Annotated[Path, typer.Option("-o", "--out", help="The take to write (BVH, on the clip's skeleton).")],
+    out: Annotated[Path, typer.Option("-o", "--out", help="The take: BVH, or glTF for .glb/.gltf.")],
     duration: Annotated[float, typer.Option(help="Length of the take, s.")] = 10.0,
     fps: Annotated[float, typer.Option(help="Frames per second of the take.")] = 60.0,
     speed: Annotated[Optional[float], typer.Option(help="Speed factor from t = 0 (0.5 to 2).")] = None,
@@ -425,7 +425,7 @@ def synth_command(
         bool, typer.Option("--no-foot-lock", help="Let the feet slide: the network's pure output.")
     ] = False,
 ) -> None:
-    """Play a model under a control script and write the take as BVH."""
+    """Play a model under a control script and write the take as BVH or glTF 2.0."""
     from .synth import synth
 
     given = [

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Optional
 
-from ._native import Motion, parse_script, read_bvh, read_path_csv, write_take
+from ._native import Motion, parse_script, read_bvh, read_path_csv, synth_take, write_gltf, write_take
 from .files import atomic_write, read_text_input
 from .fitting import load_model
 
@@ -37,7 +37,7 @@ class Take:
     Attributes
     ----------
     path : Path
-        The BVH file written.
+        The file written (BVH, or glTF for :data:`GLTF_SUFFIXES`).
     frames : int
         Frames written, ``round(duration * fps)`` (at least 1).
     joints : int
@@ -66,7 +66,8 @@ class Take:
     @property
     def motion(self) -> Motion:
         """The take as written, read back from ``path`` (frames x channels: the model's
-        skeleton with the rotations the BVH writer adds)."""
+        skeleton with the rotations the BVH writer adds); a BVH take only (glTF is not
+        read)."""
         return read_bvh(str(self.path))
 
     def describe(self) -> str:
@@ -83,6 +84,11 @@ class Take:
         ]
         lines += [f"  {e.time:g} s: {e.description} (line {e.line})" for e in self.applied]
         return "\n".join(lines)
+
+
+#: Extensions of the outputs written as glTF 2.0 (``docs/gltf.md``): binary, and JSON
+#: with the buffer embedded. Any other is written as BVH.
+GLTF_SUFFIXES = (".glb", ".gltf")
 
 
 def read_script(path: Path) -> str:
@@ -116,7 +122,8 @@ def synth(
     """Plays the model of ``model_path`` for ``duration`` s at ``fps`` under ``script``
     (a control script file), optionally blending toward the model of ``blend_with``, and
     writes the take to ``out`` as BVH while it plays (memory does not grow with the take;
-    atomically: nothing is written on an error).
+    atomically: nothing is written on an error), or as glTF 2.0 in metres if ``out`` ends
+    in ``.glb`` or ``.gltf`` (:data:`GLTF_SUFFIXES`; the take is held whole, then written).
 
     ``speed`` is applied at t = 0, before the script's events, and so is at most one of
     ``heading`` (deg), ``turn_rate`` (deg/s) and ``path`` (a path file, :func:`read_path`;
@@ -141,6 +148,15 @@ def synth(
     text = None if script is None else read_script(script)
     script_name = str(script) if script is not None else "script.toml"
     events = () if text is None else tuple(Event(*e) for e in parse_script(text, model, script_name))
-    with atomic_write(Path(out)) as fh:
-        frames, joints = write_take(fh, model, duration, fps, text, script_name, other, seed, speed, steer, foot_lock)
+    suffix = Path(out).suffix.lower()
+    if suffix in GLTF_SUFFIXES:
+        motion = synth_take(model, duration, fps, text, script_name, other, seed, speed, steer, foot_lock)
+        with atomic_write(Path(out), "wb") as fh:
+            write_gltf(fh, motion, binary=suffix == ".glb")
+        frames, joints = motion.frames, len(motion.joint_names)
+    else:
+        with atomic_write(Path(out)) as fh:
+            frames, joints = write_take(
+                fh, model, duration, fps, text, script_name, other, seed, speed, steer, foot_lock
+            )
     return Take(Path(out), frames, joints, duration, fps, speed, events, steering)
