@@ -80,7 +80,7 @@ def test_foot_lock_off_is_the_networks_pure_output(tmp_path):
     m = model(WALKS[0].name)
     off = synth_take(m, duration=3.0, fps=30.0, seed=2, foot_lock=False).to_bvh()
     with open(tmp_path / "off.bvh", "w") as fh:
-        write_take(fh, m, 3.0, 30.0, None, "script.toml", None, 2, None, False)
+        write_take(fh, m, 3.0, 30.0, seed=2, foot_lock=False)
     assert (tmp_path / "off.bvh").read_text() == off
     assert synth_take(m, duration=3.0, fps=30.0, seed=2).to_bvh() != off
     never, undone = Player(m, foot_lock=False), Player(m)

@@ -38,7 +38,7 @@ fn ik_reaches_a_reachable_target_and_keeps_the_bones() {
         pose.hip + DVec3::new(0.0, -0.5, 0.3),
         pose.ankle,
     ] {
-        let s = solve(&pose, target, bend(&pose));
+        let s = solve(&pose, target, bend(&pose), 1.0);
         assert!((s.ankle - target).length() < 1e-9, "ankle {:?} target {target:?}", s.ankle);
         // The new rotations carry the bones to the new knee and ankle.
         let (hip2, knee2) = (s.hip_turn * hip_rotation, s.knee_turn * knee_rotation);
@@ -66,7 +66,7 @@ fn ik_clamps_an_unreachable_target_softly() {
     let mut last = 0.0;
     for k in 0..200 {
         let d = 0.5 + 0.01 * k as f64;
-        let s = solve(&pose, pose.hip + direction * d, bend(&pose));
+        let s = solve(&pose, pose.hip + direction * d, bend(&pose), 1.0);
         let reach = (s.ankle - pose.hip).length();
         assert!(reach <= full + 1e-12, "reach {reach} at {d}: beyond the leg");
         assert!((reach - soft_reach(d, full)).abs() < 1e-9);
@@ -82,23 +82,23 @@ fn ik_clamps_an_unreachable_target_softly() {
     let start = SOFT_REACH * full;
     let slope = (soft_reach(start + 1e-7, full) - soft_reach(start, full)) / 1e-7;
     assert!((slope - 1.0).abs() < 1e-5, "slope {slope}");
-    // A knee bent past straight (a little, as captures have it) is brought back to bend
-    // forward, continuously: the target is reached and the knee is on the bend's side.
+    // Near straight the knee keeps its own bend, continuously through straight: legs
+    // bent a little forward, straight and a little past straight (as captures have them)
+    // asked for the same target end with knees close together (no flip to the other
+    // side), and the ankle is on the line to the target.
     let thigh = (pose.knee - pose.hip).normalize();
-    let past = [0.1, -0.1]
-        .map(|side| {
-            let shin = (thigh + bend(&pose).cross(thigh) * side).normalize() * 0.42;
-            LegPose { ankle: pose.knee + shin, ..pose }
-        })
-        .into_iter()
-        .find(|p| (p.ankle - p.hip).cross(p.knee - p.hip).dot(bend(&pose)) < 0.0)
-        .expect("one side is past straight");
-    let target = pose.ankle + DVec3::new(0.0, 0.02, 0.01);
-    let s = solve(&past, target, bend(&pose));
-    assert!((s.ankle - target).length() < 1e-9);
-    assert!((s.ankle - pose.hip).cross(s.knee - pose.hip).dot(bend(&pose)) > 0.0, "the knee bends backwards");
+    let across = bend(&pose).cross(thigh);
+    let bent = |side: f64| LegPose { ankle: pose.knee + (thigh + across * side).normalize() * 0.42, ..pose };
+    let target = pose.hip + thigh * 0.8 + across * 0.02;
+    let knees: Vec<DVec3> = [-0.004, 0.0, 0.004].map(|side| solve(&bent(side), target, bend(&pose), 1.0).knee).into();
+    assert!((knees[0] - knees[1]).length() < 2e-3 && (knees[2] - knees[1]).length() < 2e-3, "{knees:?}");
+    for side in [0.05, -0.05] {
+        let leg = bent(side);
+        let s = solve(&leg, target, bend(&pose), 1.0);
+        assert!(((s.ankle - pose.hip).normalize() - (target - pose.hip).normalize()).length() < 1e-9);
+    }
     // A target inside the hip folds the knee as far as it goes, without NaN.
-    let s = solve(&pose, pose.hip, bend(&pose));
+    let s = solve(&pose, pose.hip, bend(&pose), 1.0);
     assert!(s.ankle.is_finite() && s.knee.is_finite());
 }
 

@@ -57,31 +57,18 @@ pub struct Window {
 }
 
 /// 6 x^5 - 15 x^4 + 10 x^3 on [0, 1]: starts and ends with zero slope and curvature.
-fn smootherstep(x: f64) -> f64 {
+pub fn smootherstep(x: f64) -> f64 {
     let x = x.clamp(0.0, 1.0);
     x * x * x * (x * (6.0 * x - 15.0) + 10.0)
 }
 
 impl Window {
     /// The lock's weight at phase `p`: rising from 0 to 1 over [`RAMP`] after touchdown
-    /// (at most half the window), 1 to lift-off, falling to 0 over as long after it while
-    /// the foot rises (C2 ramps), 0 in the rest of the swing.
+    /// and falling back to 0 over as long before lift-off (C2 ramps, each at most half
+    /// the window), 0 in the swing. The release ends at lift-off: a foot still held while
+    /// the leg lifts it stretches the leg straight, and the knee then snaps to the bend
+    /// of the swing when the lock lets go.
     pub fn weight(&self, p: f64) -> f64 {
-        let x = wrap(p - self.start);
-        let catch = RAMP.min(0.5 * self.length);
-        let release = RAMP.min(0.5 * (1.0 - self.length));
-        if x < self.length {
-            smootherstep(x / catch)
-        } else {
-            smootherstep((self.length + release - x) / release)
-        }
-    }
-
-    /// The share of the root's motion the foot carries at phase `p`: 0 outside the
-    /// window, rising to 1 over [`RAMP`] after touchdown and falling to 0 over as long
-    /// before lift-off (C2 ramps, each at most half the window): a foot that lifts no
-    /// longer pushes the body, though it is still being released.
-    pub fn carry(&self, p: f64) -> f64 {
         let x = wrap(p - self.start);
         if x >= self.length {
             return 0.0;
@@ -95,13 +82,21 @@ impl Window {
         wrap(p - self.start) < self.length
     }
 
-    /// The pivot at phase `p` (linear between the bins' centres).
+    /// The pivot at phase `p`: the periodic uniform cubic B-spline of the bins' values
+    /// (at the bins' centres). It is C2 in the phase: a linear interpolation has a kink
+    /// at every bin, which the anchor (moved along the foot by the pivot's change) and
+    /// its height turn into jolts of the stance leg.
     pub fn pivot(&self, p: f64) -> f64 {
         let x = wrap(p) * BINS as f64 - 0.5;
         let i = x.floor();
         let f = x - i;
-        let at = |k: f64| self.pivot[(k as i64).rem_euclid(BINS as i64) as usize];
-        at(i) * (1.0 - f) + at(i + 1.0) * f
+        let at = |k: f64| self.pivot[((i + k) as i64).rem_euclid(BINS as i64) as usize];
+        let g = 1.0 - f;
+        (g * g * g * at(-1.0)
+            + (3.0 * f * f * f - 6.0 * f * f + 4.0) * at(0.0)
+            + (3.0 * g * g * g - 6.0 * g * g + 4.0) * at(1.0)
+            + f * f * f * at(2.0))
+            / 6.0
     }
 
     /// The window of one foot from samples over at least a cycle: each sample's phase,

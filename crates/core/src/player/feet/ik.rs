@@ -9,6 +9,9 @@ use glam::{DQuat, DVec3};
 
 /// Share of the leg's full length (thigh + shin) from which the reach is limited softly.
 pub const SOFT_REACH: f64 = 0.98;
+/// Bend of the knee (rad) under which the IK changes it less than the reach asks
+/// (see [`solve`]): 11 degrees.
+pub const STRAIGHT: f64 = 0.2;
 
 /// A leg posed in the world: the positions of its three joints.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,29 +40,29 @@ pub struct Solution {
 }
 
 /// The reach at a hip-to-target distance `d` of a leg whose full length is `full`:
-/// `d` up to [`SOFT_REACH`] x `full`, then approaching `full` exponentially (continuous
-/// with its first derivative there), never reaching it.
+/// `d` up to [`SOFT_REACH`] x `full`, then approaching `full` as a hyperbolic tangent,
+/// never reaching it. It is continuous with its first and second derivatives there (an
+/// exponential approach is only C1: its curvature steps, which jolts the knee each time
+/// a stretched leg crosses the start of the limit).
 pub fn soft_reach(d: f64, full: f64) -> f64 {
     let start = SOFT_REACH * full;
     if d <= start {
         return d;
     }
     let room = full - start;
-    start + room * (1.0 - math::exp(-(d - start) / room))
+    start + room * math::tanh((d - start) / room)
 }
 
-/// (cos, sin) of half the angle whose cosine is `c` (the angle in [0, pi]).
-fn half(c: f64) -> (f64, f64) {
-    let c = c.clamp(-1.0, 1.0);
-    ((0.5 * (1.0 + c)).sqrt(), (0.5 * (1.0 - c)).sqrt())
+/// The share of the wanted change of the knee's bend that a knee bent by `bend` (rad,
+/// signed) takes: 1 from [`STRAIGHT`] on, a C2 ramp of |bend| below, 0 when straight.
+fn straight_share(bend: f64) -> f64 {
+    super::contacts::smootherstep(bend.abs() / STRAIGHT)
 }
 
-/// Rotation about the unit `axis` from the angle whose half has the cosine and sine
-/// `from` to the angle whose cosine is `to` (in [0, pi]): by their difference, from the
-/// half angles' sines and cosines (no transcendental function).
-fn turn(axis: DVec3, from: (f64, f64), to: f64) -> DQuat {
-    let ((cf, sf), (ct, st)) = (from, half(to));
-    let (c, s) = (ct * cf + st * sf, st * cf - ct * sf);
+/// The rotation by `angle` (rad) about the unit `axis` (the crate's sine and cosine,
+/// the same bits native and wasm).
+fn about(axis: DVec3, angle: f64) -> DQuat {
+    let (s, c) = math::sin_cos(0.5 * angle);
     DQuat::from_xyzw(axis.x * s, axis.y * s, axis.z * s, c)
 }
 
@@ -80,38 +83,47 @@ fn arc(a: DVec3, b: DVec3) -> DQuat {
 /// way the knee bends, (ankle - hip) x (knee - hip) of a bent leg (the model's cycle
 /// where it bends most): the hinge where the leg is straight (its plane is then
 /// undefined), and the side the knee goes back to where the pose has it bent past
-/// straight.
-pub fn solve(leg: &LegPose, target: DVec3, bend_axis: DVec3) -> Solution {
+/// straight. `softness` in [0, 1] is how much of the soft limit of the reach applies
+/// (the reach is `d - softness (d - soft_reach(d))`): the lock passes its weight, so
+/// that a lock starting to act on a stretched leg does not pull its ankle in at once.
+pub fn solve(leg: &LegPose, target: DVec3, bend_axis: DVec3, softness: f64) -> Solution {
     let (a, b, c) = (leg.hip, leg.knee, leg.ankle);
     let (thigh, shin) = ((b - a).length(), (c - b).length());
     let to_target = target - a;
     let distance = to_target.length();
     // The reach: softly short of straight, and no shorter than the knee can fold.
     let low = (thigh - shin).abs() + 1e-9 * (thigh + shin);
-    let reach = soft_reach(distance, thigh + shin).max(low);
+    let reach = (distance - softness * (distance - soft_reach(distance, thigh + shin))).max(low);
     let ac = c - a;
-    let (ac_length, ab) = (ac.length(), (b - a) / thigh);
-    let ac_unit = ac / ac_length;
+    let ab = (b - a) / thigh;
+    let ac_unit = ac / ac.length();
     let normal = ac.cross(b - a);
-    // Bent past straight (the knee on the other side of the hip-ankle line than its
-    // bend axis says): the angles are measured the other way round the axis, so the
-    // solution bends the knee forward again, continuously through straight.
-    let past = normal.dot(bend_axis) < 0.0;
+    // The knee's axis, turned to the side its bend axis says (a knee bent past straight
+    // has its normal the other way round).
     let knee_axis = match normal.length() > 1e-9 * thigh * shin {
-        true if past => -normal.normalize(),
+        true if normal.dot(bend_axis) < 0.0 => -normal.normalize(),
         true => normal.normalize(),
         false => bend_axis,
     };
-    // Cosines of the angles at the hip (between hip-ankle and hip-knee) and at the knee,
-    // now and wanted (the law of cosines); the angles now as their halves' (cos, sin).
-    let (hip_c, hip_s) = half(ac_unit.dot(ab));
-    let (knee_c, knee_s) = half((-ab).dot((c - b) / shin));
-    let (hip_now, knee_now) =
-        if past { ((hip_c, -hip_s), (-knee_c, knee_s)) } else { ((hip_c, hip_s), (knee_c, knee_s)) };
-    let hip_wanted = (shin * shin - thigh * thigh - reach * reach) / (-2.0 * thigh * reach);
-    let knee_wanted = (reach * reach - thigh * thigh - shin * shin) / (-2.0 * thigh * shin);
-    let bend_hip = turn(knee_axis, hip_now, hip_wanted);
-    let bend_knee = turn(knee_axis, knee_now, knee_wanted);
+    // The knee's signed bend (0 straight, positive forward, negative past straight) now
+    // and wanted, by the law of cosines (reach^2 = thigh^2 + shin^2 + 2 thigh shin cos).
+    let shin_unit = (c - b) / shin;
+    let bend_now = math::atan2(-ab.cross(shin_unit).dot(knee_axis), ab.dot(shin_unit));
+    let cos_wanted = (reach * reach - thigh * thigh - shin * shin) / (2.0 * thigh * shin);
+    let wanted = math::acos(cos_wanted.clamp(-1.0, 1.0));
+    // Near straight the bend is a square root of the reach's shortfall: following the
+    // reach there would turn a smooth motion of the target into jolts of the knee, and
+    // the law of cosines knows no bend past straight. There the knee keeps its own bend
+    // (full share of the change from STRAIGHT on, a C2 ramp below), and the ankle falls
+    // a little short of the target along the leg.
+    let bend = bend_now + straight_share(bend_now) * (wanted - bend_now);
+    // The angle at the hip between hip-to-ankle and hip-to-knee of a bend.
+    let hip_angle = |bend: f64| {
+        let (s, c) = math::sin_cos(bend);
+        math::atan2(shin * s, thigh + shin * c)
+    };
+    let bend_hip = about(knee_axis, hip_angle(bend) - hip_angle(bend_now));
+    let bend_knee = about(knee_axis, bend_now - bend);
     // The bend keeps the hip-to-ankle direction; swing it onto the target's.
     let swing = if distance > 0.0 { arc(ac_unit, to_target / distance) } else { DQuat::IDENTITY };
     let hip_turn = swing * bend_hip;

@@ -6,10 +6,9 @@ use glam::DVec3;
 /// One foot's lock at the last control tick.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct FootState {
-    /// The lock's weight (0: free, 1: planted).
+    /// The lock's weight (0: free, 1: planted), also the share of the root's motion the
+    /// foot carries.
     pub weight: f64,
-    /// The share of the root's motion the foot carries ([`Window::carry`](super::contacts::Window::carry)).
-    pub carry: f64,
     /// Where along the foot it pivots (0: ankle, 1: toe).
     pub pivot: f64,
     /// Where the pivot is held, world, file units (meaningful while `weight` > 0).
@@ -37,10 +36,12 @@ pub struct FeetState {
 }
 
 /// The root's shift that cancels the stance feet's slips (`slips`, ground plane) at
-/// lock weights `weights` (each foot's mean over the frame): a foot planted alone
-/// carries the root; two share it.
+/// lock weights `weights` (each in [0, 1], each foot's mean over the frame): a foot planted
+/// alone carries the root; two share it. The shares are `c_f / (1 + c_l c_r)`, whose sum
+/// never exceeds 1 and is smooth in both (normalising by `max(1, c_l + c_r)` has a kink
+/// where the sum crosses 1, a step in the root's acceleration).
 pub fn root_shift(slips: [DVec3; 2], weights: [f64; 2]) -> DVec3 {
-    let total = (weights[0] + weights[1]).max(1.0);
+    let total = 1.0 + weights[0] * weights[1];
     -(slips[0] * weights[0] + slips[1] * weights[1]) / total
 }
 

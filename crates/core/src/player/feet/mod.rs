@@ -242,15 +242,13 @@ impl FootLock {
         let mut toes = [DVec3::ZERO; 2];
         let mut slips = [DVec3::ZERO; 2];
         let mut mean_weights = [0.0; 2];
-        let mut carries = [0.0; 2];
         for (f, leg) in self.legs.iter().enumerate() {
             weights[f] = leg.window.weight(phase);
             pivots[f] = leg.window.pivot(phase);
             ankles[f] = above(posed[f].ankle);
             toes[f] = above(posed[f].toe) - ankles[f];
             let before = &s.feet[f];
-            carries[f] = leg.window.carry(phase);
-            mean_weights[f] = 0.5 * (before.carry + carries[f]);
+            mean_weights[f] = 0.5 * (before.weight + weights[f]);
             if s.started {
                 // The slip of the pivot's own point of the foot since the frame before.
                 let slip = (ankles[f] - s.offset - before.raw_ankle) + (toes[f] - before.toe) * pivots[f];
@@ -282,15 +280,14 @@ impl FootLock {
                 let above_rotation = rig.travel_parent.map_or(DQuat::IDENTITY, |(_, q)| q);
                 let [hip, knee, foot] =
                     p.rotations.map(|(parent, own)| (above_rotation * parent, above_rotation * own));
-                let solved = ik::solve(&pose, target, knee.1 * leg.bend_axis);
+                let solved = ik::solve(&pose, target, knee.1 * leg.bend_axis, w);
                 // New local rotations: the hip and the knee turned, the foot kept at its
                 // world orientation (the joints between them turn with their parents).
                 rotations[leg.chain[leg.hip]] = hip.0.inverse() * solved.hip_turn * hip.1;
                 rotations[leg.chain[leg.knee]] = (solved.hip_turn * knee.0).inverse() * solved.knee_turn * knee.1;
                 rotations[leg.chain[leg.ankle]] = (solved.knee_turn * foot.0).inverse() * foot.1;
             }
-            s.feet[f] =
-                FootState { weight: w, carry: carries[f], pivot, anchor, raw_ankle: ankle - s.offset, ankle, toe };
+            s.feet[f] = FootState { weight: w, pivot, anchor, raw_ankle: ankle - s.offset, ankle, toe };
         }
         s.phase = phase;
         s.started = true;
