@@ -128,3 +128,40 @@ def test_synth_plants_the_feet_unless_told_not_to(tmp_path):
         )
         assert done.returncode == 0, done.stderr
         assert out.read_text() == synth_take(m, duration=2.0, foot_lock=lock).to_bvh()
+
+
+def leg_jerk(clip: str, foot_lock: bool, fps: float = 120.0) -> float:
+    """Peak angular jerk (rad/s^3) over the leg joints (hips, knees, ankles, toes) of a
+    12 s straight take at ``fps``, 2 to 8 s: the norm of the central five-point third
+    difference of each joint's rotation vector about its mean rotation."""
+    m = model(clip)
+    roles = dict(read_bvh(str(MOCAP / "walk" / clip)).roles())
+    p = Player(m, foot_lock=foot_lock)
+    legs = [p.joint_names.index(roles[r]) for s in "lr" for r in (f"hip_{s}", f"knee_{s}", f"ankle_{s}", f"toe_{s}")]
+    q = np.empty((int(12 * fps), len(legs), 4))
+    for k in range(len(q)):
+        p.advance(1 / fps)
+        q[k] = p.rotations()[0][legs]
+    for k in range(1, len(q)):  # each quaternion on the side of the one before
+        q[k][np.sum(q[k] * q[k - 1], axis=-1) < 0] *= -1
+    mean = q.mean(axis=0)
+    mean /= np.linalg.norm(mean, axis=-1, keepdims=True)
+    conj = mean * np.array([-1.0, -1.0, -1.0, 1.0])
+    w = conj[..., 3] * q[..., 3] - np.sum(conj[..., :3] * q[..., :3], -1)
+    v = conj[..., 3, None] * q[..., :3] + q[..., 3, None] * conj[..., :3] + np.cross(conj[..., :3], q[..., :3])
+    n = np.linalg.norm(v, axis=-1)
+    r = v * (2 * np.arctan2(n, w) / np.maximum(n, 1e-300))[..., None]
+    jerk = np.linalg.norm(r[4:] - 2 * r[3:-1] + 2 * r[1:-3] - r[:-4], axis=-1) * 0.5 * fps**3
+    return float(jerk[int(2 * fps) - 2 : int(8 * fps) - 2].max())
+
+
+@needs_mocap
+@pytest.mark.parametrize("clip", ["cmu_02_01_walk.bvh", "cmu_05_01_walk.bvh", "cmu_06_01_walk.bvh"])
+def test_the_lock_adds_bounded_jerk_to_the_legs(clip):
+    """At the captured speed, 120 fps, the legs' peak angular jerk with the lock is at
+    most 8 times the unlocked take's (measured 5.7 to 6.5x; 21 to 23x when the release
+    followed lift-off; the goal is 2x, not reached: docs/planted-feet.md)."""
+    if not (MOCAP / "walk" / clip).exists():
+        pytest.skip(f"no {clip}")
+    locked, free = leg_jerk(clip, True), leg_jerk(clip, False)
+    assert locked <= 8.0 * free, f"{clip}: {locked:.0f} against {free:.0f} rad/s^3 unlocked"
