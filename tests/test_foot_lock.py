@@ -51,7 +51,7 @@ def test_contacts_agree_with_the_windows_and_each_foot_touches_down_once_a_cycle
     """foot_contacts is whether each foot's phase is inside its learned window; each
     foot touches down about once a cycle, 1.6 times as often at 1.6x."""
     m = model(WALKS[0].name)
-    p = Player(m, n_characters=2, seed=4)
+    p = Player(m, n_characters=2, seed=4, foot_lock=True)
     p.set_speed(1, 1.6)
     windows = p.foot_windows()
     assert windows is not None
@@ -76,14 +76,15 @@ def test_contacts_agree_with_the_windows_and_each_foot_touches_down_once_a_cycle
 def test_foot_lock_off_is_the_networks_pure_output(tmp_path):
     """Off, a take is the player's without planted feet: write_take's bytes are
     synth_take's, and a Player whose lock was turned on and off before it played poses
-    as one that never had it; on, the take differs."""
+    as one that never had it; off is the default; on, the take differs."""
     m = model(WALKS[0].name)
     off = synth_take(m, duration=3.0, fps=30.0, seed=2, foot_lock=False).to_bvh()
     with open(tmp_path / "off.bvh", "w") as fh:
         write_take(fh, m, 3.0, 30.0, seed=2, foot_lock=False)
     assert (tmp_path / "off.bvh").read_text() == off
-    assert synth_take(m, duration=3.0, fps=30.0, seed=2).to_bvh() != off
-    never, undone = Player(m, foot_lock=False), Player(m)
+    assert synth_take(m, duration=3.0, fps=30.0, seed=2).to_bvh() == off
+    assert synth_take(m, duration=3.0, fps=30.0, seed=2, foot_lock=True).to_bvh() != off
+    never, undone = Player(m), Player(m, foot_lock=True)
     undone.set_foot_lock(False)
     for _ in range(45):
         never.advance(1 / 30)
@@ -101,17 +102,17 @@ def test_a_model_without_legs_plays_without_a_lock(tmp_path):
     roles = tmp_path / "roles.toml"
     roles.write_text('[roles]\nhip_l = ""\n')
     m = fit(synthetic_walk(), roles=roles)
-    p = Player(m)
+    p = Player(m, foot_lock=True)
     p.advance(0.5)
     assert not p.foot_lock and not p.foot_contacts().any() and p.foot_windows() is None
-    assert Player(fit(synthetic_walk())).foot_lock
+    assert Player(fit(synthetic_walk()), foot_lock=True).foot_lock
     with pytest.raises(TypeError):
         Player(m, foot_lock="yes")  # type: ignore[arg-type]
 
 
-def test_synth_plants_the_feet_unless_told_not_to(tmp_path):
-    """`cpgmotion synth` writes synth_take's take with the lock, and with --no-foot-lock
-    the take without it, byte for byte."""
+def test_synth_plants_the_feet_when_told(tmp_path):
+    """`cpgmotion synth` writes synth_take's take without the lock, and with --foot-lock
+    the take with it, byte for byte."""
     import subprocess
     import sys
 
@@ -120,7 +121,7 @@ def test_synth_plants_the_feet_unless_told_not_to(tmp_path):
 
     m = fit(synthetic_walk())
     save_model(m, tmp_path / "walk.json")
-    for flags, lock in (((), True), (("--no-foot-lock",), False)):
+    for flags, lock in (((), False), (("--foot-lock",), True)):
         out = tmp_path / f"take{lock}.bvh"
         args = ["synth", str(tmp_path / "walk.json"), "-o", str(out), "--duration", "2", *flags]
         done = subprocess.run(

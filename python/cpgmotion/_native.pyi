@@ -356,7 +356,7 @@ class Player:
     raise InvalidInputError with a one-line message."""
 
     def __new__(
-        cls, model: Model, blend_with: Model | None = None, n_characters: int = 1, seed: int = 0, foot_lock: bool = True
+        cls, model: Model, blend_with: Model | None = None, n_characters: int = 1, seed: int = 0, foot_lock: bool = False
     ) -> Self: ...
     @property
     def time(self) -> float:
@@ -441,7 +441,7 @@ def synth_take(
     seed: int = 0,
     speed: float | None = None,
     steer: tuple[str, float] | tuple[str, npt.ArrayLike, bool] | None = None,
-    foot_lock: bool = True,
+    foot_lock: bool = False,
 ) -> Motion:
     """A controlled take: one character played ``duration`` s at ``fps`` under the control
     script ``script`` (TOML text, docs/control-script.md; each event applied at the first
@@ -449,7 +449,7 @@ def synth_take(
     on the model's skeleton with round(duration * fps) frames. ``steer`` steers from
     t = 0: ``("heading", deg)``, ``("turn_rate", deg/s)`` or ``("path", points (n, 2),
     loop)`` (as ``Player.set_heading``, ``set_turn_rate``, ``set_path``); the feet are
-    planted unless ``foot_lock`` is False. Script errors
+    planted if ``foot_lock``. Script errors
     raise FileFormatError 'SCRIPT_PATH:LINE: problem'."""
 
 def take_outputs(
@@ -478,7 +478,7 @@ def write_take(
     seed: int = 0,
     speed: float | None = None,
     steer: tuple[str, float] | tuple[str, npt.ArrayLike, bool] | None = None,
-    foot_lock: bool = True,
+    foot_lock: bool = False,
 ) -> tuple[int, int]:
     """:func:`synth_take` written as BVH into the text file ``out`` while it plays (its
     ``write`` called with the header, then chunks of about a megabyte), so memory does not

@@ -421,8 +421,8 @@ def synth_command(
         Optional[Path], typer.Option(help="Follow this path from t = 0 (CSV: x,z per line in the clip's units).")
     ] = None,
     loop_path: Annotated[bool, typer.Option("--loop-path", help="Join the path's last point to its first.")] = False,
-    no_foot_lock: Annotated[
-        bool, typer.Option("--no-foot-lock", help="Let the feet slide: the network's pure output.")
+    foot_lock: Annotated[
+        bool, typer.Option("--foot-lock", help="Plant the feet while in contact (docs/planted-feet.md).")
     ] = False,
 ) -> None:
     """Play a model under a control script and write the take as BVH or glTF 2.0."""
@@ -450,7 +450,7 @@ def synth_command(
         turn_rate,
         path,
         loop_path,
-        not no_foot_lock,
+        foot_lock,
     )
     print(take.describe())
 

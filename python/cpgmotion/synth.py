@@ -117,7 +117,7 @@ def synth(
     turn_rate: Optional[float] = None,
     path: Optional[Path] = None,
     loop_path: bool = False,
-    foot_lock: bool = True,
+    foot_lock: bool = False,
 ) -> Take:
     """Plays the model of ``model_path`` for ``duration`` s at ``fps`` under ``script``
     (a control script file), optionally blending toward the model of ``blend_with``, and
@@ -130,8 +130,8 @@ def synth(
     ``loop_path`` joins its last point to its first). Every error (a malformed model,
     ``SCRIPT:LINE: problem``, ``PATH:LINE: problem``, an invalid speed, an event after
     the end) raises CpgmotionError with a one-line message; the caller makes sure
-    ``out`` is no input. The feet are planted (docs/planted-feet.md) unless ``foot_lock``
-    is False, which gives the network's pure output.
+    ``out`` is no input. With ``foot_lock`` the feet are planted (docs/planted-feet.md);
+    without it the take is the network's pure output.
     """
     steer: Optional[tuple[Any, ...]] = None
     steering: Optional[str] = None

@@ -124,8 +124,8 @@ impl Player {
 #[pymethods]
 impl Player {
     #[new]
-    #[pyo3(signature = (model, blend_with = None, n_characters = None, seed = None, foot_lock = true),
-           text_signature = "(model, blend_with=None, n_characters=1, seed=0, foot_lock=True)")]
+    #[pyo3(signature = (model, blend_with = None, n_characters = None, seed = None, foot_lock = false),
+           text_signature = "(model, blend_with=None, n_characters=1, seed=0, foot_lock=False)")]
     fn new(
         py: Python<'_>,
         model: &Model,
@@ -236,7 +236,7 @@ impl Player {
         self.apply(py, character, Action::Noise(noise))
     }
 
-    /// Planted feet on or off for every character (on by default; off, the network's
+    /// Planted feet on or off for every character (off by default: the network's
     /// pure output). A model without legs among its roles plays without.
     fn set_foot_lock(&mut self, py: Python<'_>, on: bool) {
         py.detach(|| self.inner.set_foot_lock(on))
@@ -339,12 +339,12 @@ impl Player {
 
 /// A controlled take of `model`: `duration` s at `fps` under the control `script` (TOML
 /// text, named `script_path` in errors), optionally blending toward `blend_with`, with
-/// `speed` applied at t = 0 before the script, feet planted unless `foot_lock` is False.
+/// `speed` applied at t = 0 before the script, feet planted if `foot_lock`.
 /// Returns a Motion on the model's skeleton.
 #[pyfunction]
 #[pyo3(
-    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, steer = None, foot_lock = true),
-    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, steer=None, foot_lock=True)"
+    signature = (model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, steer = None, foot_lock = false),
+    text_signature = "(model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, steer=None, foot_lock=False)"
 )]
 #[allow(clippy::too_many_arguments)]
 fn synth_take(
@@ -483,8 +483,8 @@ const TAKE_CHUNK_BYTES: usize = 1 << 20;
 /// byte for byte. Returns (frames written, joints of the skeleton).
 #[pyfunction]
 #[pyo3(
-    signature = (out, model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, steer = None, foot_lock = true),
-    text_signature = "(out, model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, steer=None, foot_lock=True)"
+    signature = (out, model, duration = 10.0, fps = 60.0, script = None, script_path = "script.toml", blend_with = None, seed = None, speed = None, steer = None, foot_lock = false),
+    text_signature = "(out, model, duration=10.0, fps=60.0, script=None, script_path='script.toml', blend_with=None, seed=0, speed=None, steer=None, foot_lock=False)"
 )]
 #[allow(clippy::too_many_arguments)]
 fn write_take(

@@ -33,14 +33,13 @@ pub struct Player {
 impl Player {
     /// `n_characters` (a whole number, 1 to 1,000,000) playing `model`, able to blend
     /// toward `blend_with`; `seed` (a whole number, 0 to 2^53) seeds the natural variation.
-    /// The feet are planted (as in a take), until `setFootLock(false)`.
+    /// The feet slide as the network moves them until `setFootLock(true)` plants them.
     pub fn create(model: &Model, blend_with: Option<&Model>, n_characters: f64, seed: f64) -> Fallible<Player> {
         let seed = numbers::seed(seed)?;
         let n = numbers::whole(n_characters)
             .and_then(|n| usize::try_from(n).ok())
             .ok_or_else(|| Failure::invalid(format!("{n_characters} characters (expected 1 to {MAX_CHARACTERS})")))?;
-        let mut inner = cpgmotion_core::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed)?;
-        inner.set_foot_lock(true);
+        let inner = cpgmotion_core::Player::new(&model.inner, blend_with.map(|m| &*m.inner), n, seed)?;
         Ok(Player { inner, recorder: None })
     }
 
@@ -512,8 +511,10 @@ mod tests {
     }
 
     #[test]
-    fn the_feet_are_planted_from_the_start_and_their_contacts_read_out() {
+    fn the_feet_are_planted_when_asked_and_their_contacts_read_out() {
         let mut p = player(2.0);
+        assert!(!p.foot_lock());
+        p.set_foot_lock(true);
         assert!(p.foot_lock());
         assert_eq!(p.foot_contacts_of(2.0).unwrap_err().message, "character 2 out of range (the player has 2)");
         let mut seen = [[false; 2]; 2];

@@ -133,6 +133,11 @@ test("a click on the floor sends the character there", async () => {
 
 test("each foot's marker and the text show the core's contact state; the foot lock toggles", async () => {
   const { page } = session.viewer;
+  // Off by default: the network's pure output until the lock is asked for.
+  let state = await hook(page, "state");
+  assert.deepEqual(state.steering.contacts, [false, false]);
+  state = await hook(page, "setSlider", "footLock", true);
+  assert.deepEqual(state.calls.at(-1), ["setFootLock", true]);
   const seen = { left: new Set(), right: new Set() };
   for (let k = 0; k < 40; k += 1) {
     await hook(page, "step", 3);
@@ -150,7 +155,7 @@ test("each foot's marker and the text show the core's contact state; the foot lo
   // Two seconds of walking: each foot both planted and swinging.
   assert.deepEqual([...seen.left].sort(), [false, true]);
   assert.deepEqual([...seen.right].sort(), [false, true]);
-  let state = await hook(page, "setSlider", "footLock", false);
+  state = await hook(page, "setSlider", "footLock", false);
   assert.deepEqual(state.calls.at(-1), ["setFootLock", false]);
   await hook(page, "step", 2);
   state = await hook(page, "state");
