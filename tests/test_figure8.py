@@ -101,16 +101,22 @@ def test_the_take_walks_at_the_stretchs_speed_and_radius(index):
     assert take.radius == pytest.approx(target.radius, rel=COURSE_TOLERANCE)
 
 
-#: The player's lean into the turn is atan(s F omega / g), s the speed factor and F the
-#: clip's mean forward speed, on top of the clip's own sideways lean: at the figure-8's
-#: speeds and radii 2.3 to 7.1 degrees against the capture's 0.7 to 2.8 (docs/turning.md).
+#: The player leans by atan(k v omega / g) with k = 0.5 (the share of the centripetal lean
+#: this capture takes) on top of the clip's own sideways lean: the right turn's lean is
+#: within the bound (3.09 against 2.79 degrees), the left turns' are not (0.48 against
+#: 0.84, 0.93 against 0.69): the capture's leans are not in proportion to v omega
+#: (docs/turning.md).
 LEAN_SHORT = pytest.mark.xfail(
-    strict=True, reason="the take leans 2.5 to 5 times as far into the turn as the capture (docs/turning.md)"
+    strict=True, reason="the left turns' leans are not within 25% of the capture's (docs/turning.md)"
 )
+CASES = [
+    pytest.param(index, measure, marks=LEAN_SHORT if measure == "lean" and index != 1 else ())
+    for index in range(3)
+    for measure in ("lean", "pelvis_yaw", "stride_ratio")
+]
 
 
-@pytest.mark.parametrize("measure", [pytest.param("lean", marks=LEAN_SHORT), "pelvis_yaw", "stride_ratio"])
-@pytest.mark.parametrize("index", range(3))
+@pytest.mark.parametrize(("index", "measure"), CASES)
 def test_the_take_turns_its_body_as_the_capture_does(index, measure):
     target, take = capture_turns()[index], take_turn(index)
     expected, got = getattr(target, measure), getattr(take, measure)
