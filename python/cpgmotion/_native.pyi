@@ -356,7 +356,12 @@ class Player:
     raise InvalidInputError with a one-line message."""
 
     def __new__(
-        cls, model: Model, blend_with: Model | None = None, n_characters: int = 1, seed: int = 0, foot_lock: bool = False
+        cls,
+        model: Model,
+        blend_with: Model | None = None,
+        n_characters: int = 1,
+        seed: int = 0,
+        foot_lock: bool = False,
     ) -> Self: ...
     @property
     def time(self) -> float:
